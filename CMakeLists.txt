@@ -1,0 +1,47 @@
+cmake_minimum_required(VERSION 3.25)
+project(emovae LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(EMOVAE_NATIVE "Compile for this machine's CPU (-march=native): the Eigen backend's speed depends on it" ON)
+option(EMOVAE_WERROR "Treat warnings as errors" OFF)
+
+# {VK_STRUCTURE_TYPE_...} with the rest value-initialised is the Vulkan idiom.
+add_compile_options(-Wall -Wextra -Wpedantic -Wno-missing-field-initializers)
+# GCC 12 false positive on std::string concatenation (GCC bug 105651).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)
+endif()
+if(EMOVAE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(EMOVAE_NATIVE)
+  add_compile_options(-march=native)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(OpenMP REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
+find_path(GLM_DIR glm/glm.hpp REQUIRED)
+find_path(STB_DIR stb_image_write.h PATHS /usr/include/stb REQUIRED)
+find_program(GLSLANG glslangValidator REQUIRED)
+
+include(cmake/EmbedShaders.cmake)
+add_subdirectory(shaders)
+add_subdirectory(compute)
+add_subdirectory(host)
+
+enable_testing()
+add_subdirectory(tests)
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_subdirectory(bench)
+endif()

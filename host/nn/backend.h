@@ -1,0 +1,137 @@
+#pragma once
+// The op set of the model behind one interface, implemented twice: CpuBackend (Eigen, the
+// reference) and VulkanBackend (the kernels in shaders/). Ops are not executed when called:
+// they are recorded into the open plan, which is then replayed as often as needed with only
+// the contents of input tensors changing. The public methods check shapes (once, here, for both
+// backends) and then record through the protected virtuals.
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "host/nn/tensor.h"
+
+namespace emovae::nn {
+
+enum class Activation : uint32_t { None = 1, Relu = 2, Tanh = 3 };  // values = gemm.comp modes
+
+// What a replayed plan reads that changes between replays; the host writes it into a control
+// tensor (8 floats of bits) before each submit.
+struct StepControl {
+  uint64_t seed = 0;
+  uint64_t step = 0;          // Philox counter: a new epsilon for every step
+  float learning_rate = 0;
+  float adam_correction1 = 1;  // 1 - beta1^t
+  float adam_correction2 = 1;  // 1 - beta2^t
+};
+constexpr uint32_t kControlFloats = 8;
+
+struct AdamConfig {
+  float beta1 = 0.9f;
+  float beta2 = 0.999f;
+  float epsilon = 1e-8f;
+};
+
+using PlanId = uint32_t;
+
+struct PlanStats {
+  size_t dispatches = 0;  // kernels launched per replay (0 on the CPU backend)
+  size_t barriers = 0;
+  double device_ms = 0;   // timestamps around the last replay (0 where not measured)
+};
+
+class Backend {
+ public:
+  virtual ~Backend() = default;
+  virtual std::string describe() const = 0;  // backend, device and driver
+
+  // Memory. Tensors start zeroed. `stream` memory is host-visible: inputs rewritten each step.
+  virtual Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) = 0;
+  Tensor alloc(uint32_t rows, uint32_t cols, bool stream = false) { return alloc(1, rows, cols, stream); }
+  // Dense values in group, row, column order (padding skipped).
+  void write(const Tensor& t, std::span<const float> dense);
+  std::vector<float> read(const Tensor& t);
+  void write_control(const Tensor& control, const StepControl& values);
+
+  // Plans.
+  void begin_plan();
+  PlanId end_plan();
+  virtual void submit(PlanId plan) = 0;  // may return before the plan has finished
+  virtual void wait(PlanId plan) = 0;
+  void run(PlanId plan) { submit(plan); wait(plan); }
+  virtual PlanStats stats(PlanId plan) const = 0;
+
+  // y = act(x w^T + b) per group; x [G,M,K], w [G,N,K], b [G,1,N], y [G,M,N].
+  void linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act);
+  // dx = dy w, then, with relu_output, zeroed where relu_output <= 0 (the ReLU that made x).
+  void linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx, const Tensor* relu_output);
+  // dw = dy^T x, db = column sums of dy.
+  void linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db);
+  // dst[r, c] = (c == labels[r]): the one-hot label block beside a feature block.
+  void onehot(const Tensor& labels, const Tensor& dst);
+  // stats = [mu | logvar] [R, 2L]; eps[r,c] = normal_draw(seed, step, stream, r*L + c);
+  // z = mu + exp(logvar/2) * eps; kl_rows[r] = -1/2 sum_c (1 + logvar - mu^2 - exp(logvar)).
+  void reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream, const Tensor& eps,
+                      const Tensor& z, const Tensor& kl_rows);
+  // dstats = d/dstats of (z's loss, given dz) + kl_scale * sum_r kl_rows[r].
+  void reparameterize_backward(const Tensor& stats, const Tensor& eps, const Tensor& dz, float kl_scale,
+                               const Tensor& dstats);
+  // out = (1-alpha) x + alpha (sigma_y (x - mu_x) / sigma_x + mu_y), statistics per column over
+  // rows, sigma = sqrt(biased variance + eps).
+  void adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out);
+  // dx += d/dx, dy += d/dy of sum(dout * out).
+  void adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
+                      const Tensor& dx, const Tensor& dy);
+  // Row r of y against row (r mod target.rows) of target: sq_rows[r] = sum_c (y - t)^2,
+  // dy = grad_scale * 2 (y - t), times (1 - y^2) when y is a tanh output (the pre-activation grad).
+  void mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
+           const Tensor& sq_rows);
+  // out[k] = scale * sum of values[k*segment .. (k+1)*segment), in a fixed order.
+  void segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out);
+  // Adam with bias correction over flat [1, P] tensors, in place; lr and corrections from control.
+  void adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v, const Tensor& control,
+            const AdamConfig& config);
+
+ protected:
+  virtual void write_dense(const Tensor& t, std::span<const float> dense) = 0;
+  virtual std::vector<float> read_dense(const Tensor& t) = 0;
+  virtual void begin_recording() = 0;
+  virtual PlanId end_recording() = 0;
+  virtual void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) = 0;
+  virtual void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
+                                            const Tensor* relu_output) = 0;
+  virtual void record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw,
+                                             const Tensor& db) = 0;
+  virtual void record_onehot(const Tensor& labels, const Tensor& dst) = 0;
+  virtual void record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream,
+                                     const Tensor& eps, const Tensor& z, const Tensor& kl_rows) = 0;
+  virtual void record_reparameterize_backward(const Tensor& stats, const Tensor& eps, const Tensor& dz,
+                                              float kl_scale, const Tensor& dstats) = 0;
+  virtual void record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) = 0;
+  virtual void record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps,
+                                     const Tensor& dout, const Tensor& dx, const Tensor& dy) = 0;
+  virtual void record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh,
+                          const Tensor& dy, const Tensor& sq_rows) = 0;
+  virtual void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) = 0;
+  virtual void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
+                           const Tensor& control, const AdamConfig& config) = 0;
+
+  // Tensors this backend allocated: their buffer's size, to check views against it.
+  virtual uint64_t buffer_floats(uint32_t buffer) const = 0;
+
+ private:
+  void check_tensor(const char* op, const char* name, const Tensor& t) const;
+  bool recording_ = false;
+};
+
+struct BackendOptions {
+  std::string kind = "vulkan";  // "vulkan" or "cpu"
+  std::string device;          // Vulkan device index or name substring
+  bool validation = false;     // Vulkan validation layers
+  int threads = 0;             // CPU backend threads; 0: all cores
+};
+
+std::unique_ptr<Backend> make_backend(const BackendOptions& options);
+
+}  // namespace emovae::nn

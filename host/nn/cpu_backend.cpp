@@ -1,0 +1,272 @@
+#include "host/nn/cpu_backend.h"
+
+#include <Eigen/Core>
+#include <bit>
+#include <cmath>
+#include <cstring>
+#include <omp.h>
+#include <optional>
+
+#include "host/nn/philox.h"
+
+namespace emovae::nn {
+namespace {
+
+using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using View = Eigen::Map<RowMatrix, Eigen::Unaligned, Eigen::OuterStride<>>;
+
+View view(float* base, const Tensor& t, uint32_t g) {
+  return View(base + uint64_t(g) * t.group_stride, t.rows, t.cols, Eigen::OuterStride<>(t.ld));
+}
+
+struct Control {
+  uint64_t seed, step;
+  float lr, correction1, correction2;
+};
+
+Control read_control(const float* p) {
+  uint32_t w[kControlFloats];
+  std::memcpy(w, p, sizeof(w));
+  return {uint64_t(w[0]) | uint64_t(w[1]) << 32, uint64_t(w[2]) | uint64_t(w[3]) << 32,
+          std::bit_cast<float>(w[4]), std::bit_cast<float>(w[5]), std::bit_cast<float>(w[6])};
+}
+
+struct ColumnStats {
+  float mean, sigma;
+};
+
+// Per-column mean and sqrt(biased variance + eps), summed sequentially over rows as the kernel does.
+ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps) {
+  float sum = 0;
+  for (uint32_t r = 0; r < t.rows; ++r) sum += p[r * t.ld + c];
+  float mean = sum / float(t.rows);
+  float sq = 0;
+  for (uint32_t r = 0; r < t.rows; ++r) {
+    float d = p[r * t.ld + c] - mean;
+    sq += d * d;
+  }
+  return {mean, std::sqrt(sq / float(t.rows) + eps)};
+}
+
+}  // namespace
+
+CpuBackend::CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_num_procs()) {
+  Eigen::setNbThreads(threads_);
+}
+
+std::string CpuBackend::describe() const {
+  return "cpu (Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
+         std::to_string(EIGEN_MINOR_VERSION) + ", " + std::to_string(threads_) + " threads)";
+}
+
+Tensor CpuBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool) {
+  Tensor t;
+  t.buffer = static_cast<uint32_t>(buffers_.size());
+  t.groups = groups;
+  t.rows = rows;
+  t.cols = cols;
+  t.ld = padded_ld(cols);
+  t.group_stride = rows * t.ld;
+  buffers_.emplace_back(std::max<uint64_t>(uint64_t(groups) * t.group_stride, 4), 0.0f);
+  return t;
+}
+
+void CpuBackend::write_dense(const Tensor& t, std::span<const float> dense) {
+  float* p = data(t);
+  size_t i = 0;
+  for (uint32_t g = 0; g < t.groups; ++g)
+    for (uint32_t r = 0; r < t.rows; ++r)
+      for (uint32_t c = 0; c < t.cols; ++c) p[uint64_t(g) * t.group_stride + uint64_t(r) * t.ld + c] = dense[i++];
+}
+
+std::vector<float> CpuBackend::read_dense(const Tensor& t) {
+  std::vector<float> out;
+  out.reserve(t.elements());
+  const float* p = data(t);
+  for (uint32_t g = 0; g < t.groups; ++g)
+    for (uint32_t r = 0; r < t.rows; ++r)
+      for (uint32_t c = 0; c < t.cols; ++c) out.push_back(p[uint64_t(g) * t.group_stride + uint64_t(r) * t.ld + c]);
+  return out;
+}
+
+PlanId CpuBackend::end_recording() {
+  plans_.push_back(std::move(recording_));
+  recording_.clear();
+  return static_cast<PlanId>(plans_.size() - 1);
+}
+
+void CpuBackend::submit(PlanId plan) {
+  for (auto& op : plans_.at(plan)) op();
+}
+
+void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
+  recording_.push_back([=, this] {
+    for (uint32_t g = 0; g < x.groups; ++g) {
+      View Y = view(data(y), y, g);
+      Y.noalias() = view(data(x), x, g) * view(data(w), w, g).transpose();
+      Y.rowwise() += view(data(b), b, g).row(0);
+      if (act == Activation::Relu) Y = Y.cwiseMax(0.0f);
+      if (act == Activation::Tanh) Y = Y.array().tanh();
+    }
+  });
+}
+
+void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
+                                              const Tensor* relu_output) {
+  std::optional<Tensor> mask;
+  if (relu_output) mask = *relu_output;
+  recording_.push_back([=, this] {
+    for (uint32_t g = 0; g < dy.groups; ++g) {
+      View DX = view(data(dx), dx, g);
+      DX.noalias() = view(data(dy), dy, g) * view(data(w), w, g);
+      if (mask) DX = (view(data(*mask), *mask, g).array() > 0.0f).select(DX, 0.0f);
+    }
+  });
+}
+
+void CpuBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) {
+  recording_.push_back([=, this] {
+    for (uint32_t g = 0; g < dy.groups; ++g) {
+      View DY = view(data(dy), dy, g);
+      view(data(dw), dw, g).noalias() = DY.transpose() * view(data(x), x, g);
+      view(data(db), db, g).row(0) = DY.colwise().sum();
+    }
+  });
+}
+
+void CpuBackend::record_onehot(const Tensor& labels, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    const float* l = data(labels);
+    float* d = data(dst);
+    for (uint32_t r = 0; r < dst.rows; ++r)
+      for (uint32_t c = 0; c < dst.cols; ++c) d[r * dst.ld + c] = (float(c) == l[r * labels.ld]) ? 1.0f : 0.0f;
+  });
+}
+
+void CpuBackend::record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream, const Tensor& eps,
+                                       const Tensor& z, const Tensor& kl_rows) {
+  recording_.push_back([=, this] {
+    Control ctl = read_control(data(control));
+    const uint32_t latent = eps.cols;
+    const float* s = data(stats);
+    for (uint32_t r = 0; r < stats.rows; ++r) {
+      float kl = 0;
+      for (uint32_t c = 0; c < latent; ++c) {
+        float mu = s[r * stats.ld + c], logvar = s[r * stats.ld + latent + c];
+        float e = normal_draw(ctl.seed, ctl.step, stream, r * latent + c);
+        data(eps)[r * eps.ld + c] = e;
+        data(z)[r * z.ld + c] = mu + std::exp(0.5f * logvar) * e;
+        kl += 1.0f + logvar - mu * mu - std::exp(logvar);
+      }
+      data(kl_rows)[r * kl_rows.ld] = -0.5f * kl;
+    }
+  });
+}
+
+void CpuBackend::record_reparameterize_backward(const Tensor& stats, const Tensor& eps, const Tensor& dz,
+                                                float kl_scale, const Tensor& dstats) {
+  recording_.push_back([=, this] {
+    const uint32_t latent = eps.cols;
+    const float* s = data(stats);
+    float* d = data(dstats);
+    for (uint32_t r = 0; r < stats.rows; ++r)
+      for (uint32_t c = 0; c < latent; ++c) {
+        float mu = s[r * stats.ld + c], logvar = s[r * stats.ld + latent + c];
+        float g = data(dz)[r * dz.ld + c], e = data(eps)[r * eps.ld + c];
+        d[r * dstats.ld + c] = g + kl_scale * mu;
+        d[r * dstats.ld + latent + c] = g * 0.5f * std::exp(0.5f * logvar) * e + kl_scale * 0.5f * (std::exp(logvar) - 1.0f);
+      }
+  });
+}
+
+void CpuBackend::record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) {
+  recording_.push_back([=, this] {
+    const float* px = data(x);
+    float* po = data(out);
+    for (uint32_t c = 0; c < x.cols; ++c) {
+      ColumnStats sx = column_stats(px, x, c, eps), sy = column_stats(data(y), y, c, eps);
+      for (uint32_t r = 0; r < x.rows; ++r) {
+        float v = px[r * x.ld + c];
+        po[r * out.ld + c] = (1.0f - alpha) * v + alpha * (sy.sigma * ((v - sx.mean) / sx.sigma) + sy.mean);
+      }
+    }
+  });
+}
+
+void CpuBackend::record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
+                                       const Tensor& dx, const Tensor& dy) {
+  recording_.push_back([=, this] {
+    const float *px = data(x), *py = data(y), *pg = data(dout);
+    float *pdx = data(dx), *pdy = data(dy);
+    for (uint32_t c = 0; c < x.cols; ++c) {
+      ColumnStats sx = column_stats(px, x, c, eps), sy = column_stats(py, y, c, eps);
+      float sum_g = 0, sum_gn = 0;
+      for (uint32_t r = 0; r < x.rows; ++r) {
+        float g = pg[r * dout.ld + c], n = (px[r * x.ld + c] - sx.mean) / sx.sigma;
+        sum_g += g;
+        sum_gn += g * n;
+      }
+      const float rows = float(x.rows);
+      float mean_g = sum_g / rows, mean_gn = sum_gn / rows;
+      for (uint32_t r = 0; r < x.rows; ++r) {
+        float g = pg[r * dout.ld + c], n = (px[r * x.ld + c] - sx.mean) / sx.sigma;
+        pdx[r * dx.ld + c] += (1.0f - alpha) * g + alpha * sy.sigma / sx.sigma * (g - mean_g - n * mean_gn);
+      }
+      float d_sigma_y = alpha * sum_gn, d_mean_y = alpha * sum_g;
+      const float yrows = float(y.rows);
+      for (uint32_t r = 0; r < y.rows; ++r)
+        pdy[r * dy.ld + c] += d_mean_y / yrows + d_sigma_y * (py[r * y.ld + c] - sy.mean) / (yrows * sy.sigma);
+    }
+  });
+}
+
+void CpuBackend::record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh,
+                            const Tensor& dy, const Tensor& sq_rows) {
+  recording_.push_back([=, this] {
+    const float *py = data(y), *pt = data(target);
+    float *pd = data(dy), *ps = data(sq_rows);
+    for (uint32_t r = 0; r < y.rows; ++r) {
+      const float* trow = pt + (r % target.rows) * target.ld;
+      float sum = 0;
+      for (uint32_t c = 0; c < y.cols; ++c) {
+        float v = py[r * y.ld + c], diff = v - trow[c];
+        sum += diff * diff;
+        float grad = grad_scale * 2.0f * diff;
+        if (through_tanh) grad *= 1.0f - v * v;
+        pd[r * dy.ld + c] = grad;
+      }
+      ps[r * sq_rows.ld] = sum;
+    }
+  });
+}
+
+void CpuBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
+  recording_.push_back([=, this] {
+    const float* pv = data(values);
+    for (uint32_t k = 0; k < out.rows; ++k) {
+      float sum = 0;
+      for (uint32_t i = 0; i < segment; ++i) sum += pv[(k * segment + i) * values.ld];
+      data(out)[k * out.ld] = scale * sum;
+    }
+  });
+}
+
+void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
+                             const Tensor& control, const AdamConfig& config) {
+  recording_.push_back([=, this] {
+    Control ctl = read_control(data(control));
+    float *p = data(params), *pm = data(m), *pv = data(v);
+    const float* pg = data(grads);
+    const uint32_t n = params.cols;
+#pragma omp parallel for num_threads(threads_) schedule(static)
+    for (uint32_t i = 0; i < n; ++i) {
+      float g = pg[i];
+      pm[i] = config.beta1 * pm[i] + (1.0f - config.beta1) * g;
+      pv[i] = config.beta2 * pv[i] + (1.0f - config.beta2) * g * g;
+      float m_hat = pm[i] / ctl.correction1, v_hat = pv[i] / ctl.correction2;
+      p[i] -= ctl.lr * m_hat / (std::sqrt(v_hat) + config.epsilon);
+    }
+  });
+}
+
+}  // namespace emovae::nn

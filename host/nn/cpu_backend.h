@@ -1,0 +1,53 @@
+#pragma once
+// The reference backend: every op in plain Eigen on the host. A plan is the list of recorded
+// closures, run in order.
+#include <functional>
+
+#include "host/nn/backend.h"
+
+namespace emovae::nn {
+
+class CpuBackend final : public Backend {
+ public:
+  explicit CpuBackend(int threads = 0);
+  std::string describe() const override;
+  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
+  using Backend::alloc;
+  void submit(PlanId plan) override;
+  void wait(PlanId) override {}
+  PlanStats stats(PlanId) const override { return {}; }
+
+  float* data(const Tensor& t) { return buffers_.at(t.buffer).data() + t.offset; }
+
+ protected:
+  void write_dense(const Tensor& t, std::span<const float> dense) override;
+  std::vector<float> read_dense(const Tensor& t) override;
+  void begin_recording() override { recording_.clear(); }
+  PlanId end_recording() override;
+  void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
+  void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
+                                    const Tensor* relu_output) override;
+  void record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) override;
+  void record_onehot(const Tensor& labels, const Tensor& dst) override;
+  void record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream, const Tensor& eps,
+                             const Tensor& z, const Tensor& kl_rows) override;
+  void record_reparameterize_backward(const Tensor& stats, const Tensor& eps, const Tensor& dz, float kl_scale,
+                                      const Tensor& dstats) override;
+  void record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) override;
+  void record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
+                             const Tensor& dx, const Tensor& dy) override;
+  void record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
+                  const Tensor& sq_rows) override;
+  void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) override;
+  void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
+                   const Tensor& control, const AdamConfig& config) override;
+  uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }
+
+ private:
+  std::vector<std::vector<float>> buffers_;
+  std::vector<std::function<void()>> recording_;
+  std::vector<std::vector<std::function<void()>>> plans_;
+  int threads_;
+};
+
+}  // namespace emovae::nn

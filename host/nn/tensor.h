@@ -1,0 +1,73 @@
+#pragma once
+// A float32 matrix (or `groups` stacked matrices of one shape) living in a backend's buffer.
+// Rows are `ld` floats apart, ld a multiple of 4, so kernels can read rows as vec4 texels.
+// A Tensor is a view: it names memory, it owns none.
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace emovae::nn {
+
+struct Tensor {
+  uint32_t buffer = UINT32_MAX;  // the owning backend's buffer id
+  uint32_t offset = 0;           // first element, in floats
+  uint32_t groups = 1;
+  uint32_t rows = 0;
+  uint32_t cols = 0;
+  uint32_t ld = 0;            // floats between rows
+  uint32_t group_stride = 0;  // floats between groups
+
+  bool valid() const { return buffer != UINT32_MAX; }
+  uint64_t elements() const { return uint64_t(groups) * rows * cols; }
+  // Floats from the first to one past the last element touched.
+  uint64_t span() const {
+    if (groups == 0 || rows == 0) return 0;
+    return uint64_t(groups - 1) * group_stride + uint64_t(rows - 1) * ld + cols;
+  }
+  std::string shape() const {
+    return (groups > 1 ? std::to_string(groups) + "x" : "") + std::to_string(rows) + "x" + std::to_string(cols);
+  }
+
+  // Rows [first, first + count) of every group.
+  Tensor row_range(uint32_t first, uint32_t count) const {
+    if (first + count > rows) throw std::out_of_range("rows " + range(first, count) + " of a " + shape() + " tensor");
+    Tensor t = *this;
+    t.offset += first * ld;
+    t.rows = count;
+    return t;
+  }
+  // Columns [first, first + count): offset may then not be a multiple of 4 (elementwise ops only).
+  Tensor col_range(uint32_t first, uint32_t count) const {
+    if (first + count > cols) throw std::out_of_range("columns " + range(first, count) + " of a " + shape() + " tensor");
+    Tensor t = *this;
+    t.offset += first;
+    t.cols = count;
+    return t;
+  }
+  Tensor group(uint32_t g) const {
+    if (g >= groups) throw std::out_of_range("group " + std::to_string(g) + " of a " + shape() + " tensor");
+    Tensor t = *this;
+    t.offset += g * group_stride;
+    t.groups = 1;
+    return t;
+  }
+  // The groups seen as one matrix of groups*rows rows (only when they lie back to back).
+  Tensor flatten_groups() const {
+    if (groups > 1 && group_stride != rows * ld)
+      throw std::invalid_argument("the groups of a " + shape() + " tensor are not contiguous");
+    Tensor t = *this;
+    t.rows = groups * rows;
+    t.groups = 1;
+    t.group_stride = t.rows * ld;
+    return t;
+  }
+
+ private:
+  static std::string range(uint32_t first, uint32_t count) {
+    return "[" + std::to_string(first) + ", " + std::to_string(first + count) + ")";
+  }
+};
+
+inline uint32_t padded_ld(uint32_t cols) { return (cols + 3) / 4 * 4; }
+
+}  // namespace emovae::nn

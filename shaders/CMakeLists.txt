@@ -1,0 +1,2 @@
+file(GLOB EMOVAE_SHADERS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} CONFIGURE_DEPENDS *.comp)
+emovae_embed_shaders(emovae_shaders ${EMOVAE_SHADERS})

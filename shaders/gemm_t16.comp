@@ -1,0 +1,5 @@
+#version 450
+// GEMM with 16x16 register blocks: see gemm.glsl.
+#extension GL_GOOGLE_include_directive : require
+#define TILE 16
+#include "gemm.glsl"

@@ -1,0 +1,5 @@
+#version 450
+// GEMM with 8x8 register blocks: see gemm.glsl.
+#extension GL_GOOGLE_include_directive : require
+#define TILE 8
+#include "gemm.glsl"
