@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+add_library(emovae_test_support STATIC support/backends.cpp)
+target_link_libraries(emovae_test_support PUBLIC emovae_nn GTest::gtest)
+
+function(emovae_test name)
+  add_executable(${name} ${name}.cpp)
+  target_link_libraries(${name} PRIVATE emovae_test_support ${ARGN} GTest::gtest_main)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "EMOVAE_VALIDATION=1")
+endfunction()
+
+emovae_test(ops_test)
+emovae_test(gradient_test)
+emovae_test(philox_test)
+emovae_test(compute_test)
+
+# No Vulkan driver at all: the loader is pointed at a driver manifest that does not exist.
+add_test(NAME NoVulkanDeviceIsAClearError
+         COMMAND sh -c "out=$(VK_DRIVER_FILES=/nonexistent/icd.json VK_ICD_FILENAMES=/nonexistent/icd.json \"$0\" devices 2>&1); rc=$?; echo \"$out\"; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'mesa-vulkan-drivers'"
+                 $<TARGET_FILE:emovae>)

@@ -1,0 +1,15 @@
+#include "host/cli/commands.h"
+
+namespace emovae::cli {
+
+void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
+  command.add_option("--backend", options.kind, "vulkan or cpu (the Eigen reference)")
+      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  command.add_option("--device", options.device,
+                     "Vulkan device: index or name substring (default: EMOVAE_DEVICE, else a GPU, else the CPU device)");
+  command.add_option("--threads", options.threads, "threads of the cpu backend (default: all cores)");
+}
+
+void add_commands(CLI::App& app) { add_devices_command(app); }
+
+}  // namespace emovae::cli

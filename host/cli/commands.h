@@ -1,0 +1,16 @@
+#pragma once
+#include <CLI/CLI.hpp>
+
+#include "host/nn/backend.h"
+
+namespace emovae::cli {
+
+// Registers every subcommand; each runs in its callback and throws on failure.
+void add_commands(CLI::App& app);
+
+// --backend, --device, --threads on a subcommand.
+void add_backend_options(CLI::App& command, nn::BackendOptions& options);
+
+void add_devices_command(CLI::App& app);
+
+}  // namespace emovae::cli

@@ -1,0 +1,21 @@
+// emovae devices: the Vulkan devices the loader sees, and which one a run would choose.
+#include <cstdio>
+
+#include "compute/context.h"
+#include "host/cli/commands.h"
+
+namespace emovae::cli {
+
+void add_devices_command(CLI::App& app) {
+  auto* command = app.add_subcommand("devices", "List the Vulkan devices and the one chosen by default");
+  auto device = std::make_shared<std::string>();
+  command->add_option("--device", *device, "show which device this index or name selects");
+  command->callback([device] {
+    for (const auto& d : compute::Context::list_devices())
+      std::printf("%u: %s (%s), driver %s\n", d.index, d.name.c_str(), d.type.c_str(), d.driver.c_str());
+    compute::Context chosen({*device});
+    std::printf("chosen: %u: %s\n", chosen.info().index, chosen.info().name.c_str());
+  });
+}
+
+}  // namespace emovae::cli

@@ -1,0 +1,165 @@
+// The reference backend's gradients against central finite differences.
+// The objective is L = sum(w * output) (plus the KL term where there is one), evaluated in
+// float by the op and summed in double here. Only the outputs that a perturbed input reaches
+// change, so the difference carries the rounding of those few outputs: about
+// sqrt(n) * 2^-24 * |out| / h ~ 1e-4 for h = 1e-2, and the central difference's truncation
+// error h^2 |L'''| / 6 ~ 1e-5 for these smooth ops. The tolerance 1e-3 (1 + |g|) covers both
+// with a margin. ReLU is left out (its kink makes finite differences meaningless there; the
+// mask is checked exactly against double products in ops_test).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <functional>
+
+#include "support/backends.h"
+
+namespace emovae {
+namespace {
+using nn::Tensor;
+using testing::cpu;
+using testing::tensor_with;
+using testing::uniform_values;
+
+constexpr float kStep = 1e-2f;
+
+double weighted_sum(const Tensor& t, const std::vector<float>& w) {
+  auto v = cpu().read(t);
+  double s = 0;
+  for (size_t i = 0; i < v.size(); ++i) s += double(w[i]) * v[i];
+  return s;
+}
+
+// Checks every element of `input` against the analytic gradient `grad` of `objective`.
+void check_gradient(const Tensor& input, const std::vector<float>& grad, const std::function<double()>& objective,
+                    const std::string& what) {
+  auto values = cpu().read(input);
+  ASSERT_EQ(values.size(), grad.size()) << what;
+  int reported = 0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const float saved = values[i];
+    values[i] = saved + kStep;
+    cpu().write(input, values);
+    double up = objective();
+    values[i] = saved - kStep;
+    cpu().write(input, values);
+    double down = objective();
+    values[i] = saved;
+    cpu().write(input, values);
+    double numeric = (up - down) / (2.0 * kStep);
+    if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
+      ADD_FAILURE() << what << " element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
+  }
+}
+
+TEST(GradientTest, LinearInputWeightsAndBias) {
+  auto& b = cpu();
+  const uint32_t m = 5, n = 7, k = 6;
+  Tensor x = tensor_with(b, 2, m, k, uniform_values(2 * m * k, -1, 1, 1));
+  Tensor w = tensor_with(b, 2, n, k, uniform_values(2 * n * k, -1, 1, 2));
+  Tensor bias = tensor_with(b, 2, 1, n, uniform_values(2 * n, -1, 1, 3));
+  auto weights = uniform_values(2 * m * n, -1, 1, 4);
+  for (nn::Activation act : {nn::Activation::None, nn::Activation::Tanh}) {
+    Tensor y = b.alloc(2, m, n), dy = tensor_with(b, 2, m, n, weights), dz = b.alloc(2, m, n);
+    Tensor dx = b.alloc(2, m, k), dw = b.alloc(2, n, k), db = b.alloc(2, 1, n);
+    b.begin_plan();
+    b.linear(x, w, bias, y, act);
+    auto forward = b.end_plan();
+    b.run(forward);
+    // Through tanh: d pre-activation = dy * (1 - y^2), which the mse op computes for the
+    // decoder; here by hand.
+    auto yv = b.read(y);
+    std::vector<float> dzv(weights);
+    if (act == nn::Activation::Tanh)
+      for (size_t i = 0; i < dzv.size(); ++i) dzv[i] *= 1 - yv[i] * yv[i];
+    b.write(dz, dzv);
+    b.begin_plan();
+    b.linear_backward_input(dz, w, dx, nullptr);
+    b.linear_backward_params(dz, x, dw, db);
+    b.run(b.end_plan());
+    auto objective = [&] {
+      b.run(forward);
+      return weighted_sum(y, weights);
+    };
+    std::string what = act == nn::Activation::Tanh ? "tanh " : "";
+    check_gradient(x, b.read(dx), objective, what + "dx");
+    check_gradient(w, b.read(dw), objective, what + "dw");
+    check_gradient(bias, b.read(db), objective, what + "db");
+  }
+}
+
+TEST(GradientTest, ReparameterizeWithKl) {
+  auto& b = cpu();
+  const uint32_t rows = 6;
+  const float kl_scale = 0.37f;
+  Tensor stats = tensor_with(b, 1, rows, 6, uniform_values(rows * 6, -1, 1, 5));
+  Tensor control = b.alloc(1, nn::kControlFloats);
+  b.write_control(control, {9, 4, 0, 1, 1});
+  auto weights = uniform_values(rows * 3, -1, 1, 6);
+  Tensor eps = b.alloc(rows, 3), z = b.alloc(rows, 3), kl = b.alloc(rows, 1), dz = tensor_with(b, 1, rows, 3, weights);
+  Tensor dstats = b.alloc(rows, 6);
+  b.begin_plan();
+  b.reparameterize(stats, control, 0, eps, z, kl);
+  auto forward = b.end_plan();
+  b.run(forward);
+  b.begin_plan();
+  b.reparameterize_backward(stats, eps, dz, kl_scale, dstats);
+  b.run(b.end_plan());
+  check_gradient(stats, b.read(dstats), [&] {
+    b.run(forward);
+    double sum = weighted_sum(z, weights);
+    for (float v : b.read(kl)) sum += kl_scale * double(v);
+    return sum;
+  }, "dstats");
+}
+
+TEST(GradientTest, AdainIntoContentAndStyle) {
+  auto& b = cpu();
+  for (float alpha : {0.3f, 1.0f}) {
+    Tensor x = tensor_with(b, 1, 9, 3, uniform_values(27, -2, 2, 7));
+    Tensor y = tensor_with(b, 1, 5, 3, uniform_values(15, -1, 3, 8));
+    auto weights = uniform_values(27, -1, 1, 9);
+    Tensor out = b.alloc(9, 3), g = tensor_with(b, 1, 9, 3, weights), dx = b.alloc(9, 3), dy = b.alloc(5, 3);
+    b.begin_plan();
+    b.adain(x, y, alpha, 1e-5f, out);
+    auto forward = b.end_plan();
+    b.begin_plan();
+    b.adain_backward(x, y, alpha, 1e-5f, g, dx, dy);
+    b.run(b.end_plan());
+    auto objective = [&] {
+      b.run(forward);
+      return weighted_sum(out, weights);
+    };
+    check_gradient(x, b.read(dx), objective, "adain dx alpha " + std::to_string(alpha));
+    check_gradient(y, b.read(dy), objective, "adain dy alpha " + std::to_string(alpha));
+  }
+}
+
+TEST(GradientTest, MseThroughTanh) {
+  auto& b = cpu();
+  const uint32_t rows = 6, cols = 5;
+  auto pre = uniform_values(rows * cols, -1.5f, 1.5f, 10);
+  Tensor z = tensor_with(b, 1, rows, cols, pre), y = b.alloc(rows, cols);
+  Tensor target = tensor_with(b, 1, 3, cols, uniform_values(3 * cols, -1, 1, 11));
+  Tensor dz = b.alloc(rows, cols), sq = b.alloc(rows, 1);
+  const float scale = 1.0f / (rows * cols);
+  auto compute_y = [&] {
+    auto v = b.read(z);
+    for (auto& e : v) e = std::tanh(e);
+    b.write(y, v);
+  };
+  b.begin_plan();
+  b.mse(y, target, scale, true, dz, sq);
+  auto plan = b.end_plan();
+  compute_y();
+  b.run(plan);
+  check_gradient(z, b.read(dz), [&] {
+    compute_y();
+    b.run(plan);
+    double sum = 0;
+    for (float v : b.read(sq)) sum += scale * double(v);
+    return sum;
+  }, "mse dz");
+}
+
+}  // namespace
+}  // namespace emovae

@@ -1,0 +1,328 @@
+// Every kernel on the Vulkan backend (lavapipe in CI) against the Eigen reference, over shapes
+// that are not multiples of the tile sizes, batch size 1 and grouped (batched) products.
+//
+// Tolerances. A float32 dot product of length K, summed in any order, is within
+// gamma_K * sum_k |a_k b_k| of the exact value, gamma_K = K u / (1 - K u), u = 2^-24 (Higham,
+// Accuracy and Stability of Numerical Algorithms, 3.1). Both backends obey that bound, so their
+// difference is within twice it; the bias adds one more rounding (K + 1 terms). Exact products
+// are computed in double here and each backend is checked against them. A tanh epilogue adds the
+// function's own error on each side: GLSL leaves tanh's precision to the implementation; we allow
+// 8 ulp of 1.0 (4.8e-7), which lavapipe's and glibc's tanh meet.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "support/backends.h"
+
+namespace emovae {
+namespace {
+using nn::Activation;
+using nn::Tensor;
+using testing::cpu;
+using testing::tensor_with;
+using testing::uniform_values;
+using testing::vulkan;
+
+constexpr double kUnit = 1.0 / (1 << 24);
+double gamma(double n) { return n * kUnit / (1 - n * kUnit); }
+
+class OpsTest : public ::testing::Test {
+ protected:
+  void TearDown() override { testing::expect_no_validation_messages(); }
+};
+
+struct GemmShape {
+  uint32_t groups, m, n, k;
+};
+
+std::string name(const GemmShape& s) {
+  return std::to_string(s.groups) + "x(" + std::to_string(s.m) + "x" + std::to_string(s.n) + "x" +
+         std::to_string(s.k) + ")";
+}
+
+const GemmShape kShapes[] = {{1, 1, 1, 1},      {1, 7, 133, 5},  {1, 7, 5, 133},   {1, 1000, 137, 216},
+                             {2, 256, 216, 137}, {1, 33, 648, 216}, {2, 3, 6, 216}, {1, 17, 8, 19},
+                             {3, 65, 132, 216},  {1, 1, 216, 648}};
+
+// Compares a backend's result with the exact value and the bound above, element by element.
+void expect_within(const std::vector<float>& got, const std::vector<double>& exact, const std::vector<double>& bound,
+                   const std::string& what) {
+  ASSERT_EQ(got.size(), exact.size()) << what;
+  int reported = 0;
+  for (size_t i = 0; i < got.size(); ++i)
+    if (!(std::abs(got[i] - exact[i]) <= bound[i]) && reported++ < 5)
+      ADD_FAILURE() << what << ": element " << i << " is " << got[i] << ", exact " << exact[i] << ", allowed error "
+                    << bound[i];
+}
+
+// Exact X W^T + b, act, and its error bound, in double.
+void exact_linear(const GemmShape& s, const std::vector<float>& x, const std::vector<float>& w,
+                  const std::vector<float>& b, Activation act, std::vector<double>& exact, std::vector<double>& bound) {
+  exact.assign(size_t(s.groups) * s.m * s.n, 0);
+  bound.assign(exact.size(), 0);
+  for (uint32_t g = 0; g < s.groups; ++g)
+    for (uint32_t i = 0; i < s.m; ++i)
+      for (uint32_t j = 0; j < s.n; ++j) {
+        double sum = b[g * s.n + j], mag = std::abs(b[g * s.n + j]);
+        for (uint32_t r = 0; r < s.k; ++r) {
+          double p = double(x[(size_t(g) * s.m + i) * s.k + r]) * w[(size_t(g) * s.n + j) * s.k + r];
+          sum += p;
+          mag += std::abs(p);
+        }
+        size_t o = (size_t(g) * s.m + i) * s.n + j;
+        double err = gamma(s.k + 1) * mag;
+        if (act == Activation::Relu) sum = std::max(sum, 0.0);
+        if (act == Activation::Tanh) {
+          sum = std::tanh(sum);
+          err += 8 * std::ldexp(1.0, -24);  // tanh's own error (see the top of this file); |tanh'| <= 1
+        }
+        exact[o] = sum;
+        bound[o] = err;
+      }
+}
+
+TEST_F(OpsTest, LinearForwardMatchesExactProductsOnBothBackends) {
+  for (const GemmShape& s : kShapes)
+    for (Activation act : {Activation::None, Activation::Relu, Activation::Tanh}) {
+      auto x = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, s.m + 7 * s.k);
+      auto w = uniform_values(size_t(s.groups) * s.n * s.k, -1, 1, s.n + 3 * s.k);
+      auto b = uniform_values(size_t(s.groups) * s.n, -1, 1, s.n);
+      std::vector<double> exact, bound;
+      exact_linear(s, x, w, b, act, exact, bound);
+      for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+        Tensor tx = tensor_with(*backend, s.groups, s.m, s.k, x), tw = tensor_with(*backend, s.groups, s.n, s.k, w);
+        Tensor tb = tensor_with(*backend, s.groups, 1, s.n, b), ty = backend->alloc(s.groups, s.m, s.n);
+        backend->begin_plan();
+        backend->linear(tx, tw, tb, ty, act);
+        backend->run(backend->end_plan());
+        expect_within(backend->read(ty), exact, bound,
+                      backend->describe().substr(0, 6) + " linear " + name(s) + " act " + std::to_string(int(act)));
+      }
+    }
+}
+
+TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
+  for (const GemmShape& s : kShapes) {
+    // y = x w^T with x [m, k], w [n, k]; dy [m, n].
+    auto x = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, 11 + s.m);
+    auto w = uniform_values(size_t(s.groups) * s.n * s.k, -1, 1, 13 + s.n);
+    auto dy = uniform_values(size_t(s.groups) * s.m * s.n, -1, 1, 17 + s.k);
+    auto mask = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, 19);  // a ReLU output: zero where <= 0
+    for (auto& v : mask) v = std::max(v, 0.0f);
+    std::vector<double> dx(x.size()), dx_bound(x.size()), dw(w.size()), dw_bound(w.size()), db(size_t(s.groups) * s.n),
+        db_bound(db.size());
+    for (uint32_t g = 0; g < s.groups; ++g) {
+      for (uint32_t i = 0; i < s.m; ++i)
+        for (uint32_t r = 0; r < s.k; ++r) {
+          double sum = 0, mag = 0;
+          for (uint32_t j = 0; j < s.n; ++j) {
+            double p = double(dy[(size_t(g) * s.m + i) * s.n + j]) * w[(size_t(g) * s.n + j) * s.k + r];
+            sum += p;
+            mag += std::abs(p);
+          }
+          size_t o = (size_t(g) * s.m + i) * s.k + r;
+          dx[o] = mask[o] > 0 ? sum : 0.0;
+          dx_bound[o] = gamma(s.n) * mag;
+        }
+      for (uint32_t j = 0; j < s.n; ++j) {
+        double bsum = 0, bmag = 0;
+        for (uint32_t i = 0; i < s.m; ++i) {
+          bsum += dy[(size_t(g) * s.m + i) * s.n + j];
+          bmag += std::abs(dy[(size_t(g) * s.m + i) * s.n + j]);
+        }
+        db[g * s.n + j] = bsum;
+        db_bound[g * s.n + j] = gamma(s.m) * bmag;
+        for (uint32_t r = 0; r < s.k; ++r) {
+          double sum = 0, mag = 0;
+          for (uint32_t i = 0; i < s.m; ++i) {
+            double p = double(dy[(size_t(g) * s.m + i) * s.n + j]) * x[(size_t(g) * s.m + i) * s.k + r];
+            sum += p;
+            mag += std::abs(p);
+          }
+          dw[(size_t(g) * s.n + j) * s.k + r] = sum;
+          dw_bound[(size_t(g) * s.n + j) * s.k + r] = gamma(s.m) * mag;
+        }
+      }
+    }
+    for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+      Tensor tx = tensor_with(*backend, s.groups, s.m, s.k, x), tw = tensor_with(*backend, s.groups, s.n, s.k, w);
+      Tensor tdy = tensor_with(*backend, s.groups, s.m, s.n, dy), tmask = tensor_with(*backend, s.groups, s.m, s.k, mask);
+      Tensor tdx = backend->alloc(s.groups, s.m, s.k), tdw = backend->alloc(s.groups, s.n, s.k);
+      Tensor tdb = backend->alloc(s.groups, 1, s.n);
+      backend->begin_plan();
+      backend->linear_backward_input(tdy, tw, tdx, &tmask);
+      backend->linear_backward_params(tdy, tx, tdw, tdb);
+      backend->run(backend->end_plan());
+      std::string who = backend->describe().substr(0, 6) + " " + name(s);
+      expect_within(backend->read(tdx), dx, dx_bound, who + " dX");
+      expect_within(backend->read(tdw), dw, dw_bound, who + " dW");
+      expect_within(backend->read(tdb), db, db_bound, who + " db");
+    }
+  }
+}
+
+// Elementwise ops: both backends compute the same float expressions in the same order, so
+// they differ only where the GPU's exp/sqrt/division round differently from glibc's
+// (GLSL allows 3 ulp for exp, 2.5 ulp for division, sqrt as inverse sqrt: 2 ulp), and what
+// follows from that through a few operations. We allow 1e-5 relative (~84 ulp) plus 1e-6
+// absolute for values near zero.
+void expect_close(const std::vector<float>& a, const std::vector<float>& b, const std::string& what,
+                  float rel = 1e-5f, float abs = 1e-6f) {
+  ASSERT_EQ(a.size(), b.size()) << what;
+  int reported = 0;
+  for (size_t i = 0; i < a.size(); ++i)
+    if (!(std::abs(a[i] - b[i]) <= abs + rel * std::abs(b[i])) && reported++ < 5)
+      ADD_FAILURE() << what << ": element " << i << ": vulkan " << a[i] << ", cpu " << b[i];
+}
+
+// Runs `record` on both backends with the same inputs and compares the outputs.
+template <class Record>
+void compare_backends(const std::vector<std::tuple<uint32_t, uint32_t, std::vector<float>>>& inputs,
+                      const std::vector<std::pair<uint32_t, uint32_t>>& outputs, Record record, const std::string& what,
+                      float rel = 1e-5f, float abs = 1e-6f) {
+  std::vector<std::vector<float>> results[2];
+  nn::Backend* backends[2] = {&vulkan(), &cpu()};
+  for (int k = 0; k < 2; ++k) {
+    std::vector<Tensor> in, out;
+    for (const auto& [rows, cols, values] : inputs) in.push_back(tensor_with(*backends[k], 1, rows, cols, values));
+    for (const auto& [rows, cols] : outputs) {
+      out.push_back(backends[k]->alloc(rows, cols));
+      backends[k]->write(out.back(), uniform_values(size_t(rows) * cols, -1, 1, rows + cols));  // accumulators
+    }
+    backends[k]->begin_plan();
+    record(*backends[k], in, out);
+    backends[k]->run(backends[k]->end_plan());
+    for (const Tensor& t : out) results[k].push_back(backends[k]->read(t));
+  }
+  for (size_t i = 0; i < outputs.size(); ++i)
+    expect_close(results[0][i], results[1][i], what + " output " + std::to_string(i), rel, abs);
+}
+
+Tensor control_tensor(nn::Backend& b, uint64_t seed, uint64_t step) {
+  Tensor c = b.alloc(1, nn::kControlFloats, true);
+  b.write_control(c, {seed, step, 1e-3f, 0.1f, 0.001f});
+  return c;
+}
+
+TEST_F(OpsTest, ReparameterizeAndItsBackwardMatch) {
+  for (uint32_t rows : {1u, 5u, 300u}) {
+    auto stats = uniform_values(rows * 6, -2, 2, rows);
+    auto dz = uniform_values(rows * 3, -1, 1, rows + 1);
+    compare_backends({{rows, 6, stats}, {rows, 3, dz}}, {{rows, 3}, {rows, 3}, {rows, 1}, {rows, 6}},
+                     [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       Tensor control = control_tensor(b, 42, 7);
+                       b.reparameterize(in[0], control, 3, out[0], out[1], out[2]);
+                       b.reparameterize_backward(in[0], out[0], in[1], 0.001f / 256, out[3]);
+                     },
+                     "reparameterize rows " + std::to_string(rows));
+  }
+}
+
+TEST_F(OpsTest, AdainAndItsBackwardMatch) {
+  for (auto [xr, yr] : {std::pair{1u, 1u}, {2u, 7u}, {256u, 256u}, {90u, 311u}}) {
+    auto x = uniform_values(xr * 3, -2, 2, xr), y = uniform_values(yr * 3, -1, 3, yr);
+    auto g = uniform_values(xr * 3, -1, 1, xr + yr);
+    compare_backends({{xr, 3, x}, {yr, 3, y}, {xr, 3, g}}, {{xr, 3}, {xr, 3}, {yr, 3}},
+                     [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       b.adain(in[0], in[1], 0.3f, 1e-5f, out[0]);
+                       b.adain_backward(in[0], in[1], 0.3f, 1e-5f, in[2], out[1], out[2]);
+                     },
+                     "adain " + std::to_string(xr) + "x" + std::to_string(yr));
+  }
+}
+
+TEST_F(OpsTest, AdainAlphaZeroIsIdentityAndAlphaOneTakesTheStyleStatistics) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    auto x = uniform_values(200 * 3, -2, 2, 1), y = uniform_values(150 * 3, 1, 5, 2);
+    Tensor tx = tensor_with(*b, 1, 200, 3, x), ty = tensor_with(*b, 1, 150, 3, y);
+    Tensor out0 = b->alloc(200, 3), out1 = b->alloc(200, 3);
+    b->begin_plan();
+    b->adain(tx, ty, 0.0f, 1e-5f, out0);
+    b->adain(tx, ty, 1.0f, 1e-5f, out1);
+    b->run(b->end_plan());
+    EXPECT_EQ(b->read(out0), x) << b->describe();
+    auto o = b->read(out1);
+    for (int c = 0; c < 3; ++c) {
+      double mo = 0, my = 0, mx = 0, vo = 0, vy = 0, vx = 0;
+      for (int r = 0; r < 200; ++r) mo += o[r * 3 + c] / 200.0, mx += x[r * 3 + c] / 200.0;
+      for (int r = 0; r < 150; ++r) my += y[r * 3 + c] / 150.0;
+      for (int r = 0; r < 200; ++r) vo += (o[r * 3 + c] - mo) * (o[r * 3 + c] - mo) / 200.0;
+      for (int r = 0; r < 200; ++r) vx += (x[r * 3 + c] - mx) * (x[r * 3 + c] - mx) / 200.0;
+      for (int r = 0; r < 150; ++r) vy += (y[r * 3 + c] - my) * (y[r * 3 + c] - my) / 150.0;
+      // Float rounding of values of magnitude ~5: 1e-5 absolute is ~20 ulp.
+      EXPECT_NEAR(mo, my, 1e-5) << b->describe() << " column " << c;
+      // sigma = sqrt(var + eps) on both sides, so std(out) = sigma_y * std(x) / sigma_x.
+      EXPECT_NEAR(std::sqrt(vo), std::sqrt(vy + 1e-5) * std::sqrt(vx / (vx + 1e-5)), 1e-5) << b->describe();
+    }
+  }
+}
+
+TEST_F(OpsTest, MseSegmentSumsOnehotAndAdamMatch) {
+  auto y = uniform_values(30 * 132, -0.99f, 0.99f, 1), t = uniform_values(10 * 132, -1, 1, 2);
+  compare_backends({{30, 132, y}, {10, 132, t}}, {{30, 132}, {30, 1}, {3, 1}, {30, 132}},
+                   [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                     b.mse(in[0], in[1], 1.0f / (10 * 132), true, out[0], out[1]);
+                     b.segment_sums(out[1], 10, 1.0f / (10 * 132), out[2]);
+                     b.mse(in[0], in[1], 0.5f, false, out[3], out[1]);
+                   },
+                   "mse");
+  std::vector<float> labels = {0, 4, 2, 2, 1, 3, 0};
+  compare_backends({{7, 1, labels}}, {{7, 5}},
+                   [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) { b.onehot(in[0], out[0]); },
+                   "onehot", 0, 0);
+  for (uint32_t count : {1u, 7u, 1000u, 4097u}) {
+    auto p = uniform_values(count, -1, 1, count), g = uniform_values(count, -1, 1, count + 1);
+    auto m = uniform_values(count, -0.1f, 0.1f, count + 2), v = uniform_values(count, 0, 0.01f, count + 3);
+    compare_backends({{1, count, g}}, {{1, count}, {1, count}, {1, count}},
+                     [&](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       b.write(out[0], p);
+                       b.write(out[1], m);
+                       b.write(out[2], v);
+                       b.adam(out[0], in[0], out[1], out[2], control_tensor(b, 1, 1), {});
+                     },
+                     "adam " + std::to_string(count));
+  }
+}
+
+TEST_F(OpsTest, OnehotWritesBesideFeaturesWithoutTouchingThem) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    auto features = uniform_values(4 * 8, -1, 1, 5);
+    const std::vector<float> label_values = {1, 0, 4, 2};
+    Tensor d = tensor_with(*b, 1, 4, 8, features), labels = tensor_with(*b, 1, 4, 1, label_values);
+    b->begin_plan();
+    b->onehot(labels, d.col_range(3, 5));
+    b->run(b->end_plan());
+    auto out = b->read(d);
+    for (int r = 0; r < 4; ++r) {
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(out[r * 8 + c], features[r * 8 + c]);
+      for (int c = 0; c < 5; ++c) EXPECT_EQ(out[r * 8 + 3 + c], float(c) == label_values[r] ? 1.0f : 0.0f);
+    }
+  }
+}
+
+TEST_F(OpsTest, ShapeMismatchNamesTheOpAndTheShapes) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    Tensor x = b->alloc(4, 137), w = b->alloc(216, 136), bias = b->alloc(1, 216), y = b->alloc(4, 216);
+    b->begin_plan();
+    try {
+      b->linear(x, w, bias, y, Activation::Relu);
+      ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("linear"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("4x137 and 216x136"), std::string::npos) << e.what();
+    }
+    // A view reaching past its buffer.
+    Tensor past = y;
+    past.rows = 5;
+    EXPECT_THROW(b->mse(past, past, 1, false, past, b->alloc(5, 1)), std::invalid_argument);
+    b->end_plan();
+  }
+}
+
+TEST_F(OpsTest, OpsOutsideAPlanAreRefused) {
+  Tensor v = cpu().alloc(1, 4), o = cpu().alloc(1, 1);
+  EXPECT_THROW(cpu().segment_sums(v.col_range(0, 1), 1, 1, o), std::logic_error);
+}
+
+}  // namespace
+}  // namespace emovae
