@@ -6,5 +6,11 @@ set_source_files_properties(nn/philox.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contr
 # GCC 12 reports uninitialised lanes inside its own AVX-512 intrinsics when Eigen inlines them.
 target_compile_options(emovae_nn PUBLIC $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
-add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp)
-target_link_libraries(emovae PRIVATE emovae_nn CLI11::CLI11)
+set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/kinematics.cpp motion/dataset.cpp run/atomic_file.cpp)
+set(EMOVAE_MOTION_SOURCES ${EMOVAE_MOTION_SOURCES} PARENT_SCOPE)  # the fuzz test builds them with sanitizers
+add_library(emovae_motion STATIC ${EMOVAE_MOTION_SOURCES})
+target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. ${GLM_DIR})
+target_link_libraries(emovae_motion PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp)
+target_link_libraries(emovae PRIVATE emovae_nn emovae_motion CLI11::CLI11)

@@ -19,3 +19,15 @@ emovae_test(compute_test)
 add_test(NAME NoVulkanDeviceIsAClearError
          COMMAND sh -c "out=$(VK_DRIVER_FILES=/nonexistent/icd.json VK_ICD_FILENAMES=/nonexistent/icd.json \"$0\" devices 2>&1); rc=$?; echo \"$out\"; [ $rc -ne 0 ] && echo \"$out\" | grep -q 'mesa-vulkan-drivers'"
                  $<TARGET_FILE:emovae>)
+
+emovae_test(motion_test emovae_motion)
+
+# The parser fuzz test links its own sanitizer-instrumented copy of the motion sources.
+set(EMOVAE_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+list(TRANSFORM EMOVAE_MOTION_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/host/ OUTPUT_VARIABLE fuzz_sources)
+add_executable(motion_fuzz_test motion_fuzz_test.cpp ${fuzz_sources})
+target_include_directories(motion_fuzz_test PRIVATE ${PROJECT_SOURCE_DIR} ${GLM_DIR})
+target_compile_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE} -O1)
+target_link_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE})
+target_link_libraries(motion_fuzz_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main)
+gtest_discover_tests(motion_fuzz_test DISCOVERY_TIMEOUT 60)

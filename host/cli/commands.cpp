@@ -10,6 +10,9 @@ void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
   command.add_option("--threads", options.threads, "threads of the cpu backend (default: all cores)");
 }
 
-void add_commands(CLI::App& app) { add_devices_command(app); }
+void add_commands(CLI::App& app) {
+  add_devices_command(app);
+  add_dataset_command(app);
+}
 
 }  // namespace emovae::cli

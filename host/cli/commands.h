@@ -12,5 +12,6 @@ void add_commands(CLI::App& app);
 void add_backend_options(CLI::App& command, nn::BackendOptions& options);
 
 void add_devices_command(CLI::App& app);
+void add_dataset_command(CLI::App& app);
 
 }  // namespace emovae::cli

@@ -1,0 +1,178 @@
+#include "host/motion/dataset.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cstdlib>
+#include <fstream>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace emovae::motion {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr std::string_view kPrefix = "dataset-1_";
+
+std::vector<std::string> read_labels(const fs::path& path) {
+  std::ifstream in(path);
+  if (!in) throw DatasetError(path.string() + ": cannot open the label list");
+  std::vector<std::string> labels;
+  std::string line;
+  size_t number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    if (line.empty()) continue;
+    if (line.rfind(kPrefix, 0) != 0)
+      throw DatasetError(path.string() + ":" + std::to_string(number) + ": expected a label 'dataset-1_NAME', found '" +
+                         line + "'");
+    labels.push_back(line.substr(kPrefix.size()));
+  }
+  if (labels.empty()) throw DatasetError(path.string() + ": the label list is empty");
+  return labels;
+}
+
+// "dataset-1_walk-back_not-confident_001.bvh" -> content, style, id. Labels hold hyphens, never
+// underscores, so the name splits into exactly four parts at its underscores.
+std::optional<MotionEntry> parse_name(const fs::path& path) {
+  std::string stem = path.stem().string();
+  if (stem.rfind(kPrefix, 0) != 0) return std::nullopt;
+  std::vector<std::string> parts;
+  std::stringstream ss(stem.substr(kPrefix.size()));
+  std::string part;
+  while (std::getline(ss, part, '_')) parts.push_back(part);
+  if (parts.size() != 3 || parts[0].empty() || parts[1].empty() || parts[2].empty()) return std::nullopt;
+  return MotionEntry{path, parts[0], parts[1], parts[2]};
+}
+
+int json_index(const nlohmann::json& json, const char* field, size_t limit, const fs::path& path,
+               const char* list) {
+  if (!json.contains(field) || !json[field].is_number_integer())
+    throw DatasetError(path.string() + ": field '" + field + "': expected an integer index into cfg/" + list);
+  int64_t value = json[field].get<int64_t>();
+  if (value < 0 || size_t(value) >= limit)
+    throw DatasetError(path.string() + ": field '" + field + "' is " + std::to_string(value) + ", outside cfg/" + list +
+                       " (0.." + std::to_string(limit - 1) + ")");
+  return static_cast<int>(value);
+}
+
+}  // namespace
+
+fs::path data_root(const std::optional<std::string>& flag) {
+  if (flag && !flag->empty()) return *flag;
+  if (const char* env = std::getenv("EMOVAE_DATA"); env && *env) return env;
+  throw DatasetError(
+      "no data set given: pass --data DIR or set EMOVAE_DATA to the folder of Bandai-Namco-Research-Motiondataset-1 "
+      "(it holds data/ and cfg/; get it from the GitHub repository "
+      "BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset)");
+}
+
+DatasetIndex scan_dataset(const fs::path& root) {
+  DatasetIndex index;
+  index.root = root;
+  if (!fs::is_directory(root / "data"))
+    throw DatasetError(root.string() + ": expected a data set folder holding data/ and cfg/ (no data/ folder there)");
+  index.contents = read_labels(root / "cfg" / "content_label.txt");
+  index.styles = read_labels(root / "cfg" / "style_label.txt");
+
+  std::vector<fs::path> bvh_files, json_files;
+  for (const auto& item : fs::directory_iterator(root / "data")) {
+    if (item.path().extension() == ".bvh") bvh_files.push_back(item.path());
+    if (item.path().extension() == ".json") json_files.push_back(item.path());
+  }
+  std::sort(bvh_files.begin(), bvh_files.end());
+  std::sort(json_files.begin(), json_files.end());
+  if (bvh_files.empty()) throw DatasetError((root / "data").string() + ": no .bvh files in this folder");
+
+  std::vector<std::string> problems;
+  for (const fs::path& path : bvh_files) {
+    auto entry = parse_name(path);
+    if (!entry) {
+      problems.push_back(path.string() + ": the name does not follow dataset-1_{content}_{style}_{id}.bvh");
+      continue;
+    }
+    auto content = std::find(index.contents.begin(), index.contents.end(), entry->content);
+    auto style = std::find(index.styles.begin(), index.styles.end(), entry->style);
+    if (content == index.contents.end()) {
+      problems.push_back(path.string() + ": content '" + entry->content + "' is not in cfg/content_label.txt");
+      continue;
+    }
+    if (style == index.styles.end()) {
+      problems.push_back(path.string() + ": style '" + entry->style + "' is not in cfg/style_label.txt");
+      continue;
+    }
+    fs::path json_path = fs::path(path).replace_extension(".json");
+    try {
+      std::ifstream in(json_path);
+      if (!in) throw DatasetError(json_path.string() + ": missing (every .bvh needs its .json)");
+      nlohmann::json json;
+      try {
+        json = nlohmann::json::parse(in);
+      } catch (const nlohmann::json::exception& e) {
+        throw DatasetError(json_path.string() + ": not valid JSON: " + e.what());
+      }
+      int c = json_index(json, "content", index.contents.size(), json_path, "content_label.txt");
+      int s = json_index(json, "style", index.styles.size(), json_path, "style_label.txt");
+      if (index.contents[c] != entry->content || index.styles[s] != entry->style)
+        throw DatasetError(json_path.string() + ": says content '" + index.contents[c] + "', style '" + index.styles[s] +
+                           "' but the file name says content '" + entry->content + "', style '" + entry->style + "'");
+      index.motions.push_back(*entry);
+    } catch (const DatasetError& e) {
+      problems.push_back(e.what());
+    }
+  }
+  for (const fs::path& json : json_files)
+    if (!fs::exists(fs::path(json).replace_extension(".bvh")))
+      index.notes.push_back(json.filename().string() + " has no .bvh beside it: skipped");
+  if (!problems.empty()) {
+    std::string message = std::to_string(problems.size()) + " bad file(s) in " + root.string() + ":";
+    for (const auto& p : problems) message += "\n  " + p;
+    throw DatasetError(message);
+  }
+  return index;
+}
+
+std::vector<MotionEntry> DatasetIndex::select(const std::vector<std::string>& style_names,
+                                              const std::vector<std::string>& content_names) const {
+  auto allowed = [](const std::vector<std::string>& names, const std::string& name) {
+    return names.empty() || std::find(names.begin(), names.end(), name) != names.end();
+  };
+  std::vector<MotionEntry> out;
+  for (const MotionEntry& m : motions)
+    if (allowed(style_names, m.style) && allowed(content_names, m.content)) out.push_back(m);
+  return out;
+}
+
+std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads) {
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<Motion> motions(entries.size());
+  std::vector<std::string> errors(entries.size());
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < entries.size(); i = next++) {
+      try {
+        motions[i] = read_bvh(entries[i].bvh);
+      } catch (const std::exception& e) {
+        errors[i] = e.what();
+      }
+    }
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  std::string message;
+  size_t bad = 0;
+  for (const auto& e : errors)
+    if (!e.empty()) {
+      message += "\n  " + e;
+      ++bad;
+    }
+  if (bad) throw DatasetError(std::to_string(bad) + " motion file(s) could not be read:" + message);
+  return motions;
+}
+
+}  // namespace emovae::motion

@@ -1,0 +1,55 @@
+#pragma once
+// The Bandai-Namco-Research-Motiondataset-1 folder: data/dataset-1_{content}_{style}_{id}.bvh
+// with a JSON side file {"content": i, "style": j} indexing cfg/content_label.txt and
+// cfg/style_label.txt. The label in the file name and the JSON must agree.
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "host/motion/bvh.h"
+
+namespace emovae::motion {
+
+class DatasetError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct MotionEntry {
+  std::filesystem::path bvh;
+  std::string content;  // e.g. "walk-back"
+  std::string style;    // e.g. "not-confident"
+  std::string id;       // e.g. "001"
+  std::string name() const { return content + "_" + style + "_" + id; }
+};
+
+struct DatasetIndex {
+  std::filesystem::path root;
+  std::vector<std::string> contents;  // cfg/content_label.txt, without the "dataset-1_" prefix
+  std::vector<std::string> styles;    // cfg/style_label.txt, likewise
+  std::vector<MotionEntry> motions;   // sorted by file name
+  std::vector<std::string> notes;     // things skipped on purpose (a JSON without its BVH)
+
+  std::vector<MotionEntry> select(const std::vector<std::string>& styles,
+                                  const std::vector<std::string>& contents = {}) const;
+};
+
+// --data DIR if given, else EMOVAE_DATA; throws a DatasetError saying where to get the data.
+std::filesystem::path data_root(const std::optional<std::string>& flag);
+
+// Reads cfg/ and the names and JSON of data/; every bad file is named in one error.
+DatasetIndex scan_dataset(const std::filesystem::path& root);
+
+// Parses the BVH files, in parallel; every bad file is named in one error.
+std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads = 0);
+
+// The paper's split: the content set is every `normal` motion, the style set every motion of
+// the four emotions.
+inline const std::vector<std::string>& paper_emotions() {
+  static const std::vector<std::string> emotions = {"angry", "happy", "sad", "tired"};
+  return emotions;
+}
+
+}  // namespace emovae::motion
