@@ -13,6 +13,7 @@ void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
 void add_commands(CLI::App& app) {
   add_devices_command(app);
   add_dataset_command(app);
+  add_train_commands(app);
 }
 
 }  // namespace emovae::cli

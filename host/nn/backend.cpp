@@ -208,8 +208,8 @@ void Backend::mse(const Tensor& y, const Tensor& target, float grad_scale, bool 
     check_tensor(op, name, *t);
     if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix (flatten groups first)");
   }
-  if (target.cols != y.cols || target.rows == 0 || y.rows % target.rows)
-    fail(op, "target must have y's columns and a row count dividing y's, got y " + both(y, target));
+  if (target.cols != y.cols || target.rows == 0)
+    fail(op, "target must have y's columns and at least one row, got y " + both(y, target));
   same_shape(op, "dy", dy, "y", y);
   if (sq_rows.rows != y.rows || sq_rows.cols != 1)
     fail(op, "sq_rows must be " + std::to_string(y.rows) + "x1, got " + sq_rows.shape());

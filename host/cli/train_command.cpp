@@ -1,0 +1,118 @@
+// emovae train / train-evaluator: train a model on the data set, with checkpoints and resume.
+#include <csignal>
+#include <cstdio>
+#include <unistd.h>
+
+#include "host/cli/commands.h"
+#include "host/motion/dataset.h"
+#include "host/run/trainer.h"
+
+namespace emovae::cli {
+namespace {
+
+struct TrainArgs {
+  std::optional<std::string> data;
+  std::string out;
+  std::optional<std::string> resume, log;
+  uint32_t epochs = 20, batch = 256, checkpoint_every = 5;
+  uint64_t seed = 1;
+  std::string objective = "mixed";
+  float learning_rate = 1e-4f, beta = 0.001f, alpha = 0.3f;
+  nn::BackendOptions backend;
+};
+
+std::string duration_text(double seconds) {
+  char buf[32];
+  if (seconds >= 3600) std::snprintf(buf, sizeof buf, "%dh%02dm", int(seconds / 3600), int(seconds / 60) % 60);
+  else if (seconds >= 60) std::snprintf(buf, sizeof buf, "%dm%02ds", int(seconds / 60), int(seconds) % 60);
+  else std::snprintf(buf, sizeof buf, "%.0fs", seconds);
+  return buf;
+}
+
+void run_training(const TrainArgs& a, model::ModelKind kind) {
+  auto root = motion::data_root(a.data);
+  auto index = motion::scan_dataset(root);
+  run::TrainingData data = run::load_training_data(index);
+  auto backend = nn::make_backend(a.backend);
+  model::ModelConfig config = kind == model::ModelKind::StyleVae ? model::ModelConfig{} : model::ModelConfig::evaluator();
+  config.learning_rate = a.learning_rate;
+  config.beta = a.beta;
+  config.alpha = a.alpha;
+  if (kind == model::ModelKind::StyleVae) config.objective = a.objective == "self" ? model::Objective::Self : model::Objective::Mixed;
+  if (a.resume) {
+    // The checkpoint's configuration rules; flags that disagree are an error, not a silent override.
+    model::ModelConfig stored = run::checkpoint_config(*a.resume);
+    std::string difference = config.difference(stored);
+    if (!difference.empty()) throw std::runtime_error(*a.resume + ": the checkpoint's model differs in " + difference);
+    config = stored;
+  }
+  model::Model model(*backend, config);
+  run::TrainOptions options;
+  options.epochs = a.epochs;
+  options.batch = a.batch;
+  options.seed = a.seed;
+  options.out = a.out;
+  if (a.resume) options.resume = *a.resume;
+  if (a.log) options.log = *a.log;
+  options.checkpoint_every = std::max(1u, a.checkpoint_every);
+  run::Trainer trainer(model, data, options);
+  std::fprintf(stderr, "%s on %s: %zu parameters, %llu pairs per epoch, batch %u, epochs %u..%u\n",
+               model::to_string(config.kind).c_str(), backend->describe().c_str(), model.parameters().count(),
+               (unsigned long long)run::pairs_per_epoch(data, config.kind), trainer.state().batch,
+               trainer.state().epoch + 1, a.epochs);
+
+  const bool terminal = ::isatty(STDERR_FILENO);
+  const uint64_t epoch_pairs = run::pairs_per_epoch(data, config.kind);
+  trainer.on_progress = [&](uint32_t epoch, double fraction, double pairs_per_second, const std::vector<float>& terms) {
+    if (!terminal) return;
+    double remaining = ((a.epochs - epoch) + (1 - fraction)) * double(epoch_pairs) / pairs_per_second;
+    std::fprintf(stderr, "\repoch %u/%u %3.0f%%  loss %.5f  %.0f pairs/s  ETA %s   ", epoch, a.epochs, fraction * 100,
+                 model::total_loss(config, terms), pairs_per_second, duration_text(remaining).c_str());
+  };
+  const auto names = model::loss_names(config);
+  trainer.on_epoch = [&](const run::EpochRecord& r) {
+    std::string terms;
+    for (size_t k = 0; k < names.size(); ++k) terms += " " + names[k] + " " + std::to_string(r.terms[k]);
+    double remaining = (a.epochs - r.epoch) * r.seconds;
+    std::fprintf(stderr, "%sepoch %u/%u  loss %.5f %s  %.0f pairs/s  %.1fs  ETA %s\n", terminal ? "\r" : "", r.epoch,
+                 a.epochs, r.total, terms.c_str(), r.pairs_per_second, r.seconds, duration_text(remaining).c_str());
+  };
+  std::signal(SIGINT, [](int) { run::Trainer::request_stop(); });
+  trainer.run();
+  std::signal(SIGINT, SIG_DFL);
+  if (trainer.interrupted())
+    std::fprintf(stderr, "\ninterrupted at step %llu: checkpoint saved to %s; continue with --resume %s\n",
+                 (unsigned long long)trainer.state().step, a.out.c_str(), a.out.c_str());
+  else
+    std::fprintf(stderr, "saved %s\n", a.out.c_str());
+}
+
+void add_train(CLI::App& app, const char* name, const char* description, model::ModelKind kind) {
+  auto* command = app.add_subcommand(name, description);
+  auto a = std::make_shared<TrainArgs>();
+  command->add_option("--data", a->data, "data set folder (default: EMOVAE_DATA)");
+  command->add_option("--out", a->out, "checkpoint to write (safetensors)")->required();
+  command->add_option("--epochs", a->epochs, "train until this many epochs are complete")->capture_default_str();
+  command->add_option("--batch", a->batch, "pairs per step")->capture_default_str()->check(CLI::Range(1u, 65536u));
+  command->add_option("--seed", a->seed, "seed of initialisation, shuffling and sampling")->capture_default_str();
+  command->add_option("--resume", a->resume, "continue from this checkpoint");
+  command->add_option("--log", a->log, "loss terms per epoch (CSV)");
+  command->add_option("--checkpoint-every", a->checkpoint_every, "epochs between checkpoints")->capture_default_str();
+  command->add_option("--lr", a->learning_rate, "Adam learning rate")->capture_default_str();
+  command->add_option("--beta", a->beta, "weight of the KL terms")->capture_default_str();
+  if (kind == model::ModelKind::StyleVae) {
+    command->add_option("--alpha", a->alpha, "AdaIN blend in the mixed objective")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
+    command->add_option("--objective", a->objective, "mixed (default) or self")->check(CLI::IsMember({"mixed", "self"}));
+  }
+  add_backend_options(*command, a->backend);
+  command->callback([a, kind] { run_training(*a, kind); });
+}
+
+}  // namespace
+
+void add_train_commands(CLI::App& app) {
+  add_train(app, "train", "Train the style-transfer VAE", model::ModelKind::StyleVae);
+  add_train(app, "train-evaluator", "Train the evaluator VAE (all frames of the data set)", model::ModelKind::Evaluator);
+}
+
+}  // namespace emovae::cli

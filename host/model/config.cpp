@@ -1,0 +1,75 @@
+#include "host/model/config.h"
+
+#include <stdexcept>
+
+namespace emovae::model {
+
+const std::vector<std::string>& emotion_names() {
+  static const std::vector<std::string> names = {"normal", "angry", "happy", "sad", "tired"};
+  return names;
+}
+
+uint32_t emotion_index(const std::string& name) {
+  const auto& names = emotion_names();
+  for (uint32_t i = 0; i < names.size(); ++i)
+    if (names[i] == name) return i;
+  throw std::invalid_argument("unknown emotion '" + name + "': expected normal, angry, happy, sad or tired");
+}
+
+ModelConfig ModelConfig::evaluator() {
+  ModelConfig c;
+  c.kind = ModelKind::Evaluator;
+  c.labels = 0;
+  c.objective = Objective::Self;
+  return c;
+}
+
+std::string to_string(ModelKind kind) { return kind == ModelKind::StyleVae ? "style-vae" : "evaluator"; }
+std::string to_string(Objective objective) { return objective == Objective::Mixed ? "mixed" : "self"; }
+
+nlohmann::json ModelConfig::to_json() const {
+  return {{"kind", to_string(kind)},   {"features", features}, {"labels", labels},
+          {"latent", latent},          {"hidden", hidden},     {"beta", beta},
+          {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
+          {"learning_rate", learning_rate}, {"objective", to_string(objective)}};
+}
+
+ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
+  ModelConfig c;
+  auto field = [&](const char* name) -> const nlohmann::json& {
+    if (!j.contains(name)) throw std::runtime_error(std::string("model config: field '") + name + "' is missing");
+    return j.at(name);
+  };
+  try {
+    std::string kind = field("kind").get<std::string>();
+    if (kind != "style-vae" && kind != "evaluator")
+      throw std::runtime_error("model config: field 'kind' is '" + kind + "', expected style-vae or evaluator");
+    c.kind = kind == "style-vae" ? ModelKind::StyleVae : ModelKind::Evaluator;
+    c.features = field("features").get<uint32_t>();
+    c.labels = field("labels").get<uint32_t>();
+    c.latent = field("latent").get<uint32_t>();
+    c.hidden = field("hidden").get<std::vector<uint32_t>>();
+    c.beta = field("beta").get<float>();
+    c.alpha = field("alpha").get<float>();
+    c.adain_epsilon = field("adain_epsilon").get<float>();
+    c.learning_rate = field("learning_rate").get<float>();
+    std::string objective = field("objective").get<std::string>();
+    if (objective != "mixed" && objective != "self")
+      throw std::runtime_error("model config: field 'objective' is '" + objective + "', expected mixed or self");
+    c.objective = objective == "mixed" ? Objective::Mixed : Objective::Self;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(std::string("model config: ") + e.what());
+  }
+  return c;
+}
+
+std::string ModelConfig::difference(const ModelConfig& o) const {
+  if (kind != o.kind) return "kind (" + to_string(kind) + " vs " + to_string(o.kind) + ")";
+  if (features != o.features) return "features (" + std::to_string(features) + " vs " + std::to_string(o.features) + ")";
+  if (labels != o.labels) return "labels (" + std::to_string(labels) + " vs " + std::to_string(o.labels) + ")";
+  if (latent != o.latent) return "latent (" + std::to_string(latent) + " vs " + std::to_string(o.latent) + ")";
+  if (hidden != o.hidden) return "hidden layer sizes (" + nlohmann::json(hidden).dump() + " vs " + nlohmann::json(o.hidden).dump() + ")";
+  return "";
+}
+
+}  // namespace emovae::model

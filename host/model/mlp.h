@@ -1,0 +1,41 @@
+#pragma once
+// A stack of fully connected layers, ReLU between them and an optional tanh at the end,
+// possibly `groups` stacks of one shape side by side (the content and the style encoder): each
+// layer of all groups is one batched dispatch. Records its forward and backward into the open
+// plan; owns the activations of one batch size.
+#include <string>
+#include <vector>
+
+#include "host/model/parameters.h"
+
+namespace emovae::model {
+
+struct MlpShape {
+  std::string name;               // parameter prefix, e.g. "encoders"
+  uint32_t groups = 1;
+  std::vector<uint32_t> sizes;    // input, hidden..., output
+  nn::Activation last = nn::Activation::None;
+};
+
+std::vector<ParameterSpec> mlp_parameters(const MlpShape& shape);
+
+class Mlp {
+ public:
+  Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows);
+
+  // input [groups, rows, sizes[0]] -> output() [groups, rows, sizes.back()].
+  void record_forward(const nn::Tensor& input);
+  // d_last: gradient of the loss with respect to the last layer's pre-activation. Writes every
+  // parameter gradient, and, when given, the gradient with respect to the input.
+  void record_backward(const nn::Tensor& input, const nn::Tensor& d_last, const nn::Tensor* d_input);
+  const nn::Tensor& output() const { return activations_.back(); }
+
+ private:
+  nn::Backend& backend_;
+  const ParameterSet& parameters_;
+  MlpShape shape_;
+  std::vector<nn::Tensor> activations_;  // outputs of each layer (after its activation)
+  std::vector<nn::Tensor> deltas_;       // gradients w.r.t. the pre-activations of layers 0..n-2
+};
+
+}  // namespace emovae::model

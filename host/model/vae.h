@@ -1,0 +1,73 @@
+#pragma once
+// The two models of the method, written once against nn::Backend:
+// - the style-transfer VAE: a content and a style encoder (one batched pair of stacks, groups
+//   0 and 1), a shared decoder, emotion one-hot conditioning, trained with the "mixed" or
+//   "self" objective of paper-notes;
+// - the evaluator VAE: one encoder, one decoder, no conditioning.
+// A TrainingStep records one whole step (forward, losses, backward, Adam) for one batch size,
+// twice: once per input set, so the host can fill one set while the device runs the other.
+#include <array>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "host/model/config.h"
+#include "host/model/mlp.h"
+#include "host/model/parameters.h"
+
+namespace emovae::model {
+
+class Model {
+ public:
+  Model(nn::Backend& backend, ModelConfig config);
+  nn::Backend& backend() const { return backend_; }
+  const ModelConfig& config() const { return config_; }
+  ParameterSet& parameters() { return parameters_; }
+  const ParameterSet& parameters() const { return parameters_; }
+  const MlpShape& encoder_shape() const { return encoder_; }
+  const MlpShape& decoder_shape() const { return decoder_; }
+  uint32_t encoder_groups() const { return encoder_.groups; }
+  uint32_t encoder_inputs() const { return config_.features + config_.labels; }
+  uint32_t decoder_inputs() const { return config_.latent + config_.labels; }
+
+ private:
+  nn::Backend& backend_;
+  ModelConfig config_;
+  MlpShape encoder_, decoder_;
+  ParameterSet parameters_;
+};
+
+// What the host writes before each replay.
+struct StepInputs {
+  nn::Tensor encoder_input;   // [groups, B, features + labels]: content (and style) frames with their one-hot
+  nn::Tensor decoder_labels;  // [decoder rows, 1]: the emotion index of each decoder row (style VAE)
+  nn::Tensor control;         // seed, step, learning rate, Adam corrections
+};
+
+class TrainingStep {
+ public:
+  TrainingStep(Model& model, uint32_t batch);
+  uint32_t batch() const { return batch_; }
+  StepInputs& inputs(int set) { return inputs_[set]; }
+  nn::PlanId plan(int set) const { return plans_[set]; }
+  const nn::Tensor& losses() const { return losses_; }  // loss_names(config) order
+  uint32_t decoder_rows() const { return decoder_rows_; }
+
+ private:
+  void record(int set);
+  Model& model_;
+  uint32_t batch_, decoder_rows_;
+  std::array<StepInputs, 2> inputs_;
+  std::array<nn::PlanId, 2> plans_{};
+  std::unique_ptr<Mlp> encoder_, decoder_;
+  nn::Tensor stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_, d_output_, sq_rows_, losses_;
+};
+
+// The loss terms a training step reports: the mean reconstruction MSE of each decoder block,
+// then the batch-mean KL of each encoder.
+std::vector<std::string> loss_names(const ModelConfig& config);
+
+// Total training loss from the loss terms: reconstructions + beta * KLs.
+float total_loss(const ModelConfig& config, const std::vector<float>& terms);
+
+}  // namespace emovae::model

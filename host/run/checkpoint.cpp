@@ -1,0 +1,116 @@
+#include "host/run/checkpoint.h"
+
+#include <nlohmann/json.hpp>
+
+#include "host/run/safetensors.h"
+
+namespace emovae::run {
+namespace {
+
+// Biases are vectors; stacked encoders get a leading group dimension.
+std::vector<int64_t> shape_of(const model::ParameterSpec& s) {
+  std::vector<int64_t> shape;
+  if (s.groups > 1) shape.push_back(s.groups);
+  if (s.rows > 1) shape.push_back(s.rows);
+  shape.push_back(s.cols);
+  return shape;
+}
+
+std::string shape_text(const std::vector<int64_t>& shape) { return nlohmann::json(shape).dump(); }
+
+}  // namespace
+
+void save_checkpoint(const std::filesystem::path& path, const model::Model& model, const TrainingState& state) {
+  SafetensorsFile file;
+  file.metadata = {{"format", "emovae"},
+                   {"kind", model::to_string(model.config().kind)},
+                   {"config", model.config().to_json().dump()},
+                   {"training", nlohmann::json{{"step", state.step},
+                                               {"epoch", state.epoch},
+                                               {"batch_in_epoch", state.batch_in_epoch},
+                                               {"seed", state.seed},
+                                               {"batch", state.batch},
+                                               {"total_epochs", state.total_epochs}}
+                                    .dump()}};
+  const auto& params = model.parameters();
+  auto values = params.read(model::ParameterSet::Slot::Value);
+  auto m = params.read(model::ParameterSet::Slot::AdamM);
+  auto v = params.read(model::ParameterSet::Slot::AdamV);
+  for (const auto& spec : params.specs()) {
+    auto shape = shape_of(spec);
+    file.tensors[spec.name] = {shape, std::move(values[spec.name])};
+    file.tensors["adam_m." + spec.name] = {shape, std::move(m[spec.name])};
+    file.tensors["adam_v." + spec.name] = {shape, std::move(v[spec.name])};
+  }
+  write_safetensors(path, file);
+}
+
+namespace {
+model::ModelConfig config_of(const SafetensorsFile& file, const std::filesystem::path& path) {
+  auto it = file.metadata.find("format");
+  if (it == file.metadata.end() || it->second != "emovae")
+    throw SafetensorsError(path.string() + ": not an emovae checkpoint (no __metadata__.format = emovae)");
+  auto config = file.metadata.find("config");
+  if (config == file.metadata.end()) throw SafetensorsError(path.string() + ": the checkpoint has no config");
+  try {
+    return model::ModelConfig::from_json(nlohmann::json::parse(config->second));
+  } catch (const std::exception& e) {
+    throw SafetensorsError(path.string() + ": " + e.what());
+  }
+}
+}  // namespace
+
+model::ModelConfig checkpoint_config(const std::filesystem::path& path) {
+  return config_of(read_safetensors(path), path);
+}
+
+TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& model) {
+  SafetensorsFile file = read_safetensors(path);
+  model::ModelConfig stored = config_of(file, path);
+  std::string difference = model.config().difference(stored);
+  if (!difference.empty())
+    throw SafetensorsError(path.string() + ": the checkpoint's model differs in " + difference +
+                           " (this model vs the checkpoint)");
+  std::map<std::string, std::vector<float>> values, m, v;
+  bool has_adam = true;
+  for (const auto& spec : model.parameters().specs()) {
+    auto expected = shape_of(spec);
+    auto take = [&](const std::string& name, std::map<std::string, std::vector<float>>& into, bool required) {
+      auto it = file.tensors.find(name);
+      if (it == file.tensors.end()) {
+        if (required) throw SafetensorsError(path.string() + ": tensor '" + name + "' is missing");
+        return false;
+      }
+      if (it->second.shape != expected)
+        throw SafetensorsError(path.string() + ": tensor '" + name + "' has shape " + shape_text(it->second.shape) +
+                               ", expected " + shape_text(expected));
+      into[spec.name] = std::move(it->second.values);
+      return true;
+    };
+    take(spec.name, values, true);
+    has_adam = take("adam_m." + spec.name, m, false) && take("adam_v." + spec.name, v, false) && has_adam;
+  }
+  model.parameters().write(model::ParameterSet::Slot::Value, values);
+  if (has_adam) {
+    model.parameters().write(model::ParameterSet::Slot::AdamM, m);
+    model.parameters().write(model::ParameterSet::Slot::AdamV, v);
+  }
+  TrainingState state;
+  state.has_adam = has_adam;
+  if (auto it = file.metadata.find("training"); it != file.metadata.end()) {
+    try {
+      auto t = nlohmann::json::parse(it->second);
+      state.step = t.at("step").get<uint64_t>();
+      state.epoch = t.at("epoch").get<uint32_t>();
+      state.batch_in_epoch = t.at("batch_in_epoch").get<uint32_t>();
+      state.seed = t.at("seed").get<uint64_t>();
+      state.batch = t.at("batch").get<uint32_t>();
+      state.total_epochs = t.at("total_epochs").get<uint32_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw SafetensorsError(path.string() + ": __metadata__.training is malformed: " + e.what());
+    }
+  }
+  return state;
+}
+
+}  // namespace emovae::run

@@ -1,0 +1,32 @@
+#pragma once
+// A model checkpoint: weights, Adam moments, where training stands, and the model's
+// configuration, in one safetensors file. Parameters keep their names ("decoder.fc0.weight");
+// Adam's moments are "adam_m.NAME" and "adam_v.NAME". The content/style encoders are stored
+// stacked as "encoders.*" with the first index 0 = content, 1 = style.
+#include <filesystem>
+
+#include "host/model/vae.h"
+
+namespace emovae::run {
+
+// Where a training run stands; saved with every checkpoint.
+struct TrainingState {
+  uint64_t step = 0;            // optimizer steps done
+  uint32_t epoch = 0;           // epochs completed, plus...
+  uint32_t batch_in_epoch = 0;  // ...batches done of the next one
+  uint64_t seed = 0;
+  uint32_t batch = 256;
+  uint32_t total_epochs = 0;
+  bool has_adam = true;
+};
+
+void save_checkpoint(const std::filesystem::path& path, const model::Model& model, const TrainingState& state);
+
+// The configuration stored in a checkpoint, to build a matching model.
+model::ModelConfig checkpoint_config(const std::filesystem::path& path);
+
+// Loads weights (and Adam moments) into `model`; refuses a checkpoint of another kind, another
+// configuration or other tensor shapes, saying which.
+TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& model);
+
+}  // namespace emovae::run

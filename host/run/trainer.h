@@ -1,0 +1,87 @@
+#pragma once
+// The training loop: batches of each epoch replayed through a recorded TrainingStep (one per
+// batch size in use), the next batch's upload overlapping the current step, losses checked for
+// NaN/inf after every step, checkpoints every few epochs, at the end and on interruption, and
+// a loss CSV per epoch.
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+
+#include "host/model/vae.h"
+#include "host/run/checkpoint.h"
+#include "host/run/training_data.h"
+
+namespace emovae::run {
+
+struct TrainOptions {
+  uint32_t epochs = 20;          // train until this many epochs are complete
+  uint32_t batch = 256;
+  uint64_t seed = 1;
+  std::filesystem::path out;     // checkpoint path
+  std::optional<std::filesystem::path> resume;
+  std::optional<std::filesystem::path> log;  // loss CSV
+  uint32_t checkpoint_every = 5;  // epochs
+  uint64_t max_steps = 0;         // stop (with a checkpoint) after this many steps in this run; 0: no limit
+};
+
+struct EpochRecord {
+  uint32_t epoch = 0;  // 1-based: the epoch just completed
+  uint64_t step = 0;
+  std::vector<float> terms;  // mean of each loss term over the epoch's pairs
+  float total = 0;
+  double pairs_per_second = 0;
+  double seconds = 0;
+};
+
+struct StepRecord {
+  uint64_t step;
+  std::vector<float> terms;
+};
+
+class TrainingError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class Trainer {
+ public:
+  Trainer(model::Model& model, const TrainingData& data, TrainOptions options);
+  ~Trainer();
+
+  // Runs to options.epochs (or until stop() or max_steps); returns the epochs this run did.
+  std::vector<EpochRecord> run();
+  // Every step's loss terms (for the equivalence tests), when asked before run().
+  void record_steps(bool on) { record_steps_ = on; }
+  const std::vector<StepRecord>& steps() const { return step_records_; }
+  const TrainingState& state() const { return state_; }
+  bool interrupted() const { return interrupted_; }
+
+  // Called on each epoch's end, and with progress within an epoch (fraction, pairs/s).
+  std::function<void(const EpochRecord&)> on_epoch;
+  std::function<void(uint32_t epoch, double fraction, double pairs_per_second, const std::vector<float>& terms)> on_progress;
+
+  // Asks a running trainer to stop after the current step (signal-safe).
+  static void request_stop();
+
+ private:
+  model::TrainingStep& step_for(uint32_t rows);
+  void fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step);
+  void save();
+  void write_log() const;
+
+  model::Model& model_;
+  const TrainingData& data_;
+  TrainOptions options_;
+  TrainingState state_;
+  std::map<uint32_t, std::unique_ptr<model::TrainingStep>> steps_;
+  std::vector<EpochRecord> log_rows_;
+  std::vector<StepRecord> step_records_;
+  bool record_steps_ = false;
+  bool interrupted_ = false;
+  std::vector<float> scratch_;
+};
+
+}  // namespace emovae::run
