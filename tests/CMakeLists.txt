@@ -31,3 +31,9 @@ target_compile_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE} -O1)
 target_link_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE})
 target_link_libraries(motion_fuzz_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main)
 gtest_discover_tests(motion_fuzz_test DISCOVERY_TIMEOUT 60)
+emovae_test(training_test emovae_model)
+
+# Ctrl-C during `emovae train` saves a checkpoint and exits 0; --resume then finishes the run.
+add_test(NAME TrainInterruptedByCtrlCResumes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/train_interrupt_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)

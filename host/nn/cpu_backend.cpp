@@ -1,6 +1,7 @@
 #include "host/nn/cpu_backend.h"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -48,10 +49,25 @@ ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps)
   return {mean, std::sqrt(sq / float(t.rows) + eps)};
 }
 
+// Runs task(g, first, count) over every group and a fixed partition of `rows` into one
+// contiguous block per thread. Eigen's own multi-threaded GEMM gives results that vary from run
+// to run; single-threaded Eigen on fixed blocks is deterministic for a given thread count.
+template <class Task>
+void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
+  const uint32_t blocks = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(threads), (rows + 7) / 8));
+  const uint32_t per_block = (rows + blocks - 1) / blocks;
+  const int tasks = int(groups * blocks);
+#pragma omp parallel for num_threads(threads) schedule(static) if (tasks > 1)
+  for (int t = 0; t < tasks; ++t) {
+    const uint32_t g = uint32_t(t) / blocks, first = (uint32_t(t) % blocks) * per_block;
+    if (first < rows) task(g, first, std::min(per_block, rows - first));
+  }
+}
+
 }  // namespace
 
 CpuBackend::CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_num_procs()) {
-  Eigen::setNbThreads(threads_);
+  Eigen::setNbThreads(1);  // parallelism comes from parallel_blocks
 }
 
 std::string CpuBackend::describe() const {
@@ -101,13 +117,13 @@ void CpuBackend::submit(PlanId plan) {
 
 void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
   recording_.push_back([=, this] {
-    for (uint32_t g = 0; g < x.groups; ++g) {
-      View Y = view(data(y), y, g);
-      Y.noalias() = view(data(x), x, g) * view(data(w), w, g).transpose();
+    parallel_blocks(threads_, x.groups, x.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+      auto Y = view(data(y), y, g).middleRows(first, count);
+      Y.noalias() = view(data(x), x, g).middleRows(first, count) * view(data(w), w, g).transpose();
       Y.rowwise() += view(data(b), b, g).row(0);
       if (act == Activation::Relu) Y = Y.cwiseMax(0.0f);
       if (act == Activation::Tanh) Y = Y.array().tanh();
-    }
+    });
   });
 }
 
@@ -116,21 +132,22 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
   std::optional<Tensor> mask;
   if (relu_output) mask = *relu_output;
   recording_.push_back([=, this] {
-    for (uint32_t g = 0; g < dy.groups; ++g) {
-      View DX = view(data(dx), dx, g);
-      DX.noalias() = view(data(dy), dy, g) * view(data(w), w, g);
-      if (mask) DX = (view(data(*mask), *mask, g).array() > 0.0f).select(DX, 0.0f);
-    }
+    parallel_blocks(threads_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+      auto DX = view(data(dx), dx, g).middleRows(first, count);
+      DX.noalias() = view(data(dy), dy, g).middleRows(first, count) * view(data(w), w, g);
+      if (mask) DX = (view(data(*mask), *mask, g).middleRows(first, count).array() > 0.0f).select(DX, 0.0f);
+    });
   });
 }
 
 void CpuBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) {
   recording_.push_back([=, this] {
-    for (uint32_t g = 0; g < dy.groups; ++g) {
-      View DY = view(data(dy), dy, g);
-      view(data(dw), dw, g).noalias() = DY.transpose() * view(data(x), x, g);
-      view(data(db), db, g).row(0) = DY.colwise().sum();
-    }
+    // Blocks of dW's rows: the output features, i.e. columns of dY.
+    parallel_blocks(threads_, dy.groups, dw.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+      auto DY = view(data(dy), dy, g).middleCols(first, count);
+      view(data(dw), dw, g).middleRows(first, count).noalias() = DY.transpose() * view(data(x), x, g);
+      view(data(db), db, g).row(0).segment(first, count) = DY.colwise().sum();
+    });
   });
 }
 

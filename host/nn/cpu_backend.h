@@ -1,6 +1,7 @@
 #pragma once
 // The reference backend: every op in plain Eigen on the host. A plan is the list of recorded
 // closures, run in order.
+#include <Eigen/Core>
 #include <functional>
 
 #include "host/nn/backend.h"
@@ -44,7 +45,10 @@ class CpuBackend final : public Backend {
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }
 
  private:
-  std::vector<std::vector<float>> buffers_;
+  // 64-byte aligned: Eigen's small products peel elements until aligned, so an unaligned base
+  // would make results depend on where the allocator put each buffer.
+  using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
+  std::vector<AlignedFloats> buffers_;
   std::vector<std::function<void()>> recording_;
   std::vector<std::vector<std::function<void()>>> plans_;
   int threads_;

@@ -30,7 +30,9 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
                                                {"batch_in_epoch", state.batch_in_epoch},
                                                {"seed", state.seed},
                                                {"batch", state.batch},
-                                               {"total_epochs", state.total_epochs}}
+                                               {"total_epochs", state.total_epochs},
+                                               {"epoch_sums", state.epoch_sums},
+                                               {"epoch_pairs", state.epoch_pairs}}
                                     .dump()}};
   const auto& params = model.parameters();
   auto values = params.read(model::ParameterSet::Slot::Value);
@@ -106,6 +108,8 @@ TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& m
       state.seed = t.at("seed").get<uint64_t>();
       state.batch = t.at("batch").get<uint32_t>();
       state.total_epochs = t.at("total_epochs").get<uint32_t>();
+      state.epoch_sums = t.at("epoch_sums").get<std::vector<double>>();
+      state.epoch_pairs = t.at("epoch_pairs").get<uint64_t>();
     } catch (const nlohmann::json::exception& e) {
       throw SafetensorsError(path.string() + ": __metadata__.training is malformed: " + e.what());
     }

@@ -17,6 +17,10 @@ struct TrainingState {
   uint64_t seed = 0;
   uint32_t batch = 256;
   uint32_t total_epochs = 0;
+  // The loss sums and pairs of the batches done in the current epoch, so that an epoch split by
+  // an interruption reports the same means as one run straight through.
+  std::vector<double> epoch_sums;
+  uint64_t epoch_pairs = 0;
   bool has_adam = true;
 };
 

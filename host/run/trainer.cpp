@@ -115,8 +115,13 @@ std::vector<EpochRecord> Trainer::run() {
   while (state_.epoch < options_.epochs && !interrupted_) {
     const auto batches = epoch_batches(data_, c.kind, options_.batch, options_.seed, state_.epoch);
     const auto epoch_start = Clock::now();
-    std::vector<double> sums(term_count, 0.0);
-    uint64_t pairs = 0;
+    std::vector<double>& sums = state_.epoch_sums;
+    uint64_t& pairs = state_.epoch_pairs;
+    if (state_.batch_in_epoch == 0 || sums.size() != term_count) {
+      sums.assign(term_count, 0.0);
+      pairs = 0;
+    }
+    const uint64_t pairs_before = pairs;  // done before a resume: not part of this run's speed
     size_t index = state_.batch_in_epoch;
     int set = 0;
     if (index < batches.size()) fill_inputs(step_for(uint32_t(batches[index].style_rows.size())), set, batches[index], state_.step);
@@ -145,7 +150,7 @@ std::vector<EpochRecord> Trainer::run() {
       if (on_progress && pairs) {
         std::vector<float> means(term_count);
         for (size_t k = 0; k < term_count; ++k) means[k] = float(sums[k] / double(pairs));
-        on_progress(state_.epoch + 1, double(index + 1) / double(batches.size()), double(pairs) / elapsed, means);
+        on_progress(state_.epoch + 1, double(index + 1) / double(batches.size()), double(pairs - pairs_before) / elapsed, means);
       }
       if (g_stop || (options_.max_steps && state_.step - run_start_step >= options_.max_steps)) {
         interrupted_ = index + 1 < batches.size();
@@ -159,9 +164,11 @@ std::vector<EpochRecord> Trainer::run() {
     for (double s : sums) record.terms.push_back(float(pairs ? s / double(pairs) : 0.0));
     record.total = model::total_loss(c, record.terms);
     record.seconds = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-    record.pairs_per_second = double(pairs) / record.seconds;
+    record.pairs_per_second = double(pairs - pairs_before) / record.seconds;
     ++state_.epoch;
     state_.batch_in_epoch = 0;
+    sums.assign(term_count, 0.0);
+    pairs = 0;
     log_rows_.push_back(record);
     done.push_back(record);
     if (on_epoch) on_epoch(record);

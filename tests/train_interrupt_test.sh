@@ -1,0 +1,26 @@
+#!/bin/sh
+# emovae train, interrupted by SIGINT (as Ctrl-C sends it), then resumed.
+emovae="$1"
+if [ -z "$EMOVAE_DATA" ] || [ ! -d "$EMOVAE_DATA/data" ]; then
+  echo "EMOVAE_DATA does not point at the data set: skipped"
+  exit 77
+fi
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+"$emovae" train --backend cpu --epochs 400 --batch 64 --out "$dir/m.safetensors" --log "$dir/loss.csv" \
+  >"$dir/out.txt" 2>&1 &
+pid=$!
+sleep 4
+kill -INT $pid
+wait $pid
+rc=$?
+cat "$dir/out.txt"
+[ $rc -eq 0 ] || { echo "FAIL: exit code $rc after SIGINT"; exit 1; }
+grep -q "interrupted at step" "$dir/out.txt" || { echo "FAIL: no interruption message"; exit 1; }
+[ -f "$dir/m.safetensors" ] || { echo "FAIL: no checkpoint"; exit 1; }
+ls "$dir" | grep -q tmp && { echo "FAIL: a temporary file was left"; exit 1; }
+done_epochs=$(($(wc -l <"$dir/loss.csv") - 1))
+"$emovae" train --backend cpu --epochs $((done_epochs + 1)) --batch 64 --resume "$dir/m.safetensors" \
+  --out "$dir/m.safetensors" --log "$dir/loss.csv" || { echo "FAIL: resume"; exit 1; }
+[ $(($(wc -l <"$dir/loss.csv") - 1)) -eq $((done_epochs + 1)) ] || { echo "FAIL: resumed log"; exit 1; }
+echo "interrupted after $done_epochs epochs, resumed to $((done_epochs + 1))"
