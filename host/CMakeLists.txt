@@ -16,5 +16,5 @@ add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.
             run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/trainer.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
-add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp)
+add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp)
 target_link_libraries(emovae PRIVATE emovae_model CLI11::CLI11)

@@ -14,5 +14,6 @@ void add_backend_options(CLI::App& command, nn::BackendOptions& options);
 void add_devices_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);
 void add_train_commands(CLI::App& app);
+void add_bench_command(CLI::App& app);
 
 }  // namespace emovae::cli

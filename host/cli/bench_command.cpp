@@ -1,0 +1,109 @@
+// emovae bench train: pairs per second of the whole training step (forward, losses, backward,
+// Adam: one submit per batch) for batch 64, 256 and 1024 on each backend, in one run, as a
+// table; with the fixed cost of the step's dispatches on the Vulkan backend.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <random>
+
+#include "host/cli/commands.h"
+#include "host/model/vae.h"
+
+namespace emovae::cli {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+struct StepTiming {
+  double wall_ms, device_ms;
+  size_t dispatches, barriers;
+};
+
+StepTiming time_step(nn::Backend& backend, uint32_t batch, int repeats) {
+  model::Model model(backend, model::ModelConfig{});
+  model.parameters().initialize(1);
+  model::TrainingStep step(model, batch);
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  for (int set = 0; set < 2; ++set) {
+    auto& in = step.inputs(set);
+    std::vector<float> x(in.encoder_input.elements());
+    for (auto& v : x) v = u(rng);
+    backend.write(in.encoder_input, x);
+    backend.write(in.decoder_labels, std::vector<float>(in.decoder_labels.elements(), 1.0f));
+    backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
+  }
+  for (int i = 0; i < 3; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
+  std::vector<double> wall, device;
+  for (int i = 0; i < repeats; ++i) {
+    auto start = Clock::now();
+    backend.run(step.plan(i % 2));
+    wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
+    device.push_back(backend.stats(step.plan(i % 2)).device_ms);
+  }
+  auto stats = backend.stats(step.plan(0));
+  return {median(wall), median(device), stats.dispatches, stats.barriers};
+}
+
+// Device time of one trivial dispatch inside a command buffer, from a plan of many.
+double dispatch_overhead_ms(nn::Backend& backend) {
+  nn::Tensor v = backend.alloc(4, 1), o = backend.alloc(1, 1);
+  backend.begin_plan();
+  const int count = 200;
+  for (int i = 0; i < count; ++i) backend.segment_sums(v.row_range(0, 1), 1, 1.0f, o);
+  auto plan = backend.end_plan();
+  std::vector<double> ms;
+  for (int i = 0; i < 10; ++i) {
+    backend.run(plan);
+    ms.push_back(backend.stats(plan).device_ms / count);
+  }
+  return median(ms);
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto* bench = app.add_subcommand("bench", "Benchmarks");
+  bench->require_subcommand(1);
+  auto* train = bench->add_subcommand("train", "Pairs per second of the training step, both backends, batch 64/256/1024");
+  auto options = std::make_shared<nn::BackendOptions>();
+  auto repeats = std::make_shared<int>(15);
+  auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
+  // cpu first: lavapipe leaves worker threads behind that slow an Eigen run after it.
+  train->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
+  train->add_option("--device", options->device, "Vulkan device index or name substring");
+  train->add_option("--repeats", *repeats, "timed steps per row (the median is reported)");
+  train->callback([options, repeats, kinds] {
+    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | barriers | dispatch cost |\n"
+                "|---|---|---|---|---|---|---|---|\n");
+    for (const std::string& kind : *kinds) {
+      nn::BackendOptions o = *options;
+      o.kind = kind;
+      auto backend = nn::make_backend(o);
+      std::fprintf(stderr, "%s\n", backend->describe().c_str());
+      const double per_dispatch = kind == "vulkan" ? dispatch_overhead_ms(*backend) : 0.0;
+      for (uint32_t batch : {64u, 256u, 1024u}) {
+        StepTiming t = time_step(*backend, batch, *repeats);
+        std::string cost = "-";
+        if (kind == "vulkan") {
+          char buf[64];
+          std::snprintf(buf, sizeof buf, "%zu x %.3f ms = %.1f%% of the step", t.dispatches, per_dispatch,
+                        100.0 * t.dispatches * per_dispatch / t.wall_ms);
+          cost = buf;
+        }
+        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %s |\n", kind.c_str(), batch, batch / t.wall_ms * 1e3,
+                    t.wall_ms, t.device_ms, t.dispatches, t.barriers, cost.c_str());
+        std::fflush(stdout);
+      }
+    }
+    std::printf("\none submit per step (the whole step is one recorded command buffer); dispatch cost: device time of "
+                "a trivial dispatch inside a command buffer, times the step's dispatches\n");
+  });
+}
+
+}  // namespace emovae::cli
