@@ -13,8 +13,8 @@ target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. $
 target_link_libraries(emovae_motion PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/vae.cpp
-            run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/trainer.cpp)
+            model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
-add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp)
+add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp)
 target_link_libraries(emovae PRIVATE emovae_model CLI11::CLI11)

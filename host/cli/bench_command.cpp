@@ -70,6 +70,7 @@ double dispatch_overhead_ms(nn::Backend& backend) {
 void add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "Benchmarks");
   bench->require_subcommand(1);
+  add_bench_generate(*bench);
   auto* train = bench->add_subcommand("train", "Pairs per second of the training step, both backends, batch 64/256/1024");
   auto options = std::make_shared<nn::BackendOptions>();
   auto repeats = std::make_shared<int>(15);

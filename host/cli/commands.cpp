@@ -15,6 +15,7 @@ void add_commands(CLI::App& app) {
   add_dataset_command(app);
   add_train_commands(app);
   add_bench_command(app);
+  add_generate_command(app);
 }
 
 }  // namespace emovae::cli

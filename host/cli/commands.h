@@ -15,5 +15,7 @@ void add_devices_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);
 void add_train_commands(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_generate_command(CLI::App& app);
+void add_bench_generate(CLI::App& bench);
 
 }  // namespace emovae::cli

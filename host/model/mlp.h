@@ -15,6 +15,7 @@ struct MlpShape {
   uint32_t groups = 1;
   std::vector<uint32_t> sizes;    // input, hidden..., output
   nn::Activation last = nn::Activation::None;
+  int only_group = -1;            // >= 0: run that one group of stacked parameters (inference)
 };
 
 std::vector<ParameterSpec> mlp_parameters(const MlpShape& shape);
@@ -31,6 +32,8 @@ class Mlp {
   const nn::Tensor& output() const { return activations_.back(); }
 
  private:
+  nn::Tensor weight_value(size_t layer) const;
+  nn::Tensor bias_value(size_t layer) const;
   nn::Backend& backend_;
   const ParameterSet& parameters_;
   MlpShape shape_;

@@ -3,6 +3,7 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "host/run/atomic_file.h"
@@ -27,6 +28,28 @@ bool Skeleton::same_layout(const Skeleton& other) const {
         joints[i].channels != other.joints[i].channels)
       return false;
   return true;
+}
+
+std::string Skeleton::signature() const {
+  nlohmann::json joints_json = nlohmann::json::array();
+  for (const Joint& j : joints) {
+    nlohmann::json channels_json = nlohmann::json::array();
+    for (Channel c : j.channels) channels_json.push_back(channel_name(c));
+    joints_json.push_back({{"name", j.name}, {"parent", j.parent}, {"channels", channels_json}});
+  }
+  return joints_json.dump();
+}
+
+std::string Skeleton::difference_from(const std::string& expected_text) const {
+  nlohmann::json expected = nlohmann::json::parse(expected_text, nullptr, false);
+  nlohmann::json actual = nlohmann::json::parse(signature());
+  if (!expected.is_array()) return "the model's skeleton description is unreadable";
+  if (expected.size() != actual.size())
+    return std::to_string(actual.size()) + " joints, the model expects " + std::to_string(expected.size());
+  for (size_t i = 0; i < actual.size(); ++i)
+    if (actual[i] != expected[i])
+      return "joint " + std::to_string(i) + " is " + actual[i].dump() + ", the model expects " + expected[i].dump();
+  return "";
 }
 
 namespace {

@@ -31,6 +31,10 @@ struct Skeleton {
   size_t channel_count() const;
   // Same joint names, parents and channels (offsets may differ): frames are interchangeable.
   bool same_layout(const Skeleton& other) const;
+  // Joint names, parents and channels as JSON text: what a model trained on this skeleton expects.
+  std::string signature() const;
+  // Empty when `signature` (from signature()) describes this layout, else the first difference.
+  std::string difference_from(const std::string& signature) const;
 };
 
 struct Motion {

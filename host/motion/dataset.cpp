@@ -37,7 +37,9 @@ std::vector<std::string> read_labels(const fs::path& path) {
 
 // "dataset-1_walk-back_not-confident_001.bvh" -> content, style, id. Labels hold hyphens, never
 // underscores, so the name splits into exactly four parts at its underscores.
-std::optional<MotionEntry> parse_name(const fs::path& path) {
+}  // namespace
+
+std::optional<MotionEntry> parse_motion_name(const fs::path& path) {
   std::string stem = path.stem().string();
   if (stem.rfind(kPrefix, 0) != 0) return std::nullopt;
   std::vector<std::string> parts;
@@ -47,6 +49,8 @@ std::optional<MotionEntry> parse_name(const fs::path& path) {
   if (parts.size() != 3 || parts[0].empty() || parts[1].empty() || parts[2].empty()) return std::nullopt;
   return MotionEntry{path, parts[0], parts[1], parts[2]};
 }
+
+namespace {
 
 int json_index(const nlohmann::json& json, const char* field, size_t limit, const fs::path& path,
                const char* list) {
@@ -89,7 +93,7 @@ DatasetIndex scan_dataset(const fs::path& root) {
 
   std::vector<std::string> problems;
   for (const fs::path& path : bvh_files) {
-    auto entry = parse_name(path);
+    auto entry = parse_motion_name(path);
     if (!entry) {
       problems.push_back(path.string() + ": the name does not follow dataset-1_{content}_{style}_{id}.bvh");
       continue;

@@ -36,6 +36,9 @@ struct DatasetIndex {
                                   const std::vector<std::string>& contents = {}) const;
 };
 
+// content, style and id from a data set file name, when it follows the scheme.
+std::optional<MotionEntry> parse_motion_name(const std::filesystem::path& path);
+
 // --data DIR if given, else EMOVAE_DATA; throws a DatasetError saying where to get the data.
 std::filesystem::path data_root(const std::optional<std::string>& flag);
 

@@ -25,6 +25,7 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
   file.metadata = {{"format", "emovae"},
                    {"kind", model::to_string(model.config().kind)},
                    {"config", model.config().to_json().dump()},
+                   {"skeleton", state.skeleton},
                    {"training", nlohmann::json{{"step", state.step},
                                                {"epoch", state.epoch},
                                                {"batch_in_epoch", state.batch_in_epoch},
@@ -99,6 +100,7 @@ TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& m
   }
   TrainingState state;
   state.has_adam = has_adam;
+  if (auto it = file.metadata.find("skeleton"); it != file.metadata.end()) state.skeleton = it->second;
   if (auto it = file.metadata.find("training"); it != file.metadata.end()) {
     try {
       auto t = nlohmann::json::parse(it->second);

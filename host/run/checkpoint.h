@@ -21,6 +21,7 @@ struct TrainingState {
   // an interruption reports the same means as one run straight through.
   std::vector<double> epoch_sums;
   uint64_t epoch_pairs = 0;
+  std::string skeleton;  // Skeleton::signature() of the training motions
   bool has_adam = true;
 };
 

@@ -58,6 +58,7 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
     state_.batch = options_.batch;
   }
   state_.total_epochs = options_.epochs;
+  state_.skeleton = data.skeleton;
   if (options_.log && options_.resume)
     log_rows_ = read_log(*options_.log, state_.epoch, model::loss_names(model.config()).size());
   g_stop = false;

@@ -22,6 +22,7 @@ TrainingData load_training_data(const motion::DatasetIndex& index) {
   const motion::Skeleton& reference = motions[0].skeleton;
   const motion::FeatureLayout layout = motion::feature_layout(reference);
   data.feature_count = static_cast<uint32_t>(layout.feature_count());
+  data.skeleton = reference.signature();
   for (size_t i = 0; i < motions.size(); ++i) {
     if (!motions[i].skeleton.same_layout(reference))
       throw std::runtime_error(index.motions[i].bvh.string() + ": its skeleton differs from " +

@@ -16,6 +16,7 @@ struct FrameSet {
 
 struct TrainingData {
   uint32_t feature_count = 0;
+  std::string skeleton;             // Skeleton::signature() of the motions (empty for synthetic data)
   FrameSet content;                 // every `normal` frame (the style VAE's content set)
   std::vector<FrameSet> emotions;   // by emotion index: the style set (indices 1..4)
   FrameSet all;                     // every frame of the data set (the evaluator)

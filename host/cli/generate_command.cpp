@@ -1,0 +1,204 @@
+// emovae generate: one content/style pair, a batch plan CSV, or the paper's table workload.
+// emovae bench generate: generated frames per second per backend.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "host/cli/commands.h"
+#include "host/run/atomic_file.h"
+#include "host/run/checkpoint.h"
+#include "host/run/workloads.h"
+
+namespace emovae::cli {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct GenerateArgs {
+  std::string model_path, content, style, emotion, out, plan, out_dir;
+  std::optional<std::string> data;
+  bool table = false, sample = false;
+  float alpha = 0.3f;
+  uint64_t seed = 1;
+  nn::BackendOptions backend;
+};
+
+uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where) {
+  if (!given.empty()) return model::emotion_index(given);
+  if (auto e = run::emotion_from_name(path)) return *e;
+  throw std::runtime_error(where + ": the emotion of " + path +
+                           " cannot be told from its name (dataset-1_{content}_{style}_{id}.bvh with style angry, "
+                           "happy, sad, tired or normal): give --emotion");
+}
+
+// plan.csv: a header naming the columns content and style, optionally emotion, alpha and out;
+// relative paths are relative to the CSV's folder.
+std::vector<run::GenerationJob> read_plan(const fs::path& path, const fs::path& out_dir, float default_alpha) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open the batch plan");
+  auto split = [](const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) {
+      while (!cell.empty() && std::isspace(static_cast<unsigned char>(cell.back()))) cell.pop_back();
+      cells.push_back(cell);
+    }
+    return cells;
+  };
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(path.string() + ":1: expected a header line");
+  auto header = split(line);
+  auto column = [&](const std::string& name) {
+    for (size_t i = 0; i < header.size(); ++i)
+      if (header[i] == name) return int(i);
+    return -1;
+  };
+  const int content = column("content"), style = column("style"), emotion = column("emotion"), alpha = column("alpha"),
+            out = column("out");
+  if (content < 0 || style < 0) throw std::runtime_error(path.string() + ":1: the header must name columns content and style");
+  std::vector<run::GenerationJob> jobs;
+  const fs::path base = path.parent_path();
+  for (size_t number = 2; std::getline(in, line); ++number) {
+    if (line.empty()) continue;
+    auto cells = split(line);
+    const std::string where = path.string() + ":" + std::to_string(number);
+    if (cells.size() < header.size()) throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields");
+    run::GenerationJob job;
+    job.content = base / cells[content];
+    job.style = base / cells[style];
+    job.emotion = style_emotion(job.style.string(), emotion >= 0 ? cells[emotion] : "", where);
+    job.alpha = default_alpha;
+    if (alpha >= 0) {
+      try {
+        job.alpha = std::stof(cells[alpha]);
+      } catch (const std::exception&) {
+        throw std::runtime_error(where + ": field alpha: expected a number in [0, 1], got '" + cells[alpha] + "'");
+      }
+      if (!(job.alpha >= 0 && job.alpha <= 1))
+        throw std::runtime_error(where + ": field alpha: expected a number in [0, 1], got '" + cells[alpha] + "'");
+    }
+    std::string name = out >= 0 && !cells[out].empty()
+                           ? cells[out]
+                           : job.content.stem().string() + "__" + job.style.stem().string() + "_" + std::to_string(number) + ".bvh";
+    job.out = out_dir / name;
+    jobs.push_back(job);
+  }
+  if (jobs.empty()) throw std::runtime_error(path.string() + ": the batch plan lists no pairs");
+  return jobs;
+}
+
+void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>& jobs,
+                 const std::vector<motion::Motion>& motions) {
+  std::ostringstream csv;
+  csv << "content,style,emotion,alpha,frames,file\n";
+  for (size_t i = 0; i < jobs.size(); ++i)
+    csv << jobs[i].content.string() << "," << jobs[i].style.string() << "," << model::emotion_names()[jobs[i].emotion] << ","
+        << jobs[i].alpha << "," << motions[i].frame_count << "," << jobs[i].out.filename().string() << "\n";
+  run::write_file_atomically(out_dir / "index.csv", csv.str());
+}
+
+// The model of a checkpoint, refusing one that is not a style-transfer model.
+std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const std::string& path, std::string& skeleton) {
+  model::ModelConfig config = run::checkpoint_config(path);
+  if (config.kind != model::ModelKind::StyleVae)
+    throw std::runtime_error(path + ": is an " + model::to_string(config.kind) +
+                             " checkpoint; generation needs a style-transfer model (emovae train)");
+  auto model = std::make_unique<model::Model>(backend, config);
+  skeleton = run::load_checkpoint(path, *model).skeleton;
+  return model;
+}
+
+void run_generate(const GenerateArgs& a) {
+  auto backend = nn::make_backend(a.backend);
+  run::GenerationSettings settings{a.sample, a.seed, ""};
+  auto model = load_generator_model(*backend, a.model_path, settings.skeleton);
+  std::vector<run::GenerationJob> jobs;
+  fs::path out_dir;
+  if (a.table || !a.plan.empty()) {
+    if (a.out_dir.empty()) throw std::runtime_error("--batch-plan and --table write into --out-dir DIR");
+    out_dir = a.out_dir;
+    fs::create_directories(out_dir);
+    if (a.table) {
+      for (auto& t : run::table_workload(motion::scan_dataset(motion::data_root(a.data)), out_dir, a.alpha)) jobs.push_back(t.job);
+    } else {
+      jobs = read_plan(a.plan, out_dir, a.alpha);
+    }
+  } else {
+    if (a.content.empty() || a.style.empty() || a.out.empty())
+      throw std::runtime_error("give --content, --style and --out (or --batch-plan / --table with --out-dir)");
+    jobs.push_back({a.content, a.style, style_emotion(a.style, a.emotion, "--style"), a.alpha, a.out});
+  }
+  auto start = std::chrono::steady_clock::now();
+  auto motions = run::generate(*model, jobs, settings);
+  double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  size_t frames = 0;
+  for (const auto& m : motions) frames += m.frame_count;
+  if (!out_dir.empty()) write_index(out_dir, jobs, motions);
+  std::fprintf(stderr, "%zu clip(s), %zu frames generated in %.2f s on %s%s\n", motions.size(), frames, seconds,
+               backend->describe().c_str(), out_dir.empty() ? "" : (", index: " + (out_dir / "index.csv").string()).c_str());
+}
+
+}  // namespace
+
+void add_generate_command(CLI::App& app) {
+  auto* command = app.add_subcommand("generate", "Give a content motion the emotion of a style motion");
+  auto a = std::make_shared<GenerateArgs>();
+  command->add_option("--model", a->model_path, "style-transfer checkpoint (emovae train)")->required();
+  command->add_option("--content", a->content, "the motion to keep (BVH)");
+  command->add_option("--style", a->style, "an example of the emotion (BVH)");
+  command->add_option("--emotion", a->emotion, "the style's emotion (default: from the style file's name)")
+      ->check(CLI::IsMember(model::emotion_names()));
+  command->add_option("--alpha", a->alpha, "AdaIN blend: 0 keeps the content's latents, 1 takes the style's statistics")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0f, 1.0f));
+  command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
+  command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();
+  command->add_option("--out", a->out, "output BVH (single pair)");
+  command->add_option("--batch-plan", a->plan, "CSV of pairs: content,style[,emotion][,alpha][,out]");
+  command->add_flag("--table", a->table, "the paper's Table 3 workload: 14 contents x every angry/happy/sad/tired motion");
+  command->add_option("--data", a->data, "data set folder, for --table (default: EMOVAE_DATA)");
+  command->add_option("--out-dir", a->out_dir, "output folder for --batch-plan / --table (BVH files and index.csv)");
+  add_backend_options(*command, a->backend);
+  command->callback([a] { run_generate(*a); });
+}
+
+void add_bench_generate(CLI::App& bench) {
+  auto* command = bench.add_subcommand("generate", "Generated frames per second, both backends, 1k/10k/100k frames");
+  auto device = std::make_shared<std::string>();
+  command->add_option("--device", *device, "Vulkan device index or name substring");
+  command->callback([device] {
+    std::printf("| backend | frames | seconds (median of 3) | frames/s |\n|---|---|---|---|\n");
+    for (std::string kind : {"cpu", "vulkan"}) {
+      auto backend = nn::make_backend({kind, *device});
+      std::fprintf(stderr, "%s\n", backend->describe().c_str());
+      model::Model model(*backend, model::ModelConfig{});
+      model.parameters().initialize(1);
+      model::Generator generator(model);
+      for (uint32_t frames : {1000u, 10000u, 100000u}) {
+        // One content clip of `frames` frames and a style clip of 300, the whole pipeline.
+        std::mt19937 rng(frames);
+        std::uniform_real_distribution<float> u(-1, 1);
+        std::vector<float> content(size_t(frames) * 132), style(300 * 132);
+        for (auto& v : content) v = u(rng);
+        for (auto& v : style) v = u(rng);
+        std::vector<double> times;
+        for (int r = 0; r < 3; ++r) {
+          auto start = std::chrono::steady_clock::now();
+          auto zc = generator.encode(content, 0, std::vector<uint32_t>(frames, 0));
+          auto zs = generator.encode(style, 1, std::vector<uint32_t>(300, 2));
+          auto mixed = generator.mix(zc, zs, {{0, frames, 0, 300, 0.3f}});
+          auto out = generator.decode(mixed, std::vector<uint32_t>(frames, 2));
+          times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        }
+        std::sort(times.begin(), times.end());
+        std::printf("| %s | %u | %.3f | %.0f |\n", kind.c_str(), frames, times[1], frames / times[1]);
+        std::fflush(stdout);
+      }
+    }
+  });
+}
+
+}  // namespace emovae::cli

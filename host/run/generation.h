@@ -1,0 +1,36 @@
+#pragma once
+// Generation jobs: content clip + style clip (+ emotion, alpha) -> an emotional version of the
+// content clip, written as BVH with the content clip's hierarchy, frame time and root path.
+// All jobs of a call go through the device together: unique clips encoded once, one AdaIN per
+// pair, one decoder pass over every output frame, in replayed chunks.
+#include <filesystem>
+#include <optional>
+#include <vector>
+
+#include "host/model/generator.h"
+#include "host/motion/bvh.h"
+
+namespace emovae::run {
+
+struct GenerationJob {
+  std::filesystem::path content, style;
+  uint32_t emotion = 0;  // the style's emotion (model::emotion_names index)
+  float alpha = 0.3f;
+  std::filesystem::path out;  // empty: not written
+};
+
+struct GenerationSettings {
+  bool sample = false;  // z = mu + sigma * eps instead of the encoder means
+  uint64_t seed = 1;
+  std::string skeleton;  // the model's Skeleton::signature(); empty: only the feature count is checked
+};
+
+// The generated motions in job order; those with an `out` path are also written (atomically).
+// Refuses clips whose skeleton is not the model's, naming the file.
+std::vector<motion::Motion> generate(model::Model& model, const std::vector<GenerationJob>& jobs,
+                                     const GenerationSettings& settings);
+
+// The emotion of a style clip from its data set file name (dataset-1_{content}_{style}_{id}).
+std::optional<uint32_t> emotion_from_name(const std::filesystem::path& path);
+
+}  // namespace emovae::run
