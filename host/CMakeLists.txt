@@ -16,5 +16,9 @@ add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.
             model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
-add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp)
-target_link_libraries(emovae PRIVATE emovae_model CLI11::CLI11)
+add_library(emovae_render STATIC render/canvas.cpp render/contact_sheet.cpp render/plot.cpp)
+target_include_directories(emovae_render SYSTEM PUBLIC ${STB_DIR})
+target_link_libraries(emovae_render PUBLIC emovae_motion stb)
+
+add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp)
+target_link_libraries(emovae PRIVATE emovae_model emovae_render CLI11::CLI11)

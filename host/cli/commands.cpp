@@ -16,6 +16,7 @@ void add_commands(CLI::App& app) {
   add_train_commands(app);
   add_bench_command(app);
   add_generate_command(app);
+  add_render_commands(app);
 }
 
 }  // namespace emovae::cli

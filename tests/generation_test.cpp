@@ -1,0 +1,205 @@
+// Generation: AdaIN's alpha at its ends, both backends giving the same motion, BVH that reads
+// back, and the refusals (other skeleton, wrong model kind, bad alpha or emotion).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include "host/motion/features.h"
+#include "host/run/checkpoint.h"
+#include "host/run/generation.h"
+#include "support/backends.h"
+
+namespace emovae {
+namespace {
+namespace fs = std::filesystem;
+
+// A clip on a 22-joint chain with 6 channels per joint (132 features, like the data set).
+motion::Motion chain_clip(uint32_t frames, uint32_t seed, uint32_t joints = 22) {
+  motion::Motion m;
+  for (uint32_t j = 0; j < joints; ++j) {
+    motion::Joint joint;
+    joint.name = "j" + std::to_string(j);
+    joint.parent = int(j) - 1;
+    joint.offset = {0, j ? 5.0 : 0.0, 0};
+    joint.channels = {motion::Channel::Xposition, motion::Channel::Yposition, motion::Channel::Zposition,
+                      motion::Channel::Zrotation, motion::Channel::Xrotation, motion::Channel::Yrotation};
+    joint.first_channel = j * 6;
+    m.skeleton.joints.push_back(joint);
+  }
+  m.skeleton.joints.back().has_end_site = true;
+  m.frame_count = frames;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> angle(-170, 170);
+  for (uint32_t f = 0; f < frames; ++f)
+    for (uint32_t j = 0; j < joints; ++j) {
+      m.values.insert(m.values.end(), {double(f), j ? 5.0 : 90.0, 0.0});
+      for (int k = 0; k < 3; ++k) m.values.push_back(angle(rng));
+    }
+  return m;
+}
+
+class GenerationTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = fs::temp_directory_path() / ("emovae_generation_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    motion::write_bvh(chain_clip(70, 1), dir_ / "content.bvh");
+    motion::write_bvh(chain_clip(45, 2), dir_ / "style.bvh");
+    motion::write_bvh(chain_clip(10, 3, 21), dir_ / "other_skeleton.bvh");
+    // A briefly trained model (its weights only need to be the same on both backends).
+    model::Model model(testing::cpu(), model::ModelConfig{});
+    model.parameters().initialize(4);
+    run::TrainingState state;
+    state.skeleton = chain_clip(1, 0).skeleton.signature();
+    run::save_checkpoint(dir_ / "model.safetensors", model, state);
+    model::Model evaluator(testing::cpu(), model::ModelConfig::evaluator());
+    evaluator.parameters().initialize(5);
+    run::save_checkpoint(dir_ / "evaluator.safetensors", evaluator, {});
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  std::unique_ptr<model::Model> load(nn::Backend& backend, std::string& skeleton) {
+    auto m = std::make_unique<model::Model>(backend, run::checkpoint_config(dir_ / "model.safetensors"));
+    skeleton = run::load_checkpoint(dir_ / "model.safetensors", *m).skeleton;
+    return m;
+  }
+  run::GenerationJob job(float alpha, uint32_t emotion, const std::string& out = "") {
+    return {dir_ / "content.bvh", dir_ / "style.bvh", emotion, alpha, out.empty() ? fs::path() : dir_ / out};
+  }
+  static fs::path dir_;
+};
+fs::path GenerationTest::dir_;
+
+std::vector<float> features_of(const motion::Motion& m) { return motion_features(m, motion::feature_layout(m.skeleton)); }
+
+TEST_F(GenerationTest, AlphaZeroIsTheContentsOwnReconstruction) {
+  std::string skeleton;
+  auto model = load(testing::cpu(), skeleton);
+  auto generated = run::generate(*model, {job(0.0f, 0)}, {false, 1, skeleton});
+  // The content clip through the content encoder (means) and the decoder, both as normal.
+  model::Generator g(*model);
+  motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
+  auto latents = g.encode(features_of(content), 0, std::vector<uint32_t>(70, 0));
+  auto mixed = g.mix(latents, g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), 1, std::vector<uint32_t>(45, 0)),
+                     {{0, 70, 0, 45, 0.0f}});
+  EXPECT_EQ(mixed, latents);  // alpha 0: AdaIN leaves the content latents as they are
+  auto reconstruction = g.decode(latents, std::vector<uint32_t>(70, 0));
+  auto layout = motion::feature_layout(content.skeleton);
+  motion::Motion expected = motion::motion_from_features(reconstruction, 70, content, layout);
+  EXPECT_EQ(generated[0].values, expected.values);
+}
+
+TEST_F(GenerationTest, AlphaOneTakesTheStyleLatentMeanAndDeviation) {
+  std::string skeleton;
+  auto model = load(testing::cpu(), skeleton);
+  model::Generator g(*model);
+  auto zc = g.encode(features_of(motion::read_bvh(dir_ / "content.bvh")), 0, std::vector<uint32_t>(70, 0));
+  auto zs = g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), 1, std::vector<uint32_t>(45, 3));
+  auto mixed = g.mix(zc, zs, {{0, 70, 0, 45, 1.0f}});
+  for (int c = 0; c < 3; ++c) {
+    auto stats = [&](const std::vector<float>& z, size_t n) {
+      double m = 0, v = 0;
+      for (size_t r = 0; r < n; ++r) m += z[r * 3 + c] / double(n);
+      for (size_t r = 0; r < n; ++r) v += (z[r * 3 + c] - m) * (z[r * 3 + c] - m) / double(n);
+      return std::pair{m, std::sqrt(v)};
+    };
+    auto [ms, ss] = stats(zs, 45);
+    auto [mc, sc] = stats(zc, 70);
+    auto [mo, so] = stats(mixed, 70);
+    EXPECT_NEAR(mo, ms, 1e-5 * (1 + std::abs(ms))) << "latent " << c;
+    // AdaIN's sigma is sqrt(var + eps) on both sides, so std(out) = sigma_y * std(x) / sigma_x
+    // (equal to the style's std when var >> eps); float rounding: 1e-4 relative.
+    const double eps = model->config().adain_epsilon;
+    EXPECT_NEAR(so, std::sqrt(ss * ss + eps) * sc / std::sqrt(sc * sc + eps), 1e-4 * ss) << "latent " << c;
+  }
+}
+
+TEST_F(GenerationTest, VulkanAndEigenGenerateTheSameMotion) {
+  std::string skeleton;
+  auto cpu_model = load(testing::cpu(), skeleton);
+  auto gpu_model = load(testing::vulkan(), skeleton);
+  auto a = run::generate(*cpu_model, {job(0.3f, 2)}, {false, 1, skeleton})[0];
+  auto b = run::generate(*gpu_model, {job(0.3f, 2)}, {false, 1, skeleton})[0];
+  auto layout = motion::feature_layout(a.skeleton);
+  model::Generator ga(*cpu_model), gb(*gpu_model);
+  motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
+  auto fa = ga.decode(ga.encode(features_of(content), 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fb = gb.decode(gb.encode(features_of(content), 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  for (size_t i = 0; i < fa.size(); ++i) ASSERT_NEAR(fa[i], fb[i], 1e-4) << "feature " << i;
+  auto features = motion_features(a, layout);
+  for (size_t f = 0; f < a.frame_count; ++f)
+    for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
+      size_t col = layout.rotation_columns[k];
+      double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
+      double d = std::remainder(a.frame(f)[col] - b.frame(f)[col], 360.0);
+      ASSERT_LE(std::abs(d), 57.3 * 1e-4 / std::max(r, 1e-3)) << "frame " << f << " channel " << col;
+    }
+  testing::expect_no_validation_messages();
+}
+
+TEST_F(GenerationTest, OutputKeepsTheContentHierarchyTimeAndRootPathAndReadsBack) {
+  std::string skeleton;
+  auto model = load(testing::cpu(), skeleton);
+  run::generate(*model, {job(0.3f, 2, "out.bvh")}, {false, 1, skeleton});
+  motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
+  motion::Motion out = motion::read_bvh(dir_ / "out.bvh");
+  EXPECT_TRUE(out.skeleton.same_layout(content.skeleton));
+  EXPECT_EQ(out.frame_count, content.frame_count);
+  EXPECT_EQ(out.frame_time, content.frame_time);
+  auto layout = motion::feature_layout(content.skeleton);
+  for (size_t f = 0; f < out.frame_count; ++f)
+    for (size_t col : layout.position_columns) ASSERT_EQ(out.frame(f)[col], content.frame(f)[col]);
+}
+
+TEST_F(GenerationTest, SamplingIsSeededAndDiffersFromTheMeans) {
+  std::string skeleton;
+  auto model = load(testing::cpu(), skeleton);
+  auto means = run::generate(*model, {job(0.3f, 1)}, {false, 1, skeleton})[0];
+  auto s1 = run::generate(*model, {job(0.3f, 1)}, {true, 7, skeleton})[0];
+  auto s2 = run::generate(*model, {job(0.3f, 1)}, {true, 7, skeleton})[0];
+  auto s3 = run::generate(*model, {job(0.3f, 1)}, {true, 8, skeleton})[0];
+  EXPECT_EQ(s1.values, s2.values);
+  EXPECT_NE(s1.values, s3.values);
+  EXPECT_NE(s1.values, means.values);
+}
+
+TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
+  std::string skeleton;
+  auto model = load(testing::cpu(), skeleton);
+  auto expect_refused = [&](run::GenerationJob j, const std::string& words) {
+    try {
+      run::generate(*model, {j}, {false, 1, skeleton});
+      ADD_FAILURE() << "no error, expected " << words;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "refused.bvh"));
+  };
+  auto j = job(0.3f, 2, "refused.bvh");
+  j.style = dir_ / "other_skeleton.bvh";
+  expect_refused(j, "other_skeleton.bvh: another skeleton than the model was trained on: 21 joints, the model expects 22");
+  expect_refused(job(1.5f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
+  expect_refused(job(-0.1f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
+  expect_refused(job(0.3f, 9, "refused.bvh"), "emotion index 9 is unknown");
+  EXPECT_THROW(model::emotion_index("joyful"), std::invalid_argument);
+  model::Model evaluator(testing::cpu(), run::checkpoint_config(dir_ / "evaluator.safetensors"));
+  run::load_checkpoint(dir_ / "evaluator.safetensors", evaluator);
+  try {
+    run::generate(evaluator, {job(0.3f, 2, "refused.bvh")}, {});
+    ADD_FAILURE() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("needs a style-transfer model"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "refused.bvh"));
+}
+
+TEST(EmotionFromName, ReadsTheDataSetScheme) {
+  EXPECT_EQ(run::emotion_from_name("x/dataset-1_walk-back_sad_003.bvh"), std::optional<uint32_t>(3));
+  EXPECT_EQ(run::emotion_from_name("x/dataset-1_walk_not-confident_003.bvh"), std::nullopt);
+  EXPECT_EQ(run::emotion_from_name("walk.bvh"), std::nullopt);
+}
+
+}  // namespace
+}  // namespace emovae
