@@ -20,5 +20,8 @@ add_library(emovae_render STATIC render/canvas.cpp render/contact_sheet.cpp rend
 target_include_directories(emovae_render SYSTEM PUBLIC ${STB_DIR})
 target_link_libraries(emovae_render PUBLIC emovae_motion stb)
 
-add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp)
-target_link_libraries(emovae PRIVATE emovae_model emovae_render CLI11::CLI11)
+add_library(emovae_eval STATIC eval/fid.cpp eval/classifier.cpp eval/evaluation.cpp)
+target_link_libraries(emovae_eval PUBLIC emovae_model emovae_render)
+
+add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp cli/study_command.cpp)
+target_link_libraries(emovae PRIVATE emovae_eval CLI11::CLI11)

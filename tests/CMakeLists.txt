@@ -38,3 +38,4 @@ add_test(NAME TrainInterruptedByCtrlCResumes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/train_interrupt_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 emovae_test(generation_test emovae_model)
+emovae_test(fid_test emovae_eval)

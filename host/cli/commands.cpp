@@ -3,8 +3,9 @@
 namespace emovae::cli {
 
 void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
-  command.add_option("--backend", options.kind, "vulkan or cpu (the Eigen reference)")
-      ->check(CLI::IsMember({"vulkan", "cpu"}));
+  command.add_option("--backend", options.kind, "vulkan, cpu (the Eigen reference), or auto (vulkan on a GPU, else cpu)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"vulkan", "cpu", "auto"}));
   command.add_option("--device", options.device,
                      "Vulkan device: index or name substring (default: EMOVAE_DEVICE, else a GPU, else the CPU device)");
   command.add_option("--threads", options.threads, "threads of the cpu backend (default: all cores)");
@@ -17,6 +18,7 @@ void add_commands(CLI::App& app) {
   add_bench_command(app);
   add_generate_command(app);
   add_render_commands(app);
+  add_study_commands(app);
 }
 
 }  // namespace emovae::cli

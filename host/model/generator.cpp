@@ -68,7 +68,7 @@ std::vector<float> with_onehot(const float* rows, uint32_t count, uint32_t width
   std::vector<float> out(size_t(padded_rows) * (width + label_count), 0.0f);
   for (uint32_t r = 0; r < count; ++r) {
     std::copy_n(rows + size_t(r) * width, width, out.data() + size_t(r) * (width + label_count));
-    if (label_count) {
+    if (label_count) {  // models without conditioning (the evaluator) ignore the labels
       if (labels[r] >= label_count)
         throw std::invalid_argument("label " + std::to_string(labels[r]) + " is outside the model's " +
                                     std::to_string(label_count) + " emotions");

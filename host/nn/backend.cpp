@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "compute/context.h"
 #include "host/nn/cpu_backend.h"
 #include "host/nn/vulkan_backend.h"
 
@@ -244,9 +245,21 @@ void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, c
 }
 
 std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
+  if (options.kind == "auto") {
+    // A GPU runs the Vulkan kernels; where Vulkan offers only a CPU device (lavapipe), Eigen on
+    // the same cores is faster, and it is the reference anyway.
+    bool gpu = false;
+    try {
+      for (const auto& d : compute::Context::list_devices()) gpu |= !d.is_cpu;
+    } catch (const std::exception&) {
+    }
+    BackendOptions chosen = options;
+    chosen.kind = gpu || !options.device.empty() ? "vulkan" : "cpu";
+    return make_backend(chosen);
+  }
   if (options.kind == "cpu") return std::make_unique<CpuBackend>(options.threads);
   if (options.kind == "vulkan") return std::make_unique<VulkanBackend>(options.device, options.validation);
-  throw std::invalid_argument("unknown backend '" + options.kind + "': expected vulkan or cpu");
+  throw std::invalid_argument("unknown backend '" + options.kind + "': expected vulkan, cpu or auto");
 }
 
 }  // namespace emovae::nn

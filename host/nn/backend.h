@@ -126,7 +126,7 @@ class Backend {
 };
 
 struct BackendOptions {
-  std::string kind = "vulkan";  // "vulkan" or "cpu"
+  std::string kind = "vulkan";  // "vulkan", "cpu", or "auto" (vulkan on a GPU, else cpu)
   std::string device;          // Vulkan device index or name substring
   bool validation = false;     // Vulkan validation layers
   int threads = 0;             // CPU backend threads; 0: all cores
