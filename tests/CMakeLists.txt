@@ -39,3 +39,4 @@ add_test(NAME TrainInterruptedByCtrlCResumes
 set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 emovae_test(generation_test emovae_model)
 emovae_test(fid_test emovae_eval)
+emovae_test(evaluation_test emovae_eval)
