@@ -59,7 +59,7 @@ TEST(GradientTest, LinearInputWeightsAndBias) {
   Tensor bias = tensor_with(b, 2, 1, n, uniform_values(2 * n, -1, 1, 3));
   auto weights = uniform_values(2 * m * n, -1, 1, 4);
   for (nn::Activation act : {nn::Activation::None, nn::Activation::Tanh}) {
-    Tensor y = b.alloc(2, m, n), dy = tensor_with(b, 2, m, n, weights), dz = b.alloc(2, m, n);
+    Tensor y = b.alloc(2, m, n), dz = b.alloc(2, m, n);
     Tensor dx = b.alloc(2, m, k), dw = b.alloc(2, n, k), db = b.alloc(2, 1, n);
     b.begin_plan();
     b.linear(x, w, bias, y, act);

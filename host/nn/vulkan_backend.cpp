@@ -240,8 +240,13 @@ void VulkanBackend::record_adam(const Tensor& params, const Tensor& grads, const
   using compute::Binding;
   for (const Tensor* t : {&params, &grads, &m, &v})
     if (t->offset % 4) throw std::invalid_argument("adam: flat tensors must start on a multiple of 4 floats");
-  dispatch({"adam", std::vector<Binding>(5, Binding::Storage), 9 * 4, {kElementwiseGroup}},
-           {{&params, true}, {&grads, false}, {&m, true}, {&v, true}, {&control, false}},
+  dispatch({"adam",
+            {Binding::Texel, Binding::Texel, Binding::Texel, Binding::Texel, Binding::Image, Binding::Image,
+             Binding::Image, Binding::Storage},
+            9 * 4,
+            {kElementwiseGroup}},
+           {{&params, false}, {&grads, false}, {&m, false}, {&v, false}, {&params, true}, {&m, true}, {&v, true},
+            {&control, false}},
            {params.offset, grads.offset, m.offset, v.offset, control.offset, params.cols, bits(config.beta1),
             bits(config.beta2), bits(config.epsilon)},
            ceil_div(ceil_div(params.cols, 4), kElementwiseGroup));
