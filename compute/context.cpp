@@ -142,6 +142,11 @@ uint32_t choose_device(const std::vector<VkPhysicalDevice>& devices, std::string
 
 }  // namespace
 
+bool Context::validation_available() {
+  vk::load_global();
+  return layer_available("VK_LAYER_KHRONOS_validation");
+}
+
 std::vector<DeviceInfo> Context::list_devices() {
   VkInstance instance = create_instance(false);
   std::vector<DeviceInfo> infos;
@@ -160,7 +165,10 @@ Context::Context(const ContextOptions& options) {
   vk::load_global();
   const char* env = std::getenv("EMOVAE_VALIDATION");
   bool want_validation = options.validation || (env && std::string(env) == "1");
-  validation_ = want_validation && layer_available("VK_LAYER_KHRONOS_validation");
+#ifndef NDEBUG
+  want_validation = !(env && std::string(env) == "0");  // debug builds validate unless told not to
+#endif
+  validation_ = want_validation && validation_available();
   instance_ = create_instance(validation_);
   try {
     if (validation_) {

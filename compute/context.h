@@ -22,7 +22,8 @@ struct ContextOptions {
   // Index ("1") or case-insensitive name substring ("llvmpipe"). Empty: EMOVAE_DEVICE, else the
   // first discrete GPU, else an integrated or virtual GPU, else a CPU device.
   std::string device;
-  // Validation layers: on when asked, or by EMOVAE_VALIDATION=1; off when the layer is absent.
+  // Validation layers: on when asked, by EMOVAE_VALIDATION=1, or in debug builds (unless
+  // EMOVAE_VALIDATION=0); off when the layer is absent.
   bool validation = false;
 };
 
@@ -35,6 +36,8 @@ class Context {
 
   // Every device the loader sees, in its order (the indices --device takes).
   static std::vector<DeviceInfo> list_devices();
+  // Whether the Khronos validation layer is installed.
+  static bool validation_available();
 
   VkDevice device() const { return device_; }
   VkPhysicalDevice physical_device() const { return physical_; }

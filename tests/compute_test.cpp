@@ -41,6 +41,22 @@ TEST(ComputeTest, AnUnknownDeviceIsAClearErrorListingTheDevices) {
   EXPECT_THROW(compute::Context({"99"}), compute::Error);
 }
 
+TEST(ComputeTest, TestsRunUnderTheValidationLayers) {
+  if (!compute::Context::validation_available())
+    GTEST_SKIP() << "VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)";
+  EXPECT_TRUE(testing::vulkan().context().validation_enabled());
+  // A message reaches the test's check: an invalid call the layer reports.
+  auto& context = testing::vulkan().context();
+  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
+  info.size = 0;  // invalid: size must be greater than 0
+  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+  VkBuffer buffer = VK_NULL_HANDLE;
+  if (vk::vkCreateBuffer(context.device(), &info, nullptr, &buffer) == VK_SUCCESS && buffer)
+    vk::vkDestroyBuffer(context.device(), buffer, nullptr);
+  EXPECT_FALSE(context.validation_messages().empty());
+  context.clear_validation_messages();
+}
+
 TEST(ComputeTest, AMissingKernelIsAnErrorNamingIt) {
   auto& context = testing::vulkan().context();
   try {

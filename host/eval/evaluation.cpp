@@ -70,61 +70,61 @@ void write_heat_map(const EvaluationReport& r, const fs::path& png) {
   canvas.save_png(png);
 }
 
-std::string percent(double v) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%.1f%%", 100 * v);
+std::string formatted(const char* format, double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, format, v);
   return b;
 }
+std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
 
-void write_outputs(const EvaluationReport& r, const fs::path& dir) {
-  fs::create_directories(dir);
+// A table with one value per emotion column, as CSV and as Markdown at once.
+struct EmotionTable {
   std::ostringstream csv, md;
-  csv << "content,angry,happy,sad,tired\n";
-  md << "| content | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
-  auto row = [&](const std::string& name, const std::array<double, 4>& v) {
+  EmotionTable(const std::string& first_column, const std::string& markdown_title) {
+    csv << first_column << ",angry,happy,sad,tired\n";
+    md << "| " << markdown_title << " | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
+  }
+  void row(const std::string& name, const std::array<double, 4>& values, const char* csv_format,
+           std::string (*markdown)(double)) {
     csv << name;
     md << "| " << name;
-    for (double x : v) {
-      char b[32];
-      std::snprintf(b, sizeof b, "%.4f", x);
-      csv << "," << b;
-      md << " | " << b;
+    for (double x : values) {
+      csv << "," << formatted(csv_format, x);
+      md << " | " << markdown(x);
     }
     csv << "\n";
     md << " |\n";
-  };
-  for (size_t c = 0; c < r.contents.size(); ++c) row(r.contents[c], r.fid[c]);
-  row("average", r.fid_average);
-  row("paper (average)", kPaperAverages);
-  run::write_file_atomically(dir / "fid.csv", csv.str());
-  run::write_file_atomically(dir / "fid.md", md.str());
+  }
+};
+
+std::string four_digits(double v) { return formatted("%.4f", v); }
+
+void write_outputs(const EvaluationReport& r, const fs::path& dir) {
+  fs::create_directories(dir);
+  EmotionTable fid("content", "content");
+  for (size_t c = 0; c < r.contents.size(); ++c) fid.row(r.contents[c], r.fid[c], "%.4f", four_digits);
+  fid.row("average", r.fid_average, "%.4f", four_digits);
+  fid.row("paper (average)", kPaperAverages, "%.4f", four_digits);
+  run::write_file_atomically(dir / "fid.csv", fid.csv.str());
+  run::write_file_atomically(dir / "fid.md", fid.md.str());
   write_heat_map(r, dir / "fid.png");
 
-  std::ostringstream rcsv, rmd;
-  rcsv << "measure,angry,happy,sad,tired\n";
-  rmd << "| generated clips | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
-  auto share_row = [&](const std::string& name, const std::array<double, 4>& v) {
-    rcsv << name;
-    rmd << "| " << name;
-    for (double x : v) {
-      rcsv << "," << x;
-      rmd << " | " << percent(x);
-    }
-    rcsv << "\n";
-    rmd << " |\n";
-  };
+  EmotionTable shares("measure", "generated clips");
+  auto share_row = [&](const std::string& name, const std::array<double, 4>& v) { shares.row(name, v, "%.4f", percent); };
   share_row("recognised as the target emotion", r.emotion_recognised);
   share_row("recognised as normal", r.classified_normal);
   share_row("recognised as their content", r.content_recognised);
+  std::ostringstream& rmd = shares.md;
   rmd << "\nClassifiers on real clips, held out by motion: emotion (normal/angry/happy/sad/tired, leave one content "
          "out, "
       << r.emotion_classifier.folds << " folds) " << percent(r.emotion_classifier.clip_accuracy) << " of "
       << r.emotion_classifier.clips << " clips; content (" << r.content_classifier.folds
       << " folds, leave one style out) " << percent(r.content_classifier.clip_accuracy) << " of "
       << r.content_classifier.clips << " clips. Chance: 20% for emotion.\n";
-  run::write_file_atomically(dir / "recognition.csv", rcsv.str());
+  run::write_file_atomically(dir / "recognition.csv", shares.csv.str());
   run::write_file_atomically(dir / "recognition.md", rmd.str());
-  run::write_file_atomically(dir / "report.md", "# FID (paper's Table 3)\n\n" + md.str() + "\n# Recognition\n\n" + rmd.str());
+  run::write_file_atomically(dir / "report.md",
+                             "# FID (paper's Table 3)\n\n" + fid.md.str() + "\n# Recognition\n\n" + rmd.str());
 }
 
 }  // namespace
