@@ -10,7 +10,12 @@ trap 'rm -rf "$dir"' EXIT
 "$emovae" train --backend cpu --epochs 400 --batch 64 --out "$dir/m.safetensors" --log "$dir/loss.csv" \
   >"$dir/out.txt" 2>&1 &
 pid=$!
-sleep 4
+# Interrupt mid-run, once at least one epoch is logged (however loaded the machine is).
+for i in $(seq 1 600); do
+  [ -f "$dir/loss.csv" ] && [ "$(wc -l <"$dir/loss.csv")" -ge 2 ] && break
+  sleep 0.5
+done
+sleep 0.3
 kill -INT $pid
 wait $pid
 rc=$?
