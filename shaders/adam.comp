@@ -24,6 +24,11 @@ void main() {
   vec4 p0 = texelFetch(P, int(p.p_off / 4 + i));
   vec4 mi = p.beta1 * m0 + (1.0 - p.beta1) * g;
   vec4 vi = p.beta2 * v0 + (1.0 - p.beta2) * g * g;
+  // Moments below the smallest normal float become zero (as in the CPU reference): a dead
+  // unit's moments would otherwise decay through the slow denormal range.
+  const float smallest_normal = 1.17549435e-38;
+  mi = mix(mi, vec4(0.0), lessThan(abs(mi), vec4(smallest_normal)));
+  vi = mix(vi, vec4(0.0), lessThan(abs(vi), vec4(smallest_normal)));
   vec4 step = lr * (mi / correction1) / (sqrt(vi / correction2) + p.epsilon);
   // The last vec4 may reach past the tensor: leave what lies there untouched.
   bvec4 live = lessThan(uvec4(4 * i) + uvec4(0, 1, 2, 3), uvec4(p.count));

@@ -2,6 +2,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <limits>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -63,6 +64,11 @@ void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
     if (first < rows) task(g, first, std::min(per_block, rows - first));
   }
 }
+
+// Adam's moments of a parameter whose gradient stays zero (a dead ReLU unit) decay
+// geometrically into the denormal range, which x86 computes on ~100x slower; both backends set
+// them to zero there instead (adam.comp does the same).
+inline float flush_denormal(float x) { return std::abs(x) < std::numeric_limits<float>::min() ? 0.0f : x; }
 
 }  // namespace
 
@@ -278,8 +284,8 @@ void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Te
 #pragma omp parallel for num_threads(threads_) schedule(static)
     for (uint32_t i = 0; i < n; ++i) {
       float g = pg[i];
-      pm[i] = config.beta1 * pm[i] + (1.0f - config.beta1) * g;
-      pv[i] = config.beta2 * pv[i] + (1.0f - config.beta2) * g * g;
+      pm[i] = flush_denormal(config.beta1 * pm[i] + (1.0f - config.beta1) * g);
+      pv[i] = flush_denormal(config.beta2 * pv[i] + (1.0f - config.beta2) * g * g);
       float m_hat = pm[i] / ctl.correction1, v_hat = pv[i] / ctl.correction2;
       p[i] -= ctl.lr * m_hat / (std::sqrt(v_hat) + config.epsilon);
     }
