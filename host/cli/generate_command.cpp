@@ -35,17 +35,18 @@ uint32_t style_emotion(const std::string& path, const std::string& given, const 
 
 // plan.csv: a header naming the columns content and style, optionally emotion, alpha and out;
 // relative paths are relative to the CSV's folder.
-std::vector<run::GenerationJob> read_plan(const fs::path& path, const fs::path& out_dir, float default_alpha) {
+std::vector<run::GenerationJob> read_plan(const fs::path& path, const fs::path& out_dir, float default_alpha,
+                                          const std::string& default_emotion) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the batch plan");
-  auto split = [](const std::string& line) {
-    std::vector<std::string> cells;
-    std::stringstream ss(line);
-    std::string cell;
-    while (std::getline(ss, cell, ',')) {
-      while (!cell.empty() && std::isspace(static_cast<unsigned char>(cell.back()))) cell.pop_back();
-      cells.push_back(cell);
+  auto split = [](const std::string& line) {  // keeps empty fields, trailing ones too
+    std::vector<std::string> cells(1);
+    for (char ch : line) {
+      if (ch == ',') cells.emplace_back();
+      else if (ch != '\r') cells.back() += ch;
     }
+    for (auto& cell : cells)
+      while (!cell.empty() && std::isspace(static_cast<unsigned char>(cell.back()))) cell.pop_back();
     return cells;
   };
   std::string line;
@@ -69,9 +70,10 @@ std::vector<run::GenerationJob> read_plan(const fs::path& path, const fs::path& 
     run::GenerationJob job;
     job.content = base / cells[content];
     job.style = base / cells[style];
-    job.emotion = style_emotion(job.style.string(), emotion >= 0 ? cells[emotion] : "", where);
+    job.emotion = style_emotion(job.style.string(), emotion >= 0 && !cells[emotion].empty() ? cells[emotion] : default_emotion,
+                                where);
     job.alpha = default_alpha;
-    if (alpha >= 0) {
+    if (alpha >= 0 && !cells[alpha].empty()) {
       try {
         job.alpha = std::stof(cells[alpha]);
       } catch (const std::exception&) {
@@ -124,7 +126,7 @@ void run_generate(const GenerateArgs& a) {
     if (a.table) {
       for (auto& t : run::table_workload(motion::scan_dataset(motion::data_root(a.data)), out_dir, a.alpha)) jobs.push_back(t.job);
     } else {
-      jobs = read_plan(a.plan, out_dir, a.alpha);
+      jobs = read_plan(a.plan, out_dir, a.alpha, a.emotion);
     }
   } else {
     if (a.content.empty() || a.style.empty() || a.out.empty())
@@ -157,7 +159,8 @@ void add_generate_command(CLI::App& app) {
   command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
   command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();
   command->add_option("--out", a->out, "output BVH (single pair)");
-  command->add_option("--batch-plan", a->plan, "CSV of pairs: content,style[,emotion][,alpha][,out]");
+  command->add_option("--batch-plan", a->plan,
+                     "CSV of pairs with a header: content,style[,emotion][,alpha][,out] (empty fields take the flags' values)");
   command->add_flag("--table", a->table, "the paper's Table 3 workload: 14 contents x every angry/happy/sad/tired motion");
   command->add_option("--data", a->data, "data set folder, for --table (default: EMOVAE_DATA)");
   command->add_option("--out-dir", a->out_dir, "output folder for --batch-plan / --table (BVH files and index.csv)");
