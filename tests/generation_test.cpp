@@ -4,9 +4,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <random>
 
 #include "host/motion/features.h"
+#include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
 #include "host/run/generation.h"
 #include "support/backends.h"
@@ -193,6 +195,40 @@ TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
     EXPECT_NE(std::string(e.what()).find("needs a style-transfer model"), std::string::npos) << e.what();
   }
   EXPECT_FALSE(fs::exists(dir_ / "refused.bvh"));
+}
+
+TEST(BatchPlanTest, ReadsPairsAndNamesTheLineAndFieldOfBadOnes) {
+  const fs::path dir = fs::temp_directory_path() / ("emovae_plan_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  auto plan = [&](const std::string& text) {
+    std::ofstream(dir / "plan.csv") << text;
+    return dir / "plan.csv";
+  };
+  auto jobs = run::read_batch_plan(plan("content,style,emotion,alpha,out\na.bvh,dataset-1_walk_sad_001.bvh,,,\n"
+                                        "a.bvh,b.bvh,happy,0.5,x.bvh\n"),
+                                   "outdir", 0.3f, "");
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_EQ(jobs[0].emotion, model::emotion_index("sad"));  // from the style's file name
+  EXPECT_EQ(jobs[0].alpha, 0.3f);                           // the default
+  EXPECT_EQ(jobs[1].emotion, model::emotion_index("happy"));
+  EXPECT_EQ(jobs[1].alpha, 0.5f);
+  EXPECT_EQ(jobs[1].out, fs::path("outdir") / "x.bvh");
+  EXPECT_EQ(jobs[1].content, dir / "a.bvh");  // relative to the plan's folder
+  auto expect_error = [&](const std::string& text, const std::string& words) {
+    try {
+      run::read_batch_plan(plan(text), "outdir", 0.3f, "");
+      ADD_FAILURE() << "no error, expected " << words;
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  expect_error("style,emotion\nb.bvh,sad\n", "plan.csv:1: the header must name columns content and style");
+  expect_error("content,style,alpha\na.bvh,b.bvh\n", "plan.csv:2: expected 3 fields");
+  expect_error("content,style,emotion\na.bvh,b.bvh,sad\na.bvh,b.bvh,joyful\n", "plan.csv:3: field emotion: unknown emotion 'joyful'");
+  expect_error("content,style,emotion,alpha\na.bvh,b.bvh,sad,1.5\n", "plan.csv:2: field alpha: expected a number in [0, 1]");
+  expect_error("content,style\na.bvh,b.bvh\n", "plan.csv:2: the emotion of");
+  expect_error("content,style\n", "lists no pairs");
+  fs::remove_all(dir);
 }
 
 TEST(EmotionFromName, ReadsTheDataSetScheme) {

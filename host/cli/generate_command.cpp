@@ -9,6 +9,7 @@
 #include "host/cli/commands.h"
 #include "host/run/atomic_file.h"
 #include "host/run/checkpoint.h"
+#include "host/run/batch_plan.h"
 #include "host/run/workloads.h"
 
 namespace emovae::cli {
@@ -24,73 +25,6 @@ struct GenerateArgs {
   uint64_t seed = 1;
   nn::BackendOptions backend;
 };
-
-uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where) {
-  if (!given.empty()) return model::emotion_index(given);
-  if (auto e = run::emotion_from_name(path)) return *e;
-  throw std::runtime_error(where + ": the emotion of " + path +
-                           " cannot be told from its name (dataset-1_{content}_{style}_{id}.bvh with style angry, "
-                           "happy, sad, tired or normal): give --emotion");
-}
-
-// plan.csv: a header naming the columns content and style, optionally emotion, alpha and out;
-// relative paths are relative to the CSV's folder.
-std::vector<run::GenerationJob> read_plan(const fs::path& path, const fs::path& out_dir, float default_alpha,
-                                          const std::string& default_emotion) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path.string() + ": cannot open the batch plan");
-  auto split = [](const std::string& line) {  // keeps empty fields, trailing ones too
-    std::vector<std::string> cells(1);
-    for (char ch : line) {
-      if (ch == ',') cells.emplace_back();
-      else if (ch != '\r') cells.back() += ch;
-    }
-    for (auto& cell : cells)
-      while (!cell.empty() && std::isspace(static_cast<unsigned char>(cell.back()))) cell.pop_back();
-    return cells;
-  };
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(path.string() + ":1: expected a header line");
-  auto header = split(line);
-  auto column = [&](const std::string& name) {
-    for (size_t i = 0; i < header.size(); ++i)
-      if (header[i] == name) return int(i);
-    return -1;
-  };
-  const int content = column("content"), style = column("style"), emotion = column("emotion"), alpha = column("alpha"),
-            out = column("out");
-  if (content < 0 || style < 0) throw std::runtime_error(path.string() + ":1: the header must name columns content and style");
-  std::vector<run::GenerationJob> jobs;
-  const fs::path base = path.parent_path();
-  for (size_t number = 2; std::getline(in, line); ++number) {
-    if (line.empty()) continue;
-    auto cells = split(line);
-    const std::string where = path.string() + ":" + std::to_string(number);
-    if (cells.size() < header.size()) throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields");
-    run::GenerationJob job;
-    job.content = base / cells[content];
-    job.style = base / cells[style];
-    job.emotion = style_emotion(job.style.string(), emotion >= 0 && !cells[emotion].empty() ? cells[emotion] : default_emotion,
-                                where);
-    job.alpha = default_alpha;
-    if (alpha >= 0 && !cells[alpha].empty()) {
-      try {
-        job.alpha = std::stof(cells[alpha]);
-      } catch (const std::exception&) {
-        throw std::runtime_error(where + ": field alpha: expected a number in [0, 1], got '" + cells[alpha] + "'");
-      }
-      if (!(job.alpha >= 0 && job.alpha <= 1))
-        throw std::runtime_error(where + ": field alpha: expected a number in [0, 1], got '" + cells[alpha] + "'");
-    }
-    std::string name = out >= 0 && !cells[out].empty()
-                           ? cells[out]
-                           : job.content.stem().string() + "__" + job.style.stem().string() + "_" + std::to_string(number) + ".bvh";
-    job.out = out_dir / name;
-    jobs.push_back(job);
-  }
-  if (jobs.empty()) throw std::runtime_error(path.string() + ": the batch plan lists no pairs");
-  return jobs;
-}
 
 void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>& jobs,
                  const std::vector<motion::Motion>& motions) {
@@ -126,12 +60,12 @@ void run_generate(const GenerateArgs& a) {
     if (a.table) {
       for (auto& t : run::table_workload(motion::scan_dataset(motion::data_root(a.data)), out_dir, a.alpha)) jobs.push_back(t.job);
     } else {
-      jobs = read_plan(a.plan, out_dir, a.alpha, a.emotion);
+      jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion);
     }
   } else {
     if (a.content.empty() || a.style.empty() || a.out.empty())
       throw std::runtime_error("give --content, --style and --out (or --batch-plan / --table with --out-dir)");
-    jobs.push_back({a.content, a.style, style_emotion(a.style, a.emotion, "--style"), a.alpha, a.out});
+    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, "--style"), a.alpha, a.out});
   }
   auto start = std::chrono::steady_clock::now();
   auto motions = run::generate(*model, jobs, settings);

@@ -1,0 +1,21 @@
+#pragma once
+// Batch plans for `emovae generate --batch-plan plan.csv`: a header naming the columns content
+// and style, optionally emotion, alpha and out; one pair per line. Relative paths are relative
+// to the CSV's folder; empty fields take the command's --emotion and --alpha; errors name the
+// file, the line and the field.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "host/run/generation.h"
+
+namespace emovae::run {
+
+std::vector<GenerationJob> read_batch_plan(const std::filesystem::path& path, const std::filesystem::path& out_dir,
+                                           float default_alpha, const std::string& default_emotion);
+
+// The style clip's emotion: `given` if not empty, else from its data set file name; `where`
+// prefixes the error.
+uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where);
+
+}  // namespace emovae::run
