@@ -54,9 +54,16 @@ Tensor VulkanBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool 
 
 void VulkanBackend::write_dense(const Tensor& t, std::span<const float> dense) {
   compute::Buffer& buffer = *buffers_.at(t.buffer);
+  if (auto* mapped = static_cast<float*>(buffer.mapped())) {  // rows straight into the mapping
+    for (uint32_t g = 0; g < t.groups; ++g)
+      for (uint32_t r = 0; r < t.rows; ++r)
+        std::memcpy(mapped + t.offset + uint64_t(g) * t.group_stride + uint64_t(r) * t.ld,
+                    dense.data() + (uint64_t(g) * t.rows + r) * t.cols, t.cols * sizeof(float));
+    return;
+  }
+  // Through staging: read the span first, so what lies between the rows stays as it is.
   const uint64_t first = t.offset, count = t.span();
   std::vector<float> staged(count);
-  // Keep the padding between rows as it is in memory.
   buffer.read(first * 4, std::as_writable_bytes(std::span(staged)));
   size_t i = 0;
   for (uint32_t g = 0; g < t.groups; ++g)
