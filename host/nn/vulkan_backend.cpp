@@ -130,8 +130,9 @@ void VulkanBackend::dispatch(const compute::KernelSpec& spec, std::vector<Operan
 void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k,
                          uint32_t mode, const Tensor* bias, const Tensor* aux, const Tensor* bias_grad) {
   const bool cpu = context_->info().is_cpu;
-  // lavapipe: 16x16 register blocks, 16x4 invocations (measured, see lavapipe-notes). GPUs:
-  // 4x4 blocks and 16x16 workgroups, so that many invocations are in flight.
+  // lavapipe: 16x16 register blocks (smaller for small matrices), 16 invocations along the rows
+  // per workgroup, one column block per workgroup (see lavapipe-notes). GPUs: 4x4 blocks and 64
+  // invocations per workgroup, so that many are in flight.
   const uint32_t tile = cpu ? block_for(std::min(m, n), 16) : 4;
   const uint32_t lx = cpu ? 16 : 64;
   compute::KernelSpec spec{"gemm_t" + std::to_string(tile),
