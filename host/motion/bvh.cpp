@@ -75,7 +75,7 @@ class Lexer {
 
   void expect(std::string_view word) {
     std::string_view got = next(("'" + std::string(word) + "'").c_str());
-    if (got != word) fail("expected '" + std::string(word) + "', found '" + std::string(got) + "'");
+    if (got != word) fail("expected '" + std::string(word) + "', found '" + quoted(got) + "'");
   }
 
   double number(const char* what) {
@@ -90,8 +90,8 @@ class Lexer {
     if (begin != end && *begin == '+') ++begin;
     auto [ptr, ec] = std::from_chars(begin, end, value);
     if (ec != std::errc() || ptr != end)
-      fail_at(line, "expected " + std::string(what) + " (a number), found '" + std::string(word) + "'");
-    if (!std::isfinite(value)) fail_at(line, std::string(what) + " must be finite, found '" + std::string(word) + "'");
+      fail_at(line, "expected " + std::string(what) + " (a number), found '" + quoted(word) + "'");
+    if (!std::isfinite(value)) fail_at(line, std::string(what) + " must be finite, found '" + quoted(word) + "'");
     return value;
   }
 
@@ -100,7 +100,7 @@ class Lexer {
     size_t value = 0;
     auto [ptr, ec] = std::from_chars(word.data(), word.data() + word.size(), value);
     if (ec != std::errc() || ptr != word.data() + word.size())
-      fail("expected " + std::string(what) + " (a whole number), found '" + std::string(word) + "'");
+      fail("expected " + std::string(what) + " (a whole number), found '" + quoted(word) + "'");
     return value;
   }
 
@@ -130,6 +130,12 @@ class Lexer {
   }
 
   [[noreturn]] void fail(const std::string& what) const { fail_at(line_, what); }
+  // What the file said, fit to quote in a message: printable, at most 40 characters.
+  static std::string quoted(std::string_view word) {
+    std::string out;
+    for (char ch : word.substr(0, 40)) out += std::isprint(static_cast<unsigned char>(ch)) ? ch : '?';
+    return word.size() > 40 ? out + "..." : out;
+  }
   [[noreturn]] void fail_at(size_t line, const std::string& what) const {
     throw BvhError(source_ + ":" + std::to_string(line) + ": " + what);
   }
@@ -151,7 +157,7 @@ Channel parse_channel(Lexer& lex) {
   std::string_view word = lex.next("a channel name");
   for (int c = 0; c < 6; ++c)
     if (word == channel_name(static_cast<Channel>(c))) return static_cast<Channel>(c);
-  lex.fail("unknown channel '" + std::string(word) +
+  lex.fail("unknown channel '" + Lexer::quoted(word) +
            "': expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation");
 }
 
@@ -196,7 +202,7 @@ void parse_joint(Lexer& lex, Skeleton& skeleton, int parent, std::string name, s
       skeleton.joints[index].end_site = parse_offset(lex);
       lex.expect("}");
     } else {
-      lex.fail("expected JOINT, End Site or '}', found '" + std::string(word) + "'");
+      lex.fail("expected JOINT, End Site or '}', found '" + Lexer::quoted(word) + "'");
     }
   }
 }
@@ -213,8 +219,8 @@ Motion parse_bvh(const std::string& text, const std::string& source) {
     parse_joint(lex, motion.skeleton, -1, name, 0);
     word = lex.next("MOTION");
   }
-  if (motion.skeleton.joints.empty()) lex.fail("expected ROOT, found '" + std::string(word) + "'");
-  if (word != "MOTION") lex.fail("expected MOTION or another ROOT, found '" + std::string(word) + "'");
+  if (motion.skeleton.joints.empty()) lex.fail("expected ROOT, found '" + Lexer::quoted(word) + "'");
+  if (word != "MOTION") lex.fail("expected MOTION or another ROOT, found '" + Lexer::quoted(word) + "'");
   size_t column = 0;
   for (Joint& j : motion.skeleton.joints) {
     j.first_channel = column;
