@@ -190,10 +190,6 @@ Context::Context(const ContextOptions& options) {
     vk::vkGetPhysicalDeviceProperties(physical_, &properties_);
     vk::vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 
-    VkPhysicalDeviceSubgroupProperties subgroup{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_SUBGROUP_PROPERTIES};
-    VkPhysicalDeviceProperties2 props2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2, &subgroup};
-    vk::vkGetPhysicalDeviceProperties2(physical_, &props2);
-    subgroup_size_ = subgroup.subgroupSize;
 
     uint32_t family_count = 0;
     vk::vkGetPhysicalDeviceQueueFamilyProperties(physical_, &family_count, nullptr);

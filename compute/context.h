@@ -47,7 +47,6 @@ class Context {
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   const VkPhysicalDeviceMemoryProperties& memory_properties() const { return memory_; }
   bool validation_enabled() const { return validation_; }
-  uint32_t subgroup_size() const { return subgroup_size_; }
 
   // A memory type allowed by `type_bits` with all of `required`; prefers types that also have
   // `preferred`. Throws when none has `required`.
@@ -75,7 +74,6 @@ class Context {
   VkCommandPool pool_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
-  uint32_t subgroup_size_ = 1;
   bool validation_ = false;
   DeviceInfo info_;
   VkPhysicalDeviceProperties properties_{};

@@ -46,7 +46,6 @@ class Stream {
   size_t barrier_count() const { return barriers_; }
   // Device time of the last finished replay, from timestamps around the whole stream.
   double last_milliseconds() const;
-  bool recording() const { return recording_; }
 
  private:
   void begin_if_needed();

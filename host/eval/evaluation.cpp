@@ -143,16 +143,20 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   for (const auto& t : table) jobs.push_back(t.job);
   auto generated = run::generate(generator, jobs, {false, 1, skeleton});
 
+  // Every real clip, read once: the content clips of the table and the classifiers' data.
+  auto motions = motion::load_motions(index.motions);
+  std::map<fs::path, const motion::Motion*> by_path;
+  for (size_t i = 0; i < motions.size(); ++i) by_path[index.motions[i].bvh] = &motions[i];
+
   // FID of each generated clip to its content clip.
   std::map<fs::path, size_t> content_slot;
-  std::vector<motion::Motion> content_motions;
+  std::vector<const motion::Motion*> clips;  // the content clips, then the generated ones
   for (const auto& t : table)
     if (!content_slot.count(t.content.bvh)) {
-      content_slot[t.content.bvh] = content_motions.size();
-      content_motions.push_back(motion::read_bvh(t.content.bvh));
+      content_slot[t.content.bvh] = clips.size();
+      clips.push_back(by_path.at(t.content.bvh));
     }
-  std::vector<const motion::Motion*> clips;
-  for (const auto& m : content_motions) clips.push_back(&m);
+  const size_t content_count = clips.size();
   for (const auto& m : generated) clips.push_back(&m);
   auto gaussians = latent_gaussians(evaluator, clips);
   r.fid.assign(r.contents.size(), {0, 0, 0, 0});
@@ -160,7 +164,7 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   for (size_t j = 0; j < table.size(); ++j) {
     size_t row = std::find(r.contents.begin(), r.contents.end(), table[j].content.content) - r.contents.begin();
     size_t e = jobs[j].emotion - 1;
-    r.fid[row][e] += frechet_distance(gaussians[content_slot[table[j].content.bvh]], gaussians[content_motions.size() + j]);
+    r.fid[row][e] += frechet_distance(gaussians[content_slot[table[j].content.bvh]], gaussians[content_count + j]);
     counts[row][e] += 1;
   }
   for (size_t c = 0; c < r.contents.size(); ++c)
@@ -170,7 +174,6 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
     }
 
   // Classifiers trained on the real clips.
-  auto motions = motion::load_motions(index.motions);
   std::vector<Eigen::MatrixXd> descriptors;
   for (const auto& m : motions) descriptors.push_back(window_descriptors(features_of(m), m.frame_count, 132));
   auto position = [](const std::vector<std::string>& list, const std::string& name) {

@@ -25,11 +25,6 @@ void Canvas::set(int x, int y, Rgb c) {
   p[2] = c.b;
 }
 
-Rgb Canvas::pixel(int x, int y) const {
-  const uint8_t* p = &pixels_[(size_t(y) * width_ + x) * 3];
-  return {p[0], p[1], p[2]};
-}
-
 void Canvas::fill_rect(int x, int y, int w, int h, Rgb c) {
   for (int j = std::max(0, y); j < std::min(height_, y + h); ++j)
     for (int i = std::max(0, x); i < std::min(width_, x + w); ++i) set(i, j, c);

@@ -24,7 +24,6 @@ class Canvas {
   void text(float x, float y, const std::string& text, Rgb color, int scale = 1);
   static int text_width(const std::string& text, int scale = 1);
   void save_png(const std::filesystem::path& path) const;
-  Rgb pixel(int x, int y) const;
 
  private:
   void set(int x, int y, Rgb color);
