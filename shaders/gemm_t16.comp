@@ -1,5 +1,6 @@
 #version 450
 // GEMM with 16x16 register blocks: see gemm.glsl.
 #extension GL_GOOGLE_include_directive : require
-#define TILE 16
+#define TM 16
+#define TN 16
 #include "gemm.glsl"

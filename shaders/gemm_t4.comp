@@ -1,5 +1,6 @@
 #version 450
 // GEMM with 4x4 register blocks: see gemm.glsl.
 #extension GL_GOOGLE_include_directive : require
-#define TILE 4
+#define TM 4
+#define TN 4
 #include "gemm.glsl"

@@ -1,5 +1,6 @@
 #version 450
 // GEMM with 8x8 register blocks: see gemm.glsl.
 #extension GL_GOOGLE_include_directive : require
-#define TILE 8
+#define TM 8
+#define TN 8
 #include "gemm.glsl"

@@ -138,8 +138,8 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
   compute::KernelSpec spec{"gemm_t" + std::to_string(tile),
                            {compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Image,
                             compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Storage},
-                           18 * 4,
-                           {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u}};
+                           17 * 4,
+                           {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, mode}};
   compute::Dispatch d;
   d.kernel = &kernel(spec);
   auto buffer_of = [&](const Tensor* t) { return buffers_.at((t ? t : &c)->buffer).get(); };
@@ -159,8 +159,7 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
             b.t.offset, b.t.ld, b.t.group_stride,
             c.offset, c.ld, c.group_stride,
             bias_tensor ? bias_tensor->offset : 0u, bias_tensor ? bias_tensor->group_stride : 0u,
-            aux ? aux->offset : 0u, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u,
-            mode};
+            aux ? aux->offset : 0u, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u};
   d.groups[0] = ceil_div(ceil_div(m, tile), lx);
   d.groups[1] = ceil_div(n, tile);
   d.groups[2] = c.groups;
