@@ -65,11 +65,6 @@ void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
   }
 }
 
-// Adam's moments of a parameter whose gradient stays zero (a dead ReLU unit) decay
-// geometrically into the denormal range, which x86 computes on ~100x slower; both backends set
-// them to zero there instead (adam.comp does the same).
-inline float flush_denormal(float x) { return std::abs(x) < std::numeric_limits<float>::min() ? 0.0f : x; }
-
 }  // namespace
 
 CpuBackend::CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_num_procs()) {
@@ -278,17 +273,21 @@ void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Te
                              const Tensor& control, const AdamConfig& config) {
   recording_.push_back([=, this] {
     Control ctl = read_control(data(control));
-    float *p = data(params), *pm = data(m), *pv = data(v);
-    const float* pg = data(grads);
-    const uint32_t n = params.cols;
-#pragma omp parallel for num_threads(threads_) schedule(static)
-    for (uint32_t i = 0; i < n; ++i) {
-      float g = pg[i];
-      pm[i] = flush_denormal(config.beta1 * pm[i] + (1.0f - config.beta1) * g);
-      pv[i] = flush_denormal(config.beta2 * pv[i] + (1.0f - config.beta2) * g * g);
-      float m_hat = pm[i] / ctl.correction1, v_hat = pv[i] / ctl.correction2;
-      p[i] -= ctl.lr * m_hat / (std::sqrt(v_hat) + config.epsilon);
-    }
+    // Element-wise Eigen arrays over one block per thread: vectorized, and the same result
+    // whatever the blocking. The moments of a parameter whose gradient stays zero (a dead ReLU
+    // unit) decay geometrically into the denormal range, which x86 computes on ~100x slower:
+    // both backends set them to zero there instead (adam.comp does the same).
+    parallel_blocks(threads_, 1, params.cols, [&](uint32_t, uint32_t first, uint32_t count) {
+      using Flat = Eigen::Map<Eigen::ArrayXf>;
+      Flat theta(data(params) + first, count), m1(data(m) + first, count), m2(data(v) + first, count);
+      Eigen::Map<const Eigen::ArrayXf> g(data(grads) + first, count);
+      const float smallest_normal = std::numeric_limits<float>::min();
+      m1 = config.beta1 * m1 + (1.0f - config.beta1) * g;
+      m1 = (m1.abs() < smallest_normal).select(0.0f, m1);
+      m2 = config.beta2 * m2 + (1.0f - config.beta2) * g.square();
+      m2 = (m2.abs() < smallest_normal).select(0.0f, m2);
+      theta -= ctl.lr * (m1 / ctl.correction1) / ((m2 / ctl.correction2).sqrt() + config.epsilon);
+    });
   });
 }
 
