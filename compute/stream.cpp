@@ -11,7 +11,8 @@ bool overlaps(const Access& a, const Access& b) {
 }
 }  // namespace
 
-Stream::Stream(const Context& context) : context_(context) {
+Stream::Stream(const Context& context, bool time_each_dispatch)
+    : context_(context), time_each_dispatch_(time_each_dispatch) {
   VkCommandBufferAllocateInfo alloc{VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO};
   alloc.commandPool = context.command_pool();
   alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
@@ -19,7 +20,8 @@ Stream::Stream(const Context& context) : context_(context) {
   check(vk::vkAllocateCommandBuffers(context.device(), &alloc, &commands_), "vkAllocateCommandBuffers");
   VkQueryPoolCreateInfo query{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
   query.queryType = VK_QUERY_TYPE_TIMESTAMP;
-  query.queryCount = 2;
+  query_count_ = time_each_dispatch ? 2 + kMaxTimedDispatches : 2;
+  query.queryCount = query_count_;
   check(vk::vkCreateQueryPool(context.device(), &query, nullptr, &queries_), "vkCreateQueryPool");
   VkFenceCreateInfo fence{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
   check(vk::vkCreateFence(context.device(), &fence, nullptr, &fence_), "vkCreateFence");
@@ -39,7 +41,7 @@ void Stream::begin_if_needed() {
   if (recording_) return;
   VkCommandBufferBeginInfo begin{VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO};
   check(vk::vkBeginCommandBuffer(commands_, &begin), "vkBeginCommandBuffer");
-  vk::vkCmdResetQueryPool(commands_, queries_, 0, 2);
+  vk::vkCmdResetQueryPool(commands_, queries_, 0, query_count_);
   vk::vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, queries_, 0);
   recording_ = true;
 }
@@ -57,6 +59,8 @@ void Stream::record(const Dispatch& d) {
     if (d.groups[i] == 0 || d.groups[i] > limits.maxComputeWorkGroupCount[i])
       throw Error("kernel " + spec.name + ": workgroup count " + std::to_string(d.groups[i]) + " on axis " +
                   std::to_string(i) + " is outside 1.." + std::to_string(limits.maxComputeWorkGroupCount[i]));
+  if (time_each_dispatch_ && dispatches_ == kMaxTimedDispatches)
+    throw Error("a timed command stream holds at most " + std::to_string(kMaxTimedDispatches) + " dispatches");
   begin_if_needed();
 
   // Descriptor sets are allocated and written at record time, so replays only submit.
@@ -124,6 +128,8 @@ void Stream::record(const Dispatch& d) {
     vk::vkCmdPushConstants(commands_, d.kernel->layout(), VK_SHADER_STAGE_COMPUTE_BIT, 0,
                            static_cast<uint32_t>(d.push.size() * 4), d.push.data());
   vk::vkCmdDispatch(commands_, d.groups[0], d.groups[1], d.groups[2]);
+  if (time_each_dispatch_)
+    vk::vkCmdWriteTimestamp(commands_, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, queries_, 2 + uint32_t(dispatches_));
   ++dispatches_;
 }
 
@@ -164,6 +170,19 @@ double Stream::last_milliseconds() const {
                                          VK_QUERY_RESULT_64_BIT);
   if (r != VK_SUCCESS) return 0.0;
   return double(stamps[1] - stamps[0]) * context_.properties().limits.timestampPeriod * 1e-6;
+}
+
+std::vector<double> Stream::dispatch_milliseconds() const {
+  if (!time_each_dispatch_ || dispatches_ == 0) return {};
+  std::vector<uint64_t> stamps(2 + dispatches_);
+  VkResult r = vk::vkGetQueryPoolResults(context_.device(), queries_, 0, uint32_t(stamps.size()),
+                                         stamps.size() * sizeof(uint64_t), stamps.data(), sizeof(uint64_t),
+                                         VK_QUERY_RESULT_64_BIT);
+  if (r != VK_SUCCESS) return {};
+  const double period_ms = context_.properties().limits.timestampPeriod * 1e-6;
+  std::vector<double> ms(dispatches_);
+  for (size_t i = 0; i < dispatches_; ++i) ms[i] = double(stamps[2 + i] - stamps[i == 0 ? 0 : 1 + i]) * period_ms;
+  return ms;
 }
 
 }  // namespace emovae::compute

@@ -29,7 +29,9 @@ struct Dispatch {
 
 class Stream {
  public:
-  explicit Stream(const Context& context);
+  // time_each_dispatch: a timestamp after every dispatch (at most kMaxTimedDispatches).
+  explicit Stream(const Context& context, bool time_each_dispatch = false);
+  static constexpr uint32_t kMaxTimedDispatches = 4096;
   ~Stream();
   Stream(const Stream&) = delete;
   Stream& operator=(const Stream&) = delete;
@@ -46,6 +48,9 @@ class Stream {
   size_t barrier_count() const { return barriers_; }
   // Device time of the last finished replay, from timestamps around the whole stream.
   double last_milliseconds() const;
+  // Device time of each dispatch of the last replay, in record order (empty unless timed); a
+  // barrier's wait counts toward the dispatch after it.
+  std::vector<double> dispatch_milliseconds() const;
 
  private:
   void begin_if_needed();
@@ -54,11 +59,13 @@ class Stream {
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   std::vector<VkDescriptorPool> pools_;
   uint32_t sets_left_ = 0;
-  VkQueryPool queries_ = VK_NULL_HANDLE;
+  VkQueryPool queries_ = VK_NULL_HANDLE;  // 0: start, 1: end, 2 + i: after dispatch i
+  uint32_t query_count_ = 2;
   VkFence fence_ = VK_NULL_HANDLE;
   bool recording_ = false;
   bool finished_ = false;
   bool in_flight_ = false;
+  bool time_each_dispatch_ = false;
   const Kernel* bound_ = nullptr;
   size_t dispatches_ = 0;
   size_t barriers_ = 0;

@@ -10,6 +10,7 @@
 // 8 ulp of 1.0 (4.8e-7), which lavapipe's and glibc's tanh meet.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 
 #include "support/backends.h"
@@ -322,6 +323,41 @@ TEST_F(OpsTest, ShapeMismatchNamesTheOpAndTheShapes) {
 TEST_F(OpsTest, OpsOutsideAPlanAreRefused) {
   Tensor v = cpu().alloc(1, 4), o = cpu().alloc(1, 1);
   EXPECT_THROW(cpu().segment_sums(v.col_range(0, 1), 1, 1, o), std::logic_error);
+}
+
+// A profiled plan times each op, labelled by op and output shape, within the replay's wall time;
+// a plan recorded without profiling reports nothing.
+TEST_F(OpsTest, ProfiledPlansTimeEachOp) {
+  for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    const std::string who = backend->describe().substr(0, 6);
+    Tensor x = tensor_with(*backend, 1, 300, 216, uniform_values(300 * 216, -1, 1, 1));
+    Tensor w = tensor_with(*backend, 1, 648, 216, uniform_values(648 * 216, -1, 1, 2));
+    Tensor b = backend->alloc(1, 648), y = backend->alloc(300, 648), sums = backend->alloc(1, 1);
+    auto record = [&] {
+      backend->begin_plan();
+      backend->linear(x, w, b, y, Activation::Relu);
+      backend->segment_sums(y.col_range(0, 1), 300, 1.0f, sums);
+      return backend->end_plan();
+    };
+    backend->set_profiling(true);
+    nn::PlanId timed = record();
+    backend->set_profiling(false);
+    nn::PlanId plain = record();
+
+    auto start = std::chrono::steady_clock::now();
+    backend->run(timed);
+    const double wall_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    std::vector<nn::OpTime> ops = backend->profile(timed);
+    ASSERT_EQ(ops.size(), 2u) << who;
+    EXPECT_EQ(ops[0].label, "linear 300x648") << who;
+    EXPECT_EQ(ops[1].label, "segment_sums 1x1") << who;
+    EXPECT_GT(ops[0].ms, 0.0) << who;  // 84 MFLOP
+    EXPECT_GE(ops[1].ms, 0.0) << who;
+    EXPECT_LE(ops[0].ms + ops[1].ms, wall_ms) << who;
+
+    backend->run(plain);
+    EXPECT_TRUE(backend->profile(plain).empty()) << who;
+  }
 }
 
 }  // namespace

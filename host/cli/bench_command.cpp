@@ -1,9 +1,11 @@
 // emovae bench train: pairs per second of the whole training step (forward, losses, backward,
 // Adam: one submit per batch) for batch 64, 256 and 1024 on each backend, in one run, as a
-// table; with the fixed cost of the step's dispatches on the Vulkan backend.
+// table; with the fixed cost of the step's dispatches on the Vulkan backend. --profile adds the
+// time of each op of the step at batch 256 (device time on Vulkan).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <random>
 
 #include "host/cli/commands.h"
@@ -19,10 +21,32 @@ double median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// An op label's share of the step: how often it runs per step and its mean time per step.
+struct OpShare {
+  std::string label;
+  int per_step = 0;
+  double ms = 0;
+};
+
 struct StepTiming {
   double wall_ms, device_ms;
   size_t dispatches, barriers;
+  std::vector<OpShare> ops;  // when profiling
 };
+
+// Adds one replay's op times, merged by label, to `shares` (in order of first appearance).
+void add_profile(const std::vector<nn::OpTime>& replay, int replays, std::vector<OpShare>& shares) {
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < shares.size(); ++i) index[shares[i].label] = i;
+  std::map<std::string, int> seen;
+  for (const nn::OpTime& op : replay) {
+    auto [it, fresh] = index.try_emplace(op.label, shares.size());
+    if (fresh) shares.push_back({op.label});
+    OpShare& share = shares[it->second];
+    share.ms += op.ms / replays;
+    share.per_step = std::max(share.per_step, ++seen[op.label]);
+  }
+}
 
 StepTiming time_step(nn::Backend& backend, uint32_t batch, int repeats) {
   model::Model model(backend, model::ModelConfig{});
@@ -40,14 +64,26 @@ StepTiming time_step(nn::Backend& backend, uint32_t batch, int repeats) {
   }
   for (int i = 0; i < 3; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
   std::vector<double> wall, device;
+  std::vector<OpShare> ops;
   for (int i = 0; i < repeats; ++i) {
     auto start = Clock::now();
     backend.run(step.plan(i % 2));
     wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
     device.push_back(backend.stats(step.plan(i % 2)).device_ms);
+    add_profile(backend.profile(step.plan(i % 2)), repeats, ops);
   }
   auto stats = backend.stats(step.plan(0));
-  return {median(wall), median(device), stats.dispatches, stats.barriers};
+  return {median(wall), median(device), stats.dispatches, stats.barriers, std::move(ops)};
+}
+
+void print_profile(const std::string& kind, uint32_t batch, std::vector<OpShare> ops) {
+  double total = 0;
+  for (const OpShare& op : ops) total += op.ms;
+  std::sort(ops.begin(), ops.end(), [](const OpShare& a, const OpShare& b) { return a.ms > b.ms; });
+  std::printf("\nprofile: %s, batch %u, %.2f ms per step in ops\n\n| op (output shape) | per step | ms per step | share |\n"
+              "|---|---|---|---|\n", kind.c_str(), batch, total);
+  for (const OpShare& op : ops)
+    std::printf("| %s | %d | %.3f | %.1f%% |\n", op.label.c_str(), op.per_step, op.ms, 100 * op.ms / total);
 }
 
 // Device time of one trivial dispatch inside a command buffer, from a plan of many.
@@ -74,12 +110,15 @@ void add_bench_command(CLI::App& app) {
   auto* train = bench->add_subcommand("train", "Pairs per second of the training step, both backends, batch 64/256/1024");
   auto options = std::make_shared<nn::BackendOptions>();
   auto repeats = std::make_shared<int>(15);
+  auto profile = std::make_shared<bool>(false);
   auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
   // cpu first: lavapipe leaves worker threads behind that slow an Eigen run after it.
   train->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
   train->add_option("--device", options->device, "Vulkan device index or name substring");
   train->add_option("--repeats", *repeats, "timed steps per row (the median is reported)");
-  train->callback([options, repeats, kinds] {
+  train->add_flag("--profile", *profile, "also time each op of the step at batch 256 (timing adds some cost)");
+  train->callback([options, repeats, kinds, profile] {
+    std::vector<std::pair<std::string, std::vector<OpShare>>> profiles;
     std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | barriers | dispatch cost |\n"
                 "|---|---|---|---|---|---|---|---|\n");
     for (const std::string& kind : *kinds) {
@@ -87,6 +126,7 @@ void add_bench_command(CLI::App& app) {
       o.kind = kind;
       auto backend = nn::make_backend(o);
       std::fprintf(stderr, "%s\n", backend->describe().c_str());
+      backend->set_profiling(*profile);
       const double per_dispatch = kind == "vulkan" ? dispatch_overhead_ms(*backend) : 0.0;
       for (uint32_t batch : {64u, 256u, 1024u}) {
         StepTiming t = time_step(*backend, batch, *repeats);
@@ -100,10 +140,12 @@ void add_bench_command(CLI::App& app) {
         std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %s |\n", kind.c_str(), batch, batch / t.wall_ms * 1e3,
                     t.wall_ms, t.device_ms, t.dispatches, t.barriers, cost.c_str());
         std::fflush(stdout);
+        if (batch == 256 && *profile) profiles.emplace_back(kind, std::move(t.ops));
       }
     }
     std::printf("\none submit per step (the whole step is one recorded command buffer); dispatch cost: device time of "
                 "a trivial dispatch inside a command buffer, times the step's dispatches\n");
+    for (auto& [kind, ops] : profiles) print_profile(kind, 256, std::move(ops));
   });
 }
 

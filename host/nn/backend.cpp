@@ -64,13 +64,27 @@ void Backend::write_control(const Tensor& control, const StepControl& c) {
 void Backend::begin_plan() {
   if (recording_) throw std::logic_error("begin_plan: a plan is already being recorded");
   recording_ = true;
+  labels_.clear();
   begin_recording();
 }
 
 PlanId Backend::end_plan() {
   if (!recording_) throw std::logic_error("end_plan: no plan is being recorded");
   recording_ = false;
-  return end_recording();
+  PlanId plan = end_recording();
+  if (plan_labels_.size() <= plan) plan_labels_.resize(plan + 1);
+  plan_labels_[plan] = std::move(labels_);
+  labels_.clear();
+  return plan;
+}
+
+std::vector<OpTime> Backend::profile(PlanId plan) const {
+  std::vector<double> ms = op_milliseconds(plan);
+  const std::vector<std::string>& labels = plan_labels_.at(plan);
+  if (ms.size() != labels.size()) return {};  // not profiled (see set_profiling)
+  std::vector<OpTime> ops;
+  for (size_t i = 0; i < ms.size(); ++i) ops.push_back({labels[i], ms[i]});
+  return ops;
 }
 
 #define EMOVAE_NEEDS_PLAN(op) \
@@ -89,6 +103,7 @@ void Backend::linear(const Tensor& x, const Tensor& w, const Tensor& b, const Te
   if (y.rows != x.rows || y.cols != w.rows)
     fail(op, "y must be " + std::to_string(x.rows) + "x" + std::to_string(w.rows) + ", got " + y.shape());
   if (b.rows != 1 || b.cols != w.rows) fail(op, "b must be 1x" + std::to_string(w.rows) + ", got " + b.shape());
+  labels_.push_back(std::string(op) + " " + y.shape());
   record_linear(x, w, b, y, act);
 }
 
@@ -108,6 +123,7 @@ void Backend::linear_backward_input(const Tensor& dy, const Tensor& w, const Ten
     needs_aligned(op, "relu_output", *relu_output);
     same_shape(op, "relu_output", *relu_output, "dx", dx);
   }
+  labels_.push_back(std::string(op) + " " + dx.shape());
   record_linear_backward_input(dy, w, dx, relu_output);
 }
 
@@ -124,6 +140,7 @@ void Backend::linear_backward_params(const Tensor& dy, const Tensor& x, const Te
   if (dw.rows != dy.cols || dw.cols != x.cols)
     fail(op, "dw must be " + std::to_string(dy.cols) + "x" + std::to_string(x.cols) + ", got " + dw.shape());
   if (db.rows != 1 || db.cols != dy.cols) fail(op, "db must be 1x" + std::to_string(dy.cols) + ", got " + db.shape());
+  labels_.push_back(std::string(op) + " " + dw.shape());
   record_linear_backward_params(dy, x, dw, db);
 }
 
@@ -135,6 +152,7 @@ void Backend::onehot(const Tensor& labels, const Tensor& dst) {
   if (labels.groups != 1 || dst.groups != 1) fail(op, "labels and dst must be single matrices");
   if (labels.cols != 1 || labels.rows != dst.rows)
     fail(op, "labels must be " + std::to_string(dst.rows) + "x1, got " + labels.shape());
+  labels_.push_back(std::string(op) + " " + dst.shape());
   record_onehot(labels, dst);
 }
 
@@ -155,6 +173,7 @@ void Backend::reparameterize(const Tensor& stats, const Tensor& control, uint32_
   same_shape(op, "z", z, "eps", eps);
   if (kl_rows.rows != stats.rows || kl_rows.cols != 1)
     fail(op, "kl_rows must be " + std::to_string(stats.rows) + "x1, got " + kl_rows.shape());
+  labels_.push_back(std::string(op) + " " + z.shape());
   record_reparameterize(stats, control, stream, eps, z, kl_rows);
 }
 
@@ -170,6 +189,7 @@ void Backend::reparameterize_backward(const Tensor& stats, const Tensor& eps, co
     fail(op, "eps must have stats' rows and half its columns, got stats " + both(stats, eps));
   same_shape(op, "dz", dz, "eps", eps);
   same_shape(op, "dstats", dstats, "stats", stats);
+  labels_.push_back(std::string(op) + " " + dstats.shape());
   record_reparameterize_backward(stats, eps, dz, kl_scale, dstats);
 }
 
@@ -183,6 +203,7 @@ void Backend::adain(const Tensor& x, const Tensor& y, float alpha, float eps, co
   if (x.cols != y.cols) fail(op, "x and y must have one column count (latent size), got " + both(x, y));
   same_shape(op, "out", out, "x", x);
   if (!(alpha >= 0 && alpha <= 1)) fail(op, "alpha must lie in [0, 1], got " + std::to_string(alpha));
+  labels_.push_back(std::string(op) + " " + out.shape());
   record_adain(x, y, alpha, eps, out);
 }
 
@@ -198,6 +219,7 @@ void Backend::adain_backward(const Tensor& x, const Tensor& y, float alpha, floa
   same_shape(op, "dout", dout, "x", x);
   same_shape(op, "dx", dx, "x", x);
   same_shape(op, "dy", dy, "y", y);
+  labels_.push_back(std::string(op) + " " + dx.shape());
   record_adain_backward(x, y, alpha, eps, dout, dx, dy);
 }
 
@@ -214,6 +236,7 @@ void Backend::mse(const Tensor& y, const Tensor& target, float grad_scale, bool 
   same_shape(op, "dy", dy, "y", y);
   if (sq_rows.rows != y.rows || sq_rows.cols != 1)
     fail(op, "sq_rows must be " + std::to_string(y.rows) + "x1, got " + sq_rows.shape());
+  labels_.push_back(std::string(op) + " " + dy.shape());
   record_mse(y, target, grad_scale, through_tanh, dy, sq_rows);
 }
 
@@ -226,6 +249,7 @@ void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, 
     fail(op, "values and out must be column vectors");
   if (segment == 0 || values.rows != uint64_t(segment) * out.rows)
     fail(op, "values must hold out.rows segments of " + std::to_string(segment) + ", got " + both(values, out));
+  labels_.push_back(std::string(op) + " " + out.shape());
   record_segment_sums(values, segment, scale, out);
 }
 
@@ -241,6 +265,7 @@ void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, c
   same_shape(op, "m", m, "params", params);
   same_shape(op, "v", v, "params", params);
   if (control.elements() != kControlFloats) fail(op, "control must hold 8 floats");
+  labels_.push_back(std::string(op) + " " + params.shape());
   record_adam(params, grads, m, v, control, config);
 }
 

@@ -35,6 +35,12 @@ struct AdamConfig {
 
 using PlanId = uint32_t;
 
+// One recorded op of a plan and its time in the last replay (device time on Vulkan).
+struct OpTime {
+  std::string label;  // the op and its output's shape, e.g. "linear 256x648"
+  double ms;
+};
+
 struct PlanStats {
   size_t dispatches = 0;  // kernels launched per replay (0 on the CPU backend)
   size_t barriers = 0;
@@ -61,6 +67,10 @@ class Backend {
   virtual void wait(PlanId plan) = 0;
   void run(PlanId plan) { submit(plan); wait(plan); }
   virtual PlanStats stats(PlanId plan) const = 0;
+  // Timing of each op: plans recorded after set_profiling(true) time every op of each replay
+  // (one timestamp per dispatch on Vulkan, a clock around each op on the CPU), at some cost.
+  void set_profiling(bool on) { profiling_ = on; }
+  std::vector<OpTime> profile(PlanId plan) const;  // empty unless the plan was profiled
 
   // y = act(x w^T + b) per group; x [G,M,K], w [G,N,K], b [G,1,N], y [G,M,N].
   void linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act);
@@ -120,9 +130,16 @@ class Backend {
   // Tensors this backend allocated: their buffer's size, to check views against it.
   virtual uint64_t buffer_floats(uint32_t buffer) const = 0;
 
+  bool profiling() const { return profiling_; }
+  // The time of each op of the plan's last replay, in record order; empty if not profiled.
+  virtual std::vector<double> op_milliseconds(PlanId plan) const = 0;
+
  private:
   void check_tensor(const char* op, const char* name, const Tensor& t) const;
   bool recording_ = false;
+  bool profiling_ = false;
+  std::vector<std::string> labels_;                    // of the plan being recorded
+  std::vector<std::vector<std::string>> plan_labels_;  // by plan id
 };
 
 struct BackendOptions {

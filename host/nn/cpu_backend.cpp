@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 #include <bit>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <omp.h>
@@ -65,6 +66,7 @@ void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
   }
 }
 
+
 }  // namespace
 
 CpuBackend::CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_num_procs()) {
@@ -107,13 +109,25 @@ std::vector<float> CpuBackend::read_dense(const Tensor& t) {
 }
 
 PlanId CpuBackend::end_recording() {
+  op_ms_.emplace_back(profiling() ? recording_.size() : 0, 0.0);
   plans_.push_back(std::move(recording_));
   recording_.clear();
   return static_cast<PlanId>(plans_.size() - 1);
 }
 
 void CpuBackend::submit(PlanId plan) {
-  for (auto& op : plans_.at(plan)) op();
+  auto& ops = plans_.at(plan);
+  std::vector<double>& ms = op_ms_.at(plan);
+  if (ms.empty()) {
+    for (auto& op : ops) op();
+    return;
+  }
+  using Clock = std::chrono::steady_clock;
+  for (size_t i = 0; i < ops.size(); ++i) {
+    auto start = Clock::now();
+    ops[i]();
+    ms[i] = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  }
 }
 
 void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {

@@ -43,6 +43,7 @@ class CpuBackend final : public Backend {
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }
+  std::vector<double> op_milliseconds(PlanId plan) const override { return op_ms_.at(plan); }
 
  private:
   // 64-byte aligned: Eigen's small products peel elements until aligned, so an unaligned base
@@ -51,6 +52,7 @@ class CpuBackend final : public Backend {
   std::vector<AlignedFloats> buffers_;
   std::vector<std::function<void()>> recording_;
   std::vector<std::vector<std::function<void()>>> plans_;
+  std::vector<std::vector<double>> op_ms_;  // by plan: each op's time in the last replay, if profiled
   int threads_;
 };
 

@@ -83,7 +83,7 @@ std::vector<float> VulkanBackend::read_dense(const Tensor& t) {
   return out;
 }
 
-void VulkanBackend::begin_recording() { recording_ = std::make_unique<compute::Stream>(*context_); }
+void VulkanBackend::begin_recording() { recording_ = std::make_unique<compute::Stream>(*context_, profiling()); }
 
 PlanId VulkanBackend::end_recording() {
   recording_->finish();
@@ -97,6 +97,10 @@ void VulkanBackend::wait(PlanId plan) { plans_.at(plan)->wait(); }
 PlanStats VulkanBackend::stats(PlanId plan) const {
   const auto& stream = *plans_.at(plan);
   return {stream.dispatch_count(), stream.barrier_count(), stream.last_milliseconds()};
+}
+
+std::vector<double> VulkanBackend::op_milliseconds(PlanId plan) const {
+  return plans_.at(plan)->dispatch_milliseconds();
 }
 
 const compute::Kernel& VulkanBackend::kernel(const compute::KernelSpec& spec) {

@@ -47,6 +47,7 @@ class VulkanBackend final : public Backend {
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer)->bytes() / 4; }
+  std::vector<double> op_milliseconds(PlanId plan) const override;  // one dispatch per op
 
  private:
   struct Operand {
