@@ -167,6 +167,22 @@ TEST_F(GenerationTest, SamplingIsSeededAndDiffersFromTheMeans) {
   EXPECT_NE(s1.values, means.values);
 }
 
+// A long-lived process that generates again and again (a server) holds no more backend memory
+// after the tenth call than after the first: each call frees its plans and tensors.
+TEST_F(GenerationTest, RepeatedGenerationHoldsNoMoreMemory) {
+  for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
+    std::string skeleton;
+    auto model = load(*backend, skeleton);
+    const size_t with_model = backend->live_tensors();
+    run::generate(*model, {job(0.3f, 1)}, {false, 1, skeleton});
+    EXPECT_EQ(backend->live_tensors(), with_model) << backend->describe();
+    for (int i = 0; i < 9; ++i) run::generate(*model, {job(0.3f, 1), job(0.5f, 2)}, {true, uint64_t(i), skeleton});
+    EXPECT_EQ(backend->live_tensors(), with_model) << backend->describe();
+    model.reset();
+    EXPECT_EQ(backend->live_tensors(), with_model - 4) << "the model's four parameter arenas";
+  }
+}
+
 TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);

@@ -360,5 +360,42 @@ TEST_F(OpsTest, ProfiledPlansTimeEachOp) {
   }
 }
 
+// free(): a tensor a live plan uses is refused, naming the plan; freed tensors and plans are
+// refused wherever they are used; live_tensors() counts what is left.
+TEST_F(OpsTest, FreedTensorsAndPlansAreReleasedAndRefused) {
+  for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    const std::string who = backend->describe().substr(0, 6);
+    const size_t before = backend->live_tensors();
+    Tensor v = tensor_with(*backend, 1, 4, 8, uniform_values(32, -1, 1, 3)), sums = backend->alloc(1, 1);
+    EXPECT_EQ(backend->live_tensors(), before + 2) << who;
+    backend->begin_plan();
+    backend->segment_sums(v.col_range(0, 1), 4, 1.0f, sums);
+    nn::PlanId plan = backend->end_plan();
+    backend->run(plan);
+    try {
+      backend->free(v.row_range(1, 2));  // a view frees the whole allocation: refused all the same
+      ADD_FAILURE() << who << ": a tensor in use was freed";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("used by plan " + std::to_string(plan)), std::string::npos) << e.what();
+    }
+    backend->free(plan);
+    EXPECT_THROW(backend->run(plan), std::invalid_argument) << who;
+    EXPECT_THROW(backend->free(plan), std::invalid_argument) << who;
+    backend->free(v);
+    backend->free(sums);
+    EXPECT_EQ(backend->live_tensors(), before) << who;
+    try {
+      backend->read(v);
+      ADD_FAILURE() << who << ": a freed tensor was read";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("was freed"), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(backend->free(v), std::invalid_argument) << who;
+    backend->begin_plan();
+    EXPECT_THROW(backend->segment_sums(v.col_range(0, 1), 4, 1.0f, sums), std::invalid_argument) << who;
+    backend->end_plan();
+  }
+}
+
 }  // namespace
 }  // namespace emovae

@@ -4,14 +4,19 @@
 
 namespace emovae::model {
 
+// Each plan's memory is declared after its Mlp: it is freed first, plans before tensors.
 struct Generator::EncodePlan {
+  explicit EncodePlan(nn::Backend& b) : memory(b) {}
   std::unique_ptr<Mlp> encoder;
+  nn::Allocations memory;
   nn::Tensor input, control, eps, z, kl;
   nn::PlanId means, samples;
 };
 
 struct Generator::DecodePlan {
+  explicit DecodePlan(nn::Backend& b) : memory(b) {}
   std::unique_ptr<Mlp> decoder;
+  nn::Allocations memory;
   nn::Tensor input;
   nn::PlanId plan;
 };
@@ -27,37 +32,38 @@ uint32_t Generator::chunk_rows(uint32_t remaining) const {
 Generator::EncodePlan& Generator::encode_plan(uint32_t group, uint32_t rows) {
   auto& plan = encode_plans_[{group, rows}];
   if (plan) return *plan;
-  plan = std::make_unique<EncodePlan>();
   nn::Backend& b = model_.backend();
+  plan = std::make_unique<EncodePlan>(b);
   const uint32_t latent = model_.config().latent;
   MlpShape shape = model_.encoder_shape();
   shape.only_group = int(group);
   plan->encoder = std::make_unique<Mlp>(b, model_.parameters(), shape, rows);
-  plan->input = b.alloc(rows, model_.encoder_inputs(), true);
-  plan->control = b.alloc(1, nn::kControlFloats, true);
-  plan->eps = b.alloc(rows, latent);
-  plan->z = b.alloc(rows, latent);
-  plan->kl = b.alloc(rows, 1);
+  nn::Allocations& memory = plan->memory;
+  plan->input = memory.alloc(rows, model_.encoder_inputs(), true);
+  plan->control = memory.alloc(1, nn::kControlFloats, true);
+  plan->eps = memory.alloc(rows, latent);
+  plan->z = memory.alloc(rows, latent);
+  plan->kl = memory.alloc(rows, 1);
   b.begin_plan();
   plan->encoder->record_forward(plan->input);
-  plan->means = b.end_plan();
+  plan->means = memory.end_plan();
   b.begin_plan();
   plan->encoder->record_forward(plan->input);
   b.reparameterize(plan->encoder->output(), plan->control, group, plan->eps, plan->z, plan->kl);
-  plan->samples = b.end_plan();
+  plan->samples = memory.end_plan();
   return *plan;
 }
 
 Generator::DecodePlan& Generator::decode_plan(uint32_t rows) {
   auto& plan = decode_plans_[rows];
   if (plan) return *plan;
-  plan = std::make_unique<DecodePlan>();
   nn::Backend& b = model_.backend();
+  plan = std::make_unique<DecodePlan>(b);
   plan->decoder = std::make_unique<Mlp>(b, model_.parameters(), model_.decoder_shape(), rows);
-  plan->input = b.alloc(rows, model_.decoder_inputs(), true);
+  plan->input = plan->memory.alloc(rows, model_.decoder_inputs(), true);
   b.begin_plan();
   plan->decoder->record_forward(plan->input);
-  plan->plan = b.end_plan();
+  plan->plan = plan->memory.end_plan();
   return *plan;
 }
 
@@ -126,7 +132,9 @@ std::vector<float> Generator::mix(const std::vector<float>& content_latents, con
       throw std::invalid_argument("mix: a pair reaches past the latents it mixes");
     out_rows += p.content_count;
   }
-  nn::Tensor zc = b.alloc(content_rows, c.latent), zs = b.alloc(style_rows, c.latent), out = b.alloc(out_rows, c.latent);
+  nn::Allocations memory(b);  // this call's latents and plan
+  nn::Tensor zc = memory.alloc(content_rows, c.latent), zs = memory.alloc(style_rows, c.latent);
+  nn::Tensor out = memory.alloc(out_rows, c.latent);
   b.write(zc, content_latents);
   b.write(zs, style_latents);
   // One AdaIN per pair, all in one plan; each pair's statistics are over its own two clips.
@@ -137,7 +145,7 @@ std::vector<float> Generator::mix(const std::vector<float>& content_latents, con
             c.adain_epsilon, out.row_range(at, p.content_count));
     at += p.content_count;
   }
-  b.run(b.end_plan());
+  b.run(memory.end_plan());
   return b.read(out);
 }
 

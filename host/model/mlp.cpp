@@ -18,12 +18,12 @@ std::vector<ParameterSpec> mlp_parameters(const MlpShape& s) {
 }
 
 Mlp::Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows)
-    : backend_(backend), parameters_(parameters), shape_(std::move(shape)) {
+    : backend_(backend), parameters_(parameters), shape_(std::move(shape)), memory_(backend) {
   const size_t layers = shape_.sizes.size() - 1;
   const uint32_t groups = shape_.only_group >= 0 ? 1 : shape_.groups;
-  for (size_t l = 0; l < layers; ++l) activations_.push_back(backend.alloc(groups, rows, shape_.sizes[l + 1]));
+  for (size_t l = 0; l < layers; ++l) activations_.push_back(memory_.alloc(groups, rows, shape_.sizes[l + 1]));
   if (shape_.only_group < 0)  // inference needs no gradients
-    for (size_t l = 0; l + 1 < layers; ++l) deltas_.push_back(backend.alloc(groups, rows, shape_.sizes[l + 1]));
+    for (size_t l = 0; l + 1 < layers; ++l) deltas_.push_back(memory_.alloc(groups, rows, shape_.sizes[l + 1]));
 }
 
 nn::Tensor Mlp::weight_value(size_t l) const {

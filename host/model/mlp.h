@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "host/model/parameters.h"
+#include "host/nn/allocations.h"
 
 namespace emovae::model {
 
@@ -37,6 +38,7 @@ class Mlp {
   nn::Backend& backend_;
   const ParameterSet& parameters_;
   MlpShape shape_;
+  nn::Allocations memory_;               // the activations and deltas
   std::vector<nn::Tensor> activations_;  // outputs of each layer (after its activation)
   std::vector<nn::Tensor> deltas_;       // gradients w.r.t. the pre-activations of layers 0..n-2
 };

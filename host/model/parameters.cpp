@@ -7,7 +7,7 @@
 namespace emovae::model {
 
 ParameterSet::ParameterSet(nn::Backend& backend, std::vector<ParameterSpec> specs)
-    : backend_(backend), specs_(std::move(specs)) {
+    : backend_(backend), specs_(std::move(specs)), memory_(backend) {
   uint32_t offset = 0;
   for (const auto& s : specs_) {
     nn::Tensor t;
@@ -20,10 +20,10 @@ ParameterSet::ParameterSet(nn::Backend& backend, std::vector<ParameterSpec> spec
     layout_[s.name] = t;
     offset += s.groups * t.group_stride;
   }
-  values_ = backend.alloc(1, offset);
-  gradients_ = backend.alloc(1, offset);
-  m_ = backend.alloc(1, offset);
-  v_ = backend.alloc(1, offset);
+  values_ = memory_.alloc(1, offset);
+  gradients_ = memory_.alloc(1, offset);
+  m_ = memory_.alloc(1, offset);
+  v_ = memory_.alloc(1, offset);
 }
 
 nn::Tensor ParameterSet::view(const nn::Tensor& flat, const std::string& name) const {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "host/nn/allocations.h"
 #include "host/nn/backend.h"
 
 namespace emovae::model {
@@ -41,6 +42,7 @@ class ParameterSet {
   nn::Backend& backend_;
   std::vector<ParameterSpec> specs_;
   std::map<std::string, nn::Tensor> layout_;  // offsets within the flat buffer
+  nn::Allocations memory_;
   nn::Tensor values_, gradients_, m_, v_;
 };
 

@@ -35,7 +35,7 @@ Model::Model(nn::Backend& backend, ModelConfig config)
       decoder_(make_decoder_shape(config_)),
       parameters_(backend, all_parameters(encoder_, decoder_)) {}
 
-TrainingStep::TrainingStep(Model& model, uint32_t batch) : model_(model), batch_(batch) {
+TrainingStep::TrainingStep(Model& model, uint32_t batch) : model_(model), batch_(batch), memory_(model.backend()) {
   const ModelConfig& c = model.config();
   nn::Backend& b = model.backend();
   const uint32_t groups = model.encoder_groups();
@@ -44,22 +44,22 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch) : model_(model), batch_
   // (self), [z] (evaluator). Their targets repeat the encoder input rows with period groups*B.
   decoder_rows_ = batch * (groups + (mixed ? 1 : 0));
   for (auto& in : inputs_) {
-    in.encoder_input = b.alloc(groups, batch, model.encoder_inputs(), true);
-    in.decoder_labels = b.alloc(decoder_rows_, 1, true);
-    in.control = b.alloc(1, nn::kControlFloats, true);
+    in.encoder_input = memory_.alloc(groups, batch, model.encoder_inputs(), true);
+    in.decoder_labels = memory_.alloc(decoder_rows_, 1, true);
+    in.control = memory_.alloc(1, nn::kControlFloats, true);
   }
   encoder_ = std::make_unique<Mlp>(b, model.parameters(), model.encoder_shape(), batch);
   decoder_ = std::make_unique<Mlp>(b, model.parameters(), model.decoder_shape(), decoder_rows_);
   stats_ = encoder_->output();
-  d_stats_ = b.alloc(groups, batch, 2 * c.latent);
-  eps_ = b.alloc(groups * batch, c.latent);
-  kl_rows_ = b.alloc(groups * batch, 1);
-  decoder_input_ = b.alloc(decoder_rows_, model.decoder_inputs());
-  d_decoder_input_ = b.alloc(decoder_rows_, model.decoder_inputs());
-  d_output_ = b.alloc(decoder_rows_, c.features);
-  sq_rows_ = b.alloc(decoder_rows_, 1);
+  d_stats_ = memory_.alloc(groups, batch, 2 * c.latent);
+  eps_ = memory_.alloc(groups * batch, c.latent);
+  kl_rows_ = memory_.alloc(groups * batch, 1);
+  decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
+  d_decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
+  d_output_ = memory_.alloc(decoder_rows_, c.features);
+  sq_rows_ = memory_.alloc(decoder_rows_, 1);
   const uint32_t blocks = decoder_rows_ / batch;
-  losses_ = b.alloc(blocks + groups, 1, true);
+  losses_ = memory_.alloc(blocks + groups, 1, true);
   record(0);
   record(1);
 }
@@ -97,7 +97,7 @@ void TrainingStep::record(int set) {
   encoder_->record_backward(in.encoder_input, d_stats_, nullptr);
   const ParameterSet& p = model_.parameters();
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
-  plans_[set] = b.end_plan();
+  plans_[set] = memory_.end_plan();
 }
 
 std::vector<std::string> loss_names(const ModelConfig& c) {

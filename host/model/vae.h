@@ -60,6 +60,7 @@ class TrainingStep {
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{};
   std::unique_ptr<Mlp> encoder_, decoder_;
+  nn::Allocations memory_;  // after the Mlps: its plans go before their activations
   nn::Tensor stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_, d_output_, sq_rows_, losses_;
 };
 

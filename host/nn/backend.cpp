@@ -1,5 +1,6 @@
 #include "host/nn/backend.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
 #include <stdexcept>
@@ -29,16 +30,65 @@ void needs_aligned(const char* op, const char* name, const Tensor& t) {
 
 }  // namespace
 
-void Backend::check_tensor(const char* op, const char* name, const Tensor& t) const {
-  if (!t.valid()) fail(op, std::string(name) + " is not an allocated tensor");
+void Backend::validate(const char* op, const char* name, const Tensor& t) const {
+  if (!t.valid() || t.buffer >= buffer_count()) fail(op, std::string(name) + " is not an allocated tensor");
+  if (t.buffer < freed_buffers_.size() && freed_buffers_[t.buffer])
+    fail(op, std::string(name) + " (" + t.shape() + ") was freed");
   if (t.cols > t.ld && t.rows > 1) fail(op, std::string(name) + " has more columns than its row stride");
   if (t.offset + t.span() > buffer_floats(t.buffer))
     fail(op, std::string(name) + " (" + t.shape() + " at offset " + std::to_string(t.offset) +
                  ") reaches past the end of its buffer of " + std::to_string(buffer_floats(t.buffer)) + " floats");
 }
 
+void Backend::check_tensor(const char* op, const char* name, const Tensor& t) {
+  validate(op, name, t);
+  recording_buffers_.push_back(t.buffer);
+}
+
+void Backend::check_plan(const char* op, PlanId plan) const {
+  if (plan >= plan_buffers_.size()) fail(op, "plan " + std::to_string(plan) + " was never recorded");
+  if (freed_plans_[plan]) fail(op, "plan " + std::to_string(plan) + " was freed");
+}
+
+void Backend::submit(PlanId plan) {
+  check_plan("submit", plan);
+  submit_plan(plan);
+}
+
+void Backend::wait(PlanId plan) {
+  check_plan("wait", plan);
+  wait_plan(plan);
+}
+
+PlanStats Backend::stats(PlanId plan) const {
+  check_plan("stats", plan);
+  return plan_stats(plan);
+}
+
+void Backend::free(const Tensor& t) {
+  validate("free", "tensor", t);
+  if (recording_) throw std::logic_error("free: a plan is being recorded");
+  for (size_t plan = 0; plan < plan_buffers_.size(); ++plan)
+    if (!freed_plans_[plan] && std::binary_search(plan_buffers_[plan].begin(), plan_buffers_[plan].end(), t.buffer))
+      fail("free", "the " + t.shape() + " tensor is used by plan " + std::to_string(plan) + "; free the plan first");
+  release_buffer(t.buffer);
+  if (freed_buffers_.size() <= t.buffer) freed_buffers_.resize(t.buffer + 1, false);
+  freed_buffers_[t.buffer] = true;
+}
+
+void Backend::free(PlanId plan) {
+  check_plan("free", plan);
+  release_plan(plan);
+  freed_plans_[plan] = true;
+  plan_buffers_[plan].clear();
+}
+
+size_t Backend::live_tensors() const {
+  return buffer_count() - size_t(std::count(freed_buffers_.begin(), freed_buffers_.end(), true));
+}
+
 void Backend::write(const Tensor& t, std::span<const float> dense) {
-  check_tensor("write", "tensor", t);
+  validate("write", "tensor", t);
   if (dense.size() != t.elements())
     fail("write", "a " + t.shape() + " tensor takes " + std::to_string(t.elements()) + " values, got " +
                       std::to_string(dense.size()));
@@ -46,11 +96,12 @@ void Backend::write(const Tensor& t, std::span<const float> dense) {
 }
 
 std::vector<float> Backend::read(const Tensor& t) {
-  check_tensor("read", "tensor", t);
+  validate("read", "tensor", t);
   return read_dense(t);
 }
 
 void Backend::write_control(const Tensor& control, const StepControl& c) {
+  validate("write_control", "control", control);
   if (control.elements() != kControlFloats) fail("write_control", "the control tensor must hold 8 floats");
   uint32_t words[kControlFloats] = {uint32_t(c.seed), uint32_t(c.seed >> 32), uint32_t(c.step),
                                     uint32_t(c.step >> 32), std::bit_cast<uint32_t>(c.learning_rate),
@@ -65,6 +116,7 @@ void Backend::begin_plan() {
   if (recording_) throw std::logic_error("begin_plan: a plan is already being recorded");
   recording_ = true;
   labels_.clear();
+  recording_buffers_.clear();
   begin_recording();
 }
 
@@ -72,13 +124,22 @@ PlanId Backend::end_plan() {
   if (!recording_) throw std::logic_error("end_plan: no plan is being recorded");
   recording_ = false;
   PlanId plan = end_recording();
-  if (plan_labels_.size() <= plan) plan_labels_.resize(plan + 1);
+  if (plan_labels_.size() <= plan) {
+    plan_labels_.resize(plan + 1);
+    plan_buffers_.resize(plan + 1);
+    freed_plans_.resize(plan + 1, false);
+  }
   plan_labels_[plan] = std::move(labels_);
   labels_.clear();
+  std::sort(recording_buffers_.begin(), recording_buffers_.end());
+  recording_buffers_.erase(std::unique(recording_buffers_.begin(), recording_buffers_.end()), recording_buffers_.end());
+  plan_buffers_[plan] = std::move(recording_buffers_);
+  recording_buffers_.clear();
   return plan;
 }
 
 std::vector<OpTime> Backend::profile(PlanId plan) const {
+  check_plan("profile", plan);
   std::vector<double> ms = op_milliseconds(plan);
   const std::vector<std::string>& labels = plan_labels_.at(plan);
   if (ms.size() != labels.size()) return {};  // not profiled (see set_profiling)

@@ -63,10 +63,17 @@ class Backend {
   // Plans.
   void begin_plan();
   PlanId end_plan();
-  virtual void submit(PlanId plan) = 0;  // may return before the plan has finished
-  virtual void wait(PlanId plan) = 0;
+  void submit(PlanId plan);  // may return before the plan has finished
+  void wait(PlanId plan);
   void run(PlanId plan) { submit(plan); wait(plan); }
-  virtual PlanStats stats(PlanId plan) const = 0;
+  PlanStats stats(PlanId plan) const;
+
+  // Releasing memory: free(tensor) releases the memory alloc() returned it in (with every view
+  // of it); free(plan) a recorded plan. A tensor that a live plan uses cannot be freed (free
+  // the plan first); a freed tensor or plan cannot be used.
+  void free(const Tensor& t);
+  void free(PlanId plan);
+  size_t live_tensors() const;  // allocations not yet freed
   // Timing of each op: plans recorded after set_profiling(true) time every op of each replay
   // (one timestamp per dispatch on Vulkan, a clock around each op on the CPU), at some cost.
   void set_profiling(bool on) { profiling_ = on; }
@@ -108,6 +115,12 @@ class Backend {
   virtual std::vector<float> read_dense(const Tensor& t) = 0;
   virtual void begin_recording() = 0;
   virtual PlanId end_recording() = 0;
+  virtual void submit_plan(PlanId plan) = 0;
+  virtual void wait_plan(PlanId plan) = 0;
+  virtual PlanStats plan_stats(PlanId plan) const = 0;
+  virtual void release_buffer(uint32_t buffer) = 0;  // its memory; the index stays taken
+  virtual void release_plan(PlanId plan) = 0;       // waits for it first
+  virtual size_t buffer_count() const = 0;          // buffers ever allocated
   virtual void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) = 0;
   virtual void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                             const Tensor* relu_output) = 0;
@@ -135,8 +148,15 @@ class Backend {
   virtual std::vector<double> op_milliseconds(PlanId plan) const = 0;
 
  private:
-  void check_tensor(const char* op, const char* name, const Tensor& t) const;
+  // check_tensor: a tensor an op of the open plan uses (remembered for free()); validate: any.
+  void check_tensor(const char* op, const char* name, const Tensor& t);
+  void validate(const char* op, const char* name, const Tensor& t) const;
+  void check_plan(const char* op, PlanId plan) const;
   bool recording_ = false;
+  std::vector<bool> freed_buffers_;                  // by buffer index
+  std::vector<uint32_t> recording_buffers_;          // buffers the open plan uses
+  std::vector<std::vector<uint32_t>> plan_buffers_;  // by plan id, sorted
+  std::vector<bool> freed_plans_;                    // by plan id
   bool profiling_ = false;
   std::vector<std::string> labels_;                    // of the plan being recorded
   std::vector<std::vector<std::string>> plan_labels_;  // by plan id

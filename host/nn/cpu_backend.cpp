@@ -115,7 +115,12 @@ PlanId CpuBackend::end_recording() {
   return static_cast<PlanId>(plans_.size() - 1);
 }
 
-void CpuBackend::submit(PlanId plan) {
+void CpuBackend::release_plan(PlanId plan) {
+  std::vector<std::function<void()>>().swap(plans_.at(plan));
+  std::vector<double>().swap(op_ms_.at(plan));
+}
+
+void CpuBackend::submit_plan(PlanId plan) {
   auto& ops = plans_.at(plan);
   std::vector<double>& ms = op_ms_.at(plan);
   if (ms.empty()) {

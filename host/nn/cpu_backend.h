@@ -14,9 +14,6 @@ class CpuBackend final : public Backend {
   std::string describe() const override;
   Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
   using Backend::alloc;
-  void submit(PlanId plan) override;
-  void wait(PlanId) override {}
-  PlanStats stats(PlanId) const override { return {}; }
 
   float* data(const Tensor& t) { return buffers_.at(t.buffer).data() + t.offset; }
 
@@ -25,6 +22,12 @@ class CpuBackend final : public Backend {
   std::vector<float> read_dense(const Tensor& t) override;
   void begin_recording() override { recording_.clear(); }
   PlanId end_recording() override;
+  void submit_plan(PlanId plan) override;
+  void wait_plan(PlanId) override {}
+  PlanStats plan_stats(PlanId) const override { return {}; }
+  void release_buffer(uint32_t buffer) override { AlignedFloats().swap(buffers_.at(buffer)); }
+  void release_plan(PlanId plan) override;
+  size_t buffer_count() const override { return buffers_.size(); }
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                     const Tensor* relu_output) override;

@@ -25,7 +25,8 @@ VulkanBackend::VulkanBackend(const std::string& device, bool validation)
     : context_(std::make_unique<compute::Context>(compute::ContextOptions{device, validation})) {}
 
 VulkanBackend::~VulkanBackend() {
-  for (auto& plan : plans_) plan->wait();
+  for (auto& plan : plans_)
+    if (plan) plan->wait();
 }
 
 std::string VulkanBackend::describe() const {
@@ -91,10 +92,15 @@ PlanId VulkanBackend::end_recording() {
   return static_cast<PlanId>(plans_.size() - 1);
 }
 
-void VulkanBackend::submit(PlanId plan) { plans_.at(plan)->submit(); }
-void VulkanBackend::wait(PlanId plan) { plans_.at(plan)->wait(); }
+void VulkanBackend::submit_plan(PlanId plan) { plans_.at(plan)->submit(); }
+void VulkanBackend::wait_plan(PlanId plan) { plans_.at(plan)->wait(); }
 
-PlanStats VulkanBackend::stats(PlanId plan) const {
+void VulkanBackend::release_plan(PlanId plan) {
+  plans_.at(plan)->wait();
+  plans_.at(plan).reset();
+}
+
+PlanStats VulkanBackend::plan_stats(PlanId plan) const {
   const auto& stream = *plans_.at(plan);
   return {stream.dispatch_count(), stream.barrier_count(), stream.last_milliseconds()};
 }

@@ -19,9 +19,6 @@ class VulkanBackend final : public Backend {
   std::string describe() const override;
   Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
   using Backend::alloc;
-  void submit(PlanId plan) override;
-  void wait(PlanId plan) override;
-  PlanStats stats(PlanId plan) const override;
   compute::Context& context() { return *context_; }
 
  protected:
@@ -29,6 +26,12 @@ class VulkanBackend final : public Backend {
   std::vector<float> read_dense(const Tensor& t) override;
   void begin_recording() override;
   PlanId end_recording() override;
+  void submit_plan(PlanId plan) override;
+  void wait_plan(PlanId plan) override;
+  PlanStats plan_stats(PlanId plan) const override;
+  void release_buffer(uint32_t buffer) override { buffers_.at(buffer).reset(); }
+  void release_plan(PlanId plan) override;
+  size_t buffer_count() const override { return buffers_.size(); }
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                     const Tensor* relu_output) override;
@@ -46,7 +49,9 @@ class VulkanBackend final : public Backend {
   void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) override;
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
-  uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer)->bytes() / 4; }
+  uint64_t buffer_floats(uint32_t buffer) const override {
+    return buffers_.at(buffer) ? buffers_.at(buffer)->bytes() / 4 : 0;
+  }
   std::vector<double> op_milliseconds(PlanId plan) const override;  // one dispatch per op
 
  private:
