@@ -13,6 +13,11 @@
 // through a storage texel buffer: the padding of each row of C, up to the next multiple of 4, is
 // overwritten with zeros.
 //
+// With SHARED_TILES (the GPU variant) a 16 x 16 workgroup computes a 64 x 64 block of C, each
+// invocation 4 x 4 outputs of it, from chunks of 16 values of r that the workgroup first stages
+// in shared memory: every operand value is fetched once per workgroup instead of once per
+// invocation. (On lavapipe shared memory and barriers are slow; it uses the register blocks.)
+//
 // The epilogue is a specialization constant, not a push constant: lavapipe runs both sides of
 // every branch under an execution mask, so a run-time mode would pay for the tanh, the bias and
 // the mask fetches of every mode in every dispatch.
@@ -50,7 +55,14 @@
 #define FOR_QUADS(X) INNER4(X)
 #endif
 
+#if SHARED_TILES
+layout(local_size_x = 16, local_size_y = 16) in;
+const uint KC = 16, BM = 64, BN = 64;  // r per chunk; the workgroup's block of C
+shared vec4 a_tile[KC][BM / 4];        // a_tile[k][q] = A(block rows 4q .. 4q + 3, r0 + k)
+shared vec4 b_tile[KC][BN / 4];        // b_tile[k][q] = B(r0 + k, block columns 4q .. 4q + 3)
+#else
 layout(local_size_x_id = 0) in;
+#endif
 layout(constant_id = 1) const bool A_ALONG_R = true;  // A(i, r) at i*lda + r, else r*lda + i
 layout(constant_id = 2) const bool B_ALONG_R = true;  // B(r, j) at j*ldb + r, else r*ldb + j
 layout(constant_id = 3) const uint MODE = 0;         // the epilogue: STORE ... BIAS_GRAD below
@@ -148,14 +160,53 @@ void load_b(uint r, bvec4 live) {
 #define ZERO_ROW(ii) { const uint II = ii; FOR_QUADS(ZERO_QUAD) row_sum[ii] = 0.0; }
 #define SUM_ROW(ii) row_sum[ii] += (a[ii].x + a[ii].y) + (a[ii].z + a[ii].w);
 
+#if SHARED_TILES
+// Stages operand X (A or B) for r0 .. r0 + 15 of the block whose rows of A (columns of B)
+// start at `first` into TILE: invocation t loads one vec4 (reads past K are zeros). Along r,
+// t takes row t / 4 and the quad of r t % 4; across r, r t / 16 and the quad of rows t % 16.
+#define STAGE(TILE, X, ALONG_R, base, ld, first)                                                   \
+  if (ALONG_R) {                                                                                  \
+    const uint row = t >> 2, r = r0 + 4 * (t & 3);                                                \
+    const vec4 v = mix(vec4(0.0), texelFetch(X, int((base + (first + row) * ld + r) >> 2)),      \
+                       lessThan(uvec4(r) + uvec4(0, 1, 2, 3), uvec4(p.K)));                       \
+    for (uint c = 0; c < 4; ++c) TILE[4 * (t & 3) + c][row >> 2][row & 3] = v[c];                  \
+  } else {                                                                                        \
+    const uint r = r0 + (t >> 4);                                                                 \
+    TILE[t >> 4][t & 15] = r < p.K ? texelFetch(X, int((base + r * ld + first + 4 * (t & 15)) >> 2)) : vec4(0.0); \
+  }
+
+void stage(uint a_base, uint b_base, uint bi, uint bj, uint r0) {
+  const uint t = gl_LocalInvocationIndex;
+  STAGE(a_tile, A, A_ALONG_R, a_base, p.lda, bi)
+  STAGE(b_tile, B, B_ALONG_R, b_base, p.ldb, bj)
+}
+#endif
+
 void main() {
   const uint g = gl_WorkGroupID.z;
-  const uint i0 = gl_GlobalInvocationID.x * TM;
-  const uint j0 = gl_WorkGroupID.y * TN;  // one column block per workgroup: B's addresses are uniform
-  if (i0 >= p.M || j0 >= p.N) return;
   const uint a_base = p.a_off + g * p.a_gs;
   const uint b_base = p.b_off + g * p.b_gs;
   FOR_ROWS(ZERO_ROW)
+#if SHARED_TILES
+  const uint bi = gl_WorkGroupID.x * BM, bj = gl_WorkGroupID.y * BN;
+  const uint i0 = bi + gl_LocalInvocationID.y * TM;
+  const uint j0 = bj + gl_LocalInvocationID.x * TN;
+  for (uint r0 = 0; r0 < p.K; r0 += KC) {  // the same trip count in every invocation
+    stage(a_base, b_base, bi, bj, r0);
+    barrier();
+    for (uint k = 0; k < KC; ++k) {
+      a[0] = a_tile[k][gl_LocalInvocationID.y];  // A(i0 .. i0 + 3, r0 + k)
+      bt[0][0] = b_tile[k][gl_LocalInvocationID.x];
+#define FMA_SHARED(ii) acc[ii][0] = fma(vec4(a[0][ii]), bt[0][0], acc[ii][0]); \
+                       if (MODE == BIAS_GRAD) row_sum[ii] += a[0][ii];
+      FOR_ROWS(FMA_SHARED)
+    }
+    barrier();
+  }
+#else
+  const uint i0 = gl_GlobalInvocationID.x * TM;
+  const uint j0 = gl_WorkGroupID.y * TN;  // one column block per workgroup: B's addresses are uniform
+  if (i0 >= p.M || j0 >= p.N) return;
   init_idx(a_base, i0, b_base, j0);
 
   const uint k_full = p.K & ~3u;
@@ -172,6 +223,7 @@ void main() {
     FOR_ROWS(FMA_ROW)
     if (MODE == BIAS_GRAD) { FOR_ROWS(SUM_ROW) }
   }
+#endif
 
   const uint c_base = p.c_off + g * p.c_gs;
   const bool has_bias = MODE == BIAS || MODE == BIAS_RELU || MODE == BIAS_TANH;
@@ -193,7 +245,7 @@ void main() {
   {                                                            \
     const uint II = ii;                                        \
     const uint i = i0 + ii;                                    \
-    if (i < p.M) {                                 \
+    if (i < p.M && j0 < p.N) {                                 \
       FOR_QUADS(STORE_QUAD)                                    \
       if (MODE == BIAS_GRAD && j0 == 0) DB[p.bias_off + g * p.bias_gs + i] = row_sum[ii]; \
     }                                                          \

@@ -3,4 +3,5 @@
 #extension GL_GOOGLE_include_directive : require
 #define TM 4
 #define TN 4
+#define SHARED_TILES 0
 #include "gemm.glsl"

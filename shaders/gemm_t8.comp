@@ -3,4 +3,5 @@
 #extension GL_GOOGLE_include_directive : require
 #define TM 8
 #define TN 8
+#define SHARED_TILES 0
 #include "gemm.glsl"

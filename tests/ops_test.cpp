@@ -32,6 +32,9 @@ class OpsTest : public ::testing::Test {
   void TearDown() override { testing::expect_no_validation_messages(); }
 };
 
+// The GEMMs run on Eigen and on Vulkan with each of its two kernels.
+std::vector<nn::Backend*> gemm_backends() { return {&cpu(), &vulkan(), &testing::vulkan_shared_tiles()}; }
+
 struct GemmShape {
   uint32_t groups, m, n, k;
 };
@@ -90,14 +93,14 @@ TEST_F(OpsTest, LinearForwardMatchesExactProductsOnBothBackends) {
       auto b = uniform_values(size_t(s.groups) * s.n, -1, 1, s.n);
       std::vector<double> exact, bound;
       exact_linear(s, x, w, b, act, exact, bound);
-      for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+      for (nn::Backend* backend : gemm_backends()) {
         Tensor tx = tensor_with(*backend, s.groups, s.m, s.k, x), tw = tensor_with(*backend, s.groups, s.n, s.k, w);
         Tensor tb = tensor_with(*backend, s.groups, 1, s.n, b), ty = backend->alloc(s.groups, s.m, s.n);
         backend->begin_plan();
         backend->linear(tx, tw, tb, ty, act);
         backend->run(backend->end_plan());
         expect_within(backend->read(ty), exact, bound,
-                      backend->describe().substr(0, 6) + " linear " + name(s) + " act " + std::to_string(int(act)));
+                      backend->describe() + " linear " + name(s) + " act " + std::to_string(int(act)));
       }
     }
 }
@@ -145,7 +148,7 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
         }
       }
     }
-    for (nn::Backend* backend : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    for (nn::Backend* backend : gemm_backends()) {
       Tensor tx = tensor_with(*backend, s.groups, s.m, s.k, x), tw = tensor_with(*backend, s.groups, s.n, s.k, w);
       Tensor tdy = tensor_with(*backend, s.groups, s.m, s.n, dy), tmask = tensor_with(*backend, s.groups, s.m, s.k, mask);
       Tensor tdx = backend->alloc(s.groups, s.m, s.k), tdw = backend->alloc(s.groups, s.n, s.k);
@@ -154,7 +157,7 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
       backend->linear_backward_input(tdy, tw, tdx, &tmask);
       backend->linear_backward_params(tdy, tx, tdw, tdb);
       backend->run(backend->end_plan());
-      std::string who = backend->describe().substr(0, 6) + " " + name(s);
+      std::string who = backend->describe() + " " + name(s);
       expect_within(backend->read(tdx), dx, dx_bound, who + " dX");
       expect_within(backend->read(tdw), dw, dw_bound, who + " dW");
       expect_within(backend->read(tdb), db, db_bound, who + " db");

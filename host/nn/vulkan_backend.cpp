@@ -21,8 +21,9 @@ constexpr uint32_t kElementwiseGroup = 64;
 
 }  // namespace
 
-VulkanBackend::VulkanBackend(const std::string& device, bool validation)
-    : context_(std::make_unique<compute::Context>(compute::ContextOptions{device, validation})) {}
+VulkanBackend::VulkanBackend(const std::string& device, bool validation, GemmKernel gemm)
+    : context_(std::make_unique<compute::Context>(compute::ContextOptions{device, validation})),
+      shared_tiles_(gemm == GemmKernel::SharedTiles || (gemm == GemmKernel::ByDevice && !context_->info().is_cpu)) {}
 
 VulkanBackend::~VulkanBackend() {
   for (auto& plan : plans_)
@@ -32,7 +33,8 @@ VulkanBackend::~VulkanBackend() {
 std::string VulkanBackend::describe() const {
   const auto& info = context_->info();
   return "vulkan (device " + std::to_string(info.index) + ": " + info.name + ", " + info.type + ", driver " +
-         info.driver + (context_->validation_enabled() ? ", validation on" : "") + ")";
+         info.driver + (shared_tiles_ ? ", GEMM in shared-memory tiles" : ", GEMM in register blocks") +
+         (context_->validation_enabled() ? ", validation on" : "") + ")";
 }
 
 Tensor VulkanBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream) {
@@ -139,13 +141,12 @@ void VulkanBackend::dispatch(const compute::KernelSpec& spec, std::vector<Operan
 // bound to C without an access, so they cause no barrier.
 void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k,
                          uint32_t mode, const Tensor* bias, const Tensor* aux, const Tensor* bias_grad) {
-  const bool cpu = context_->info().is_cpu;
-  // lavapipe: 16x16 register blocks (smaller for small matrices), 16 invocations along the rows
-  // per workgroup, one column block per workgroup (see lavapipe-notes). GPUs: 4x4 blocks and 64
-  // invocations per workgroup, so that many are in flight.
-  const uint32_t tile = cpu ? block_for(std::min(m, n), 16) : 4;
-  const uint32_t lx = cpu ? 16 : 64;
-  compute::KernelSpec spec{"gemm_t" + std::to_string(tile),
+  // Register blocks: 16x16 outputs per invocation (smaller for small matrices), 16 invocations
+  // along the rows per workgroup, one column block per workgroup (see lavapipe-notes). Shared
+  // tiles: 64x64 outputs per workgroup of 16x16 invocations.
+  const uint32_t tile = shared_tiles_ ? 64 : block_for(std::min(m, n), 16);
+  const uint32_t lx = 16;
+  compute::KernelSpec spec{shared_tiles_ ? "gemm_shared" : "gemm_t" + std::to_string(tile),
                            {compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Image,
                             compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Storage},
                            17 * 4,
@@ -170,7 +171,7 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
             c.offset, c.ld, c.group_stride,
             bias_tensor ? bias_tensor->offset : 0u, bias_tensor ? bias_tensor->group_stride : 0u,
             aux ? aux->offset : 0u, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u};
-  d.groups[0] = ceil_div(ceil_div(m, tile), lx);
+  d.groups[0] = shared_tiles_ ? ceil_div(m, tile) : ceil_div(ceil_div(m, tile), lx);
   d.groups[1] = ceil_div(n, tile);
   d.groups[2] = c.groups;
   recording_->record(d);

@@ -12,9 +12,12 @@
 
 namespace emovae::nn {
 
+// The GEMM kernel: register blocks (CPU devices: lavapipe) or shared-memory tiles (GPUs).
+enum class GemmKernel { ByDevice, RegisterBlocks, SharedTiles };
+
 class VulkanBackend final : public Backend {
  public:
-  VulkanBackend(const std::string& device, bool validation);
+  VulkanBackend(const std::string& device, bool validation, GemmKernel gemm = GemmKernel::ByDevice);
   ~VulkanBackend() override;
   std::string describe() const override;
   Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
@@ -70,6 +73,7 @@ class VulkanBackend final : public Backend {
             const Tensor* bias, const Tensor* aux, const Tensor* bias_grad);
 
   std::unique_ptr<compute::Context> context_;
+  bool shared_tiles_;  // the GEMM kernel
   std::vector<std::unique_ptr<compute::Buffer>> buffers_;
   std::map<std::string, std::unique_ptr<compute::Kernel>> kernels_;
   std::vector<std::unique_ptr<compute::Stream>> plans_;

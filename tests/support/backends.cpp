@@ -12,10 +12,23 @@ nn::VulkanBackend& vulkan() {
   return backend;
 }
 
+namespace {
+nn::VulkanBackend* shared_tiles_backend = nullptr;  // created on first use
+}  // namespace
+
+nn::VulkanBackend& vulkan_shared_tiles() {
+  static nn::VulkanBackend backend("", true, nn::GemmKernel::SharedTiles);
+  shared_tiles_backend = &backend;
+  return backend;
+}
+
 void expect_no_validation_messages() {
-  auto& context = vulkan().context();
-  for (const auto& message : context.validation_messages()) ADD_FAILURE() << "validation layer: " << message;
-  context.clear_validation_messages();
+  for (nn::VulkanBackend* backend : {&vulkan(), shared_tiles_backend}) {
+    if (!backend) continue;
+    auto& context = backend->context();
+    for (const auto& message : context.validation_messages()) ADD_FAILURE() << "validation layer: " << message;
+    context.clear_validation_messages();
+  }
 }
 
 std::vector<float> uniform_values(size_t count, float low, float high, uint32_t seed) {

@@ -14,8 +14,11 @@ namespace emovae::testing {
 nn::CpuBackend& cpu();
 // The Vulkan backend on the default device, validation layers on where installed.
 nn::VulkanBackend& vulkan();
+// The same with the other GEMM kernel, shared-memory tiles (what a GPU gets by default).
+nn::VulkanBackend& vulkan_shared_tiles();
 
-// Fails the current test if the validation layers reported anything since the last call.
+// Fails the current test if the validation layers reported anything since the last call (on
+// either Vulkan backend).
 void expect_no_validation_messages();
 
 std::vector<float> uniform_values(size_t count, float low, float high, uint32_t seed);
