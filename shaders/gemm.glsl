@@ -86,9 +86,33 @@ layout(push_constant) uniform P {
 const uint STORE = 0, BIAS = 1, BIAS_RELU = 2, BIAS_TANH = 3, MASK_RELU = 4, BIAS_GRAD = 5;
 
 vec4 acc[TM][TN / 4];  // acc[ii][t] = C(i0 + ii, j0 + 4t .. 4t + 3)
-vec4 a[TM];           // a[ii] = A(i0 + ii, r .. r + 3)
-vec4 bt[4][TN / 4];   // bt[q][t] = B(r + q, j0 + 4t .. 4t + 3)
-float row_sum[TM];    // sum_r A(i, r): the bias gradient when A = dY^T
+float row_sum[TM];     // sum_r A(i, r): the bias gradient when A = dY^T
+#define ZERO_QUAD(t) acc[II][t] = vec4(0.0);
+#define ZERO_ROW(ii) { const uint II = ii; FOR_QUADS(ZERO_QUAD) row_sum[ii] = 0.0; }
+
+#if SHARED_TILES
+// Stages operand X (A or B) for r0 .. r0 + 15 of the block whose rows of A (columns of B)
+// start at `first` into TILE: invocation t loads one vec4 (reads past K are zeros). Along r,
+// t takes row t / 4 and the quad of r t % 4; across r, r t / 16 and the quad of rows t % 16.
+#define STAGE(TILE, X, ALONG_R, base, ld, first)                                                   \
+  if (ALONG_R) {                                                                                  \
+    const uint row = t >> 2, r = r0 + 4 * (t & 3);                                                \
+    const vec4 v = mix(vec4(0.0), texelFetch(X, int((base + (first + row) * ld + r) >> 2)),      \
+                       lessThan(uvec4(r) + uvec4(0, 1, 2, 3), uvec4(p.K)));                       \
+    for (uint c = 0; c < 4; ++c) TILE[4 * (t & 3) + c][row >> 2][row & 3] = v[c];                  \
+  } else {                                                                                        \
+    const uint r = r0 + (t >> 4);                                                                 \
+    TILE[t >> 4][t & 15] = r < p.K ? texelFetch(X, int((base + r * ld + first + 4 * (t & 15)) >> 2)) : vec4(0.0); \
+  }
+
+void stage(uint a_base, uint b_base, uint bi, uint bj, uint r0) {
+  const uint t = gl_LocalInvocationIndex;
+  STAGE(a_tile, A, A_ALONG_R, a_base, p.lda, bi)
+  STAGE(b_tile, B, B_ALONG_R, b_base, p.ldb, bj)
+}
+#else
+vec4 a[TM];          // a[ii] = A(i0 + ii, r .. r + 3)
+vec4 bt[4][TN / 4];  // bt[q][t] = B(r + q, j0 + 4t .. 4t + 3)
 
 // Texel indices of the block's rows (along r) or of its quads of rows (across r; the first
 // TM / 4 entries), and the same for B's columns, computed once before the loop: lavapipe's
@@ -116,10 +140,10 @@ void load_a(uint r, bvec4 live) {
     vec4 v1 = live.y ? texelFetch(A, a_idx[t] + o0 + ld4) : vec4(0.0);        \
     vec4 v2 = live.z ? texelFetch(A, a_idx[t] + o0 + 2 * ld4) : vec4(0.0);    \
     vec4 v3 = live.w ? texelFetch(A, a_idx[t] + o0 + 3 * ld4) : vec4(0.0);    \
-    a[(4 * t + 0)] = vec4(v0.x, v1.x, v2.x, v3.x);                       \
-    a[(4 * t + 1)] = vec4(v0.y, v1.y, v2.y, v3.y);                       \
-    a[(4 * t + 2)] = vec4(v0.z, v1.z, v2.z, v3.z);                       \
-    a[(4 * t + 3)] = vec4(v0.w, v1.w, v2.w, v3.w);                       \
+    a[4 * t + 0] = vec4(v0.x, v1.x, v2.x, v3.x);                       \
+    a[4 * t + 1] = vec4(v0.y, v1.y, v2.y, v3.y);                       \
+    a[4 * t + 2] = vec4(v0.z, v1.z, v2.z, v3.z);                       \
+    a[4 * t + 3] = vec4(v0.w, v1.w, v2.w, v3.w);                       \
   }
     FOR_ROW_QUADS(LOAD_A_QUAD)
   }
@@ -156,30 +180,7 @@ void load_b(uint r, bvec4 live) {
   acc[II][t] = fma(vec4(a[II].z), bt[2][t], acc[II][t]); \
   acc[II][t] = fma(vec4(a[II].w), bt[3][t], acc[II][t]);
 #define FMA_ROW(ii) { const uint II = ii; FOR_QUADS(FMA_QUAD) }
-#define ZERO_QUAD(t) acc[II][t] = vec4(0.0);
-#define ZERO_ROW(ii) { const uint II = ii; FOR_QUADS(ZERO_QUAD) row_sum[ii] = 0.0; }
 #define SUM_ROW(ii) row_sum[ii] += (a[ii].x + a[ii].y) + (a[ii].z + a[ii].w);
-
-#if SHARED_TILES
-// Stages operand X (A or B) for r0 .. r0 + 15 of the block whose rows of A (columns of B)
-// start at `first` into TILE: invocation t loads one vec4 (reads past K are zeros). Along r,
-// t takes row t / 4 and the quad of r t % 4; across r, r t / 16 and the quad of rows t % 16.
-#define STAGE(TILE, X, ALONG_R, base, ld, first)                                                   \
-  if (ALONG_R) {                                                                                  \
-    const uint row = t >> 2, r = r0 + 4 * (t & 3);                                                \
-    const vec4 v = mix(vec4(0.0), texelFetch(X, int((base + (first + row) * ld + r) >> 2)),      \
-                       lessThan(uvec4(r) + uvec4(0, 1, 2, 3), uvec4(p.K)));                       \
-    for (uint c = 0; c < 4; ++c) TILE[4 * (t & 3) + c][row >> 2][row & 3] = v[c];                  \
-  } else {                                                                                        \
-    const uint r = r0 + (t >> 4);                                                                 \
-    TILE[t >> 4][t & 15] = r < p.K ? texelFetch(X, int((base + r * ld + first + 4 * (t & 15)) >> 2)) : vec4(0.0); \
-  }
-
-void stage(uint a_base, uint b_base, uint bi, uint bj, uint r0) {
-  const uint t = gl_LocalInvocationIndex;
-  STAGE(a_tile, A, A_ALONG_R, a_base, p.lda, bi)
-  STAGE(b_tile, B, B_ALONG_R, b_base, p.ldb, bj)
-}
 #endif
 
 void main() {
@@ -195,10 +196,10 @@ void main() {
     stage(a_base, b_base, bi, bj, r0);
     barrier();
     for (uint k = 0; k < KC; ++k) {
-      a[0] = a_tile[k][gl_LocalInvocationID.y];  // A(i0 .. i0 + 3, r0 + k)
-      bt[0][0] = b_tile[k][gl_LocalInvocationID.x];
-#define FMA_SHARED(ii) acc[ii][0] = fma(vec4(a[0][ii]), bt[0][0], acc[ii][0]); \
-                       if (MODE == BIAS_GRAD) row_sum[ii] += a[0][ii];
+      const vec4 a_col = a_tile[k][gl_LocalInvocationID.y];  // A(i0 .. i0 + 3, r0 + k)
+      const vec4 b_row = b_tile[k][gl_LocalInvocationID.x];  // B(r0 + k, j0 .. j0 + 3)
+#define FMA_SHARED(ii) acc[ii][0] = fma(vec4(a_col[ii]), b_row, acc[ii][0]); \
+                       if (MODE == BIAS_GRAD) row_sum[ii] += a_col[ii];
       FOR_ROWS(FMA_SHARED)
     }
     barrier();
