@@ -38,13 +38,12 @@ void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>&
 
 // The model of a checkpoint, refusing one that is not a style-transfer model.
 std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const std::string& path, std::string& skeleton) {
-  model::ModelConfig config = run::checkpoint_config(path);
-  if (config.kind != model::ModelKind::StyleVae)
-    throw std::runtime_error(path + ": is an " + model::to_string(config.kind) +
+  auto [model, state] = run::load_model(backend, path);
+  if (model->config().kind != model::ModelKind::StyleVae)
+    throw std::runtime_error(path + ": is an " + model::to_string(model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
-  auto model = std::make_unique<model::Model>(backend, config);
-  skeleton = run::load_checkpoint(path, *model).skeleton;
-  return model;
+  skeleton = state.skeleton;
+  return std::move(model);
 }
 
 void run_generate(const GenerateArgs& a) {
@@ -118,7 +117,8 @@ void add_bench_generate(CLI::App& bench) {
         // One content clip of `frames` frames and a style clip of 300, the whole pipeline.
         std::mt19937 rng(frames);
         std::uniform_real_distribution<float> u(-1, 1);
-        std::vector<float> content(size_t(frames) * 132), style(300 * 132);
+        const size_t features = model.config().features;
+        std::vector<float> content(frames * features), style(300 * features);
         for (auto& v : content) v = u(rng);
         for (auto& v : style) v = u(rng);
         std::vector<double> times;

@@ -18,17 +18,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::unique_ptr<model::Model> load_model(nn::Backend& backend, const fs::path& path, std::string* skeleton = nullptr) {
-  auto model = std::make_unique<model::Model>(backend, run::checkpoint_config(path));
-  auto state = run::load_checkpoint(path, *model);
-  if (skeleton) *skeleton = state.skeleton;
-  return model;
-}
-
 void print_report(const eval::EvaluationReport& r, const fs::path& dir) {
+  const auto& paper = eval::kPaperFidAverages;
   std::printf("FID (average over the 14 contents): angry %.3f, happy %.3f, sad %.3f, tired %.3f "
-              "(paper: 0.162, 0.270, 0.172, 0.156)\n",
-              r.fid_average[0], r.fid_average[1], r.fid_average[2], r.fid_average[3]);
+              "(paper: %.3f, %.3f, %.3f, %.3f)\n",
+              r.fid_average[0], r.fid_average[1], r.fid_average[2], r.fid_average[3], paper[0], paper[1], paper[2],
+              paper[3]);
   std::printf("emotion classifier, held out by content: %.1f%% of %zu real clips; content classifier, held out by "
               "style: %.1f%% of %zu\n",
               100 * r.emotion_classifier.clip_accuracy, r.emotion_classifier.clips, 100 * r.content_classifier.clip_accuracy,
@@ -111,12 +106,11 @@ void add_study_commands(CLI::App& app) {
   evaluate->callback([e] {
     auto backend = nn::make_backend(e->backend);
     auto index = motion::scan_dataset(motion::data_root(e->data));
-    std::string skeleton;
-    auto model = load_model(*backend, e->model, &skeleton);
+    auto [model, state] = run::load_model(*backend, e->model);
     if (model->config().kind != model::ModelKind::StyleVae)
       throw std::runtime_error(e->model + ": is an " + model::to_string(model->config().kind) + " checkpoint; --model takes the style-transfer model");
-    auto evaluator = load_model(*backend, e->evaluator);
-    auto report = eval::evaluate(*model, skeleton, *evaluator, index, {e->alpha, e->out_dir, e->clips});
+    auto evaluator = run::load_model(*backend, e->evaluator).model;
+    auto report = eval::evaluate(*model, state.skeleton, *evaluator, index, {e->alpha, e->out_dir, e->clips});
     print_report(report, e->out_dir);
   });
 
@@ -152,12 +146,11 @@ void add_study_commands(CLI::App& app) {
     train_to(*backend, data, model::ModelConfig::evaluator(), evaluator_epochs, dir / "evaluator.safetensors",
              dir / "evaluator_loss.csv", s->seed + 1);
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
-    std::string skeleton;
-    auto model = load_model(*backend, dir / "model.safetensors", &skeleton);
-    auto evaluator = load_model(*backend, dir / "evaluator.safetensors");
-    auto report = eval::evaluate(*model, skeleton, *evaluator, index, {0.3f, dir, false});
+    auto [model, state] = run::load_model(*backend, dir / "model.safetensors");
+    auto evaluator = run::load_model(*backend, dir / "evaluator.safetensors").model;
+    auto report = eval::evaluate(*model, state.skeleton, *evaluator, index, {0.3f, dir, false});
     std::fprintf(stderr, "4/4 kick sheets\n");
-    kick_sheets(*model, skeleton, index, dir);
+    kick_sheets(*model, state.skeleton, index, dir);
     print_report(report, dir);
     std::printf("kick sheets: %s, %s; study took %.0f s\n", (dir / "kick_happy.png").c_str(), (dir / "kick_sad.png").c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

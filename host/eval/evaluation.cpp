@@ -16,8 +16,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::array<double, 4> kPaperAverages = {0.162, 0.270, 0.172, 0.156};
-
 std::vector<float> features_of(const motion::Motion& m) { return motion::motion_features(m, motion::feature_layout(m.skeleton)); }
 
 // Evaluator latents (means) of several clips in one pass, split back per clip.
@@ -37,6 +35,12 @@ std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vecto
     row += m->frame_count;
   }
   return out;
+}
+
+std::string formatted(const char* format, double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, format, v);
+  return b;
 }
 
 void write_heat_map(const EvaluationReport& r, const fs::path& png) {
@@ -65,16 +69,13 @@ void write_heat_map(const EvaluationReport& r, const fs::path& png) {
       canvas.text(float(left + e * cell_w + 30), float(top + r_i * cell_h + 8 + (average ? 6 : 0)), text, {0, 0, 0}, 2);
     }
   }
-  canvas.text(10, float(top + rows * cell_h + 16), "paper's averages: angry 0.162, happy 0.270, sad 0.172, tired 0.156",
-              {80, 80, 80}, 1);
+  std::string paper = "paper's averages:";
+  for (int e = 0; e < 4; ++e)
+    paper += (e ? ", " : " ") + model::emotion_names()[e + 1] + " " + formatted("%.3f", kPaperFidAverages[e]);
+  canvas.text(10, float(top + rows * cell_h + 16), paper, {80, 80, 80}, 1);
   canvas.save_png(png);
 }
 
-std::string formatted(const char* format, double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, format, v);
-  return b;
-}
 std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
 
 // A table with one value per emotion column, as CSV and as Markdown at once.
@@ -104,7 +105,7 @@ void write_outputs(const EvaluationReport& r, const fs::path& dir) {
   EmotionTable fid("content", "content");
   for (size_t c = 0; c < r.contents.size(); ++c) fid.row(r.contents[c], r.fid[c], "%.4f", four_digits);
   fid.row("average", r.fid_average, "%.4f", four_digits);
-  fid.row("paper (average)", kPaperAverages, "%.4f", four_digits);
+  fid.row("paper (average)", kPaperFidAverages, "%.4f", four_digits);
   run::write_file_atomically(dir / "fid.csv", fid.csv.str());
   run::write_file_atomically(dir / "fid.md", fid.md.str());
   write_heat_map(r, dir / "fid.png");
@@ -174,8 +175,9 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
     }
 
   // Classifiers trained on the real clips.
+  const uint32_t features = generator.config().features;
   std::vector<Eigen::MatrixXd> descriptors;
-  for (const auto& m : motions) descriptors.push_back(window_descriptors(features_of(m), m.frame_count, 132));
+  for (const auto& m : motions) descriptors.push_back(window_descriptors(features_of(m), m.frame_count, features));
   auto position = [](const std::vector<std::string>& list, const std::string& name) {
     return int(std::find(list.begin(), list.end(), name) - list.begin());
   };
@@ -199,7 +201,7 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   content_classifier.fit(descriptors, content_labels, int(index.contents.size()));
   for (size_t j = 0; j < table.size(); ++j) {
     const size_t e = jobs[j].emotion - 1;
-    auto d = window_descriptors(features_of(generated[j]), generated[j].frame_count, 132);
+    auto d = window_descriptors(features_of(generated[j]), generated[j].frame_count, features);
     const int predicted = emotion_classifier.predict(d);
     r.emotion_recognised[e] += predicted == int(jobs[j].emotion);
     r.classified_normal[e] += predicted == 0;

@@ -15,6 +15,9 @@
 
 namespace emovae::eval {
 
+// The paper's Table 3 averages (angry, happy, sad, tired), printed beside ours.
+constexpr std::array<double, 4> kPaperFidAverages = {0.162, 0.270, 0.172, 0.156};
+
 struct EvaluationReport {
   std::vector<std::string> contents;        // table rows (the 14 content labels)
   std::vector<std::array<double, 4>> fid;   // [content][emotion]: mean over that emotion's style motions

@@ -67,8 +67,8 @@ model::ModelConfig checkpoint_config(const std::filesystem::path& path) {
   return config_of(read_safetensors(path), path);
 }
 
-TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& model) {
-  SafetensorsFile file = read_safetensors(path);
+namespace {
+TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path, model::Model& model) {
   model::ModelConfig stored = config_of(file, path);
   std::string difference = model.config().difference(stored);
   if (!difference.empty())
@@ -117,6 +117,20 @@ TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& m
     }
   }
   return state;
+}
+}  // namespace
+
+TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& model) {
+  SafetensorsFile file = read_safetensors(path);
+  return load_into(file, path, model);
+}
+
+LoadedModel load_model(nn::Backend& backend, const std::filesystem::path& path) {
+  SafetensorsFile file = read_safetensors(path);
+  LoadedModel loaded;
+  loaded.model = std::make_unique<model::Model>(backend, config_of(file, path));
+  loaded.state = load_into(file, path, *loaded.model);
+  return loaded;
 }
 
 }  // namespace emovae::run

@@ -4,6 +4,7 @@
 // Adam's moments are "adam_m.NAME" and "adam_v.NAME". The content/style encoders are stored
 // stacked as "encoders.*" with the first index 0 = content, 1 = style.
 #include <filesystem>
+#include <memory>
 
 #include "host/model/vae.h"
 
@@ -33,5 +34,12 @@ model::ModelConfig checkpoint_config(const std::filesystem::path& path);
 // Loads weights (and Adam moments) into `model`; refuses a checkpoint of another kind, another
 // configuration or other tensor shapes, saying which.
 TrainingState load_checkpoint(const std::filesystem::path& path, model::Model& model);
+
+// A model of the checkpoint's own configuration with its weights loaded, reading the file once.
+struct LoadedModel {
+  std::unique_ptr<model::Model> model;
+  TrainingState state;
+};
+LoadedModel load_model(nn::Backend& backend, const std::filesystem::path& path);
 
 }  // namespace emovae::run
