@@ -14,9 +14,25 @@ std::atomic<bool> g_stop{false};
 
 using Clock = std::chrono::steady_clock;
 
-// Rows of an earlier log up to `epochs`, so a resumed run's CSV keeps the whole curve.
-std::vector<EpochRecord> read_log(const std::filesystem::path& path, uint32_t epochs, size_t terms) {
-  std::vector<EpochRecord> rows;
+std::string csv_header(const model::ModelConfig& config) {
+  std::string header = "epoch,step";
+  for (const auto& name : model::loss_names(config)) header += "," + name;
+  return header + ",total,pairs_per_second,seconds\n";
+}
+
+std::string csv_row(const EpochRecord& r) {
+  std::ostringstream out;
+  out.precision(8);
+  out << r.epoch << "," << r.step;
+  for (float t : r.terms) out << "," << t;
+  out << "," << r.total << "," << r.pairs_per_second << "," << r.seconds << "\n";
+  return out.str();
+}
+
+// The rows of an earlier log up to `epochs`, as written, so a resumed run's CSV keeps the
+// whole curve.
+std::string read_log_rows(const std::filesystem::path& path, uint32_t epochs, size_t terms) {
+  std::string rows;
   std::ifstream in(path);
   std::string line;
   if (!std::getline(in, line)) return rows;  // header
@@ -25,15 +41,7 @@ std::vector<EpochRecord> read_log(const std::filesystem::path& path, uint32_t ep
     std::string cell;
     std::vector<double> cells;
     while (std::getline(ss, cell, ',')) cells.push_back(std::stod(cell));
-    if (cells.size() != terms + 5 || cells[0] > epochs) continue;
-    EpochRecord r;
-    r.epoch = uint32_t(cells[0]);
-    r.step = uint64_t(cells[1]);
-    for (size_t i = 0; i < terms; ++i) r.terms.push_back(float(cells[2 + i]));
-    r.total = float(cells[2 + terms]);
-    r.pairs_per_second = cells[3 + terms];
-    r.seconds = cells[4 + terms];
-    rows.push_back(r);
+    if (cells.size() == terms + 5 && cells[0] <= epochs) rows += line + "\n";
   }
   return rows;
 }
@@ -59,8 +67,10 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   }
   state_.total_epochs = options_.epochs;
   state_.skeleton = data.skeleton;
-  if (options_.log && options_.resume)
-    log_rows_ = read_log(*options_.log, state_.epoch, model::loss_names(model.config()).size());
+  if (options_.log) {
+    log_csv_ = csv_header(model.config());
+    if (options_.resume) log_csv_ += read_log_rows(*options_.log, state_.epoch, model::loss_names(model.config()).size());
+  }
   g_stop = false;
 }
 
@@ -113,6 +123,9 @@ std::vector<EpochRecord> Trainer::run() {
   const auto& c = model_.config();
   const uint64_t run_start_step = state_.step;
   const size_t term_count = model::loss_names(c).size();
+  auto stop_requested = [&] {  // Ctrl-C, or the step budget of this run
+    return g_stop || (options_.max_steps && state_.step - run_start_step >= options_.max_steps);
+  };
   while (state_.epoch < options_.epochs && !interrupted_) {
     const auto batches = epoch_batches(data_, c.kind, options_.batch, options_.seed, state_.epoch);
     const auto epoch_start = Clock::now();
@@ -153,7 +166,7 @@ std::vector<EpochRecord> Trainer::run() {
         for (size_t k = 0; k < term_count; ++k) means[k] = float(sums[k] / double(pairs));
         on_progress(state_.epoch + 1, double(index + 1) / double(batches.size()), double(pairs - pairs_before) / elapsed, means);
       }
-      if (g_stop || (options_.max_steps && state_.step - run_start_step >= options_.max_steps)) {
+      if (stop_requested()) {
         interrupted_ = index + 1 < batches.size();
         if (interrupted_) break;
       }
@@ -170,12 +183,11 @@ std::vector<EpochRecord> Trainer::run() {
     state_.batch_in_epoch = 0;
     sums.assign(term_count, 0.0);
     pairs = 0;
-    log_rows_.push_back(record);
     done.push_back(record);
     if (on_epoch) on_epoch(record);
-    write_log();
+    log_epoch(record);
     if (state_.epoch % options_.checkpoint_every == 0 || state_.epoch == options_.epochs) save();
-    if (g_stop || (options_.max_steps && state_.step - run_start_step >= options_.max_steps)) {
+    if (stop_requested()) {
       interrupted_ = state_.epoch < options_.epochs;
       break;
     }
@@ -186,19 +198,10 @@ std::vector<EpochRecord> Trainer::run() {
 
 void Trainer::save() { save_checkpoint(options_.out, model_, state_); }
 
-void Trainer::write_log() const {
+void Trainer::log_epoch(const EpochRecord& record) {
   if (!options_.log) return;
-  std::ostringstream out;
-  out << "epoch,step";
-  for (const auto& name : model::loss_names(model_.config())) out << "," << name;
-  out << ",total,pairs_per_second,seconds\n";
-  out.precision(8);
-  for (const auto& r : log_rows_) {
-    out << r.epoch << "," << r.step;
-    for (float t : r.terms) out << "," << t;
-    out << "," << r.total << "," << r.pairs_per_second << "," << r.seconds << "\n";
-  }
-  write_file_atomically(*options_.log, out.str());
+  log_csv_ += csv_row(record);  // each row formatted once; the file is rewritten whole, atomically
+  write_file_atomically(*options_.log, log_csv_);
 }
 
 }  // namespace emovae::run

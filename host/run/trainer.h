@@ -70,14 +70,14 @@ class Trainer {
   model::TrainingStep& step_for(uint32_t rows);
   void fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step);
   void save();
-  void write_log() const;
+  void log_epoch(const EpochRecord& record);
 
   model::Model& model_;
   const TrainingData& data_;
   TrainOptions options_;
   TrainingState state_;
   std::map<uint32_t, std::unique_ptr<model::TrainingStep>> steps_;
-  std::vector<EpochRecord> log_rows_;
+  std::string log_csv_;  // the loss log so far (header and one row per epoch), when logging
   std::vector<StepRecord> step_records_;
   bool record_steps_ = false;
   bool interrupted_ = false;
