@@ -190,7 +190,6 @@ Context::Context(const ContextOptions& options) {
     vk::vkGetPhysicalDeviceProperties(physical_, &properties_);
     vk::vkGetPhysicalDeviceMemoryProperties(physical_, &memory_);
 
-
     uint32_t family_count = 0;
     vk::vkGetPhysicalDeviceQueueFamilyProperties(physical_, &family_count, nullptr);
     std::vector<VkQueueFamilyProperties> families(family_count);

@@ -291,18 +291,22 @@ std::string format_bvh(const Motion& motion) {
   // Depth-first order is file order; close braces when the next joint is not a descendant.
   std::vector<int> open;
   auto indent = [&](size_t depth) { out.append(depth * 2, ' '); };
+  // "<header>\n{\n  OFFSET x y z\n" at the depth of the open joints.
+  auto open_block = [&](const std::string& header, const glm::dvec3& offset) {
+    indent(open.size());
+    out += header + "\n";
+    indent(open.size());
+    out += "{\n";
+    indent(open.size() + 1);
+    out += "OFFSET ";
+    append_vec(out, offset);
+    out += "\n";
+  };
   auto close_until = [&](int parent) {
     while (!open.empty() && open.back() != parent) {
       const Joint& j = joints[open.back()];
       if (j.has_end_site) {
-        indent(open.size());
-        out += "End Site\n";
-        indent(open.size());
-        out += "{\n";
-        indent(open.size() + 1);
-        out += "OFFSET ";
-        append_vec(out, j.end_site);
-        out += "\n";
+        open_block("End Site", j.end_site);
         indent(open.size());
         out += "}\n";
       }
@@ -314,14 +318,7 @@ std::string format_bvh(const Motion& motion) {
   for (size_t i = 0; i < joints.size(); ++i) {
     const Joint& j = joints[i];
     close_until(j.parent);
-    indent(open.size());
-    out += (j.parent < 0 ? "ROOT " : "JOINT ") + j.name + "\n";
-    indent(open.size());
-    out += "{\n";
-    indent(open.size() + 1);
-    out += "OFFSET ";
-    append_vec(out, j.offset);
-    out += "\n";
+    open_block((j.parent < 0 ? "ROOT " : "JOINT ") + j.name, j.offset);
     indent(open.size() + 1);
     out += "CHANNELS " + std::to_string(j.channels.size());
     for (Channel c : j.channels) out += std::string(" ") + channel_name(c);

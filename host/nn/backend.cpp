@@ -80,7 +80,8 @@ void Backend::free(PlanId plan) {
   check_plan("free", plan);
   release_plan(plan);
   freed_plans_[plan] = true;
-  plan_buffers_[plan].clear();
+  plan_buffers_[plan] = {};
+  plan_labels_[plan] = {};
 }
 
 size_t Backend::live_tensors() const {

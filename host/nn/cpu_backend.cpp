@@ -2,11 +2,11 @@
 
 #include <Eigen/Core>
 #include <algorithm>
-#include <limits>
 #include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <omp.h>
 #include <optional>
 
@@ -65,7 +65,6 @@ void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
     if (first < rows) task(g, first, std::min(per_block, rows - first));
   }
 }
-
 
 }  // namespace
 
