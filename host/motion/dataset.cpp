@@ -35,10 +35,10 @@ std::vector<std::string> read_labels(const fs::path& path) {
   return labels;
 }
 
-// "dataset-1_walk-back_not-confident_001.bvh" -> content, style, id. Labels hold hyphens, never
-// underscores, so the name splits into exactly four parts at its underscores.
 }  // namespace
 
+// "dataset-1_walk-back_not-confident_001.bvh" -> content, style, id. Labels hold hyphens, never
+// underscores, so the name splits into exactly four parts at its underscores.
 std::optional<MotionEntry> parse_motion_name(const fs::path& path) {
   std::string stem = path.stem().string();
   if (stem.rfind(kPrefix, 0) != 0) return std::nullopt;
