@@ -1,6 +1,6 @@
-add_library(emovae_nn STATIC nn/allocations.cpp nn/backend.cpp nn/cpu_backend.cpp nn/vulkan_backend.cpp nn/philox.cpp)
+add_library(emovae_nn STATIC nn/allocations.cpp nn/backend.cpp nn/cpu_backend.cpp nn/vulkan_backend.cpp nn/philox.cpp nn/thread_pool.cpp)
 target_include_directories(emovae_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
-target_link_libraries(emovae_nn PUBLIC emovae_compute Eigen3::Eigen OpenMP::OpenMP_CXX)
+target_link_libraries(emovae_nn PUBLIC emovae_compute Eigen3::Eigen Threads::Threads)
 # Philox's normal draws must round like the `precise` GLSL twin: no fused multiply-adds.
 set_source_files_properties(nn/philox.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off")
 # GCC 12 reports uninitialised lanes inside its own AVX-512 intrinsics when Eigen inlines them.

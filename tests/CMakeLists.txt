@@ -14,6 +14,7 @@ emovae_test(ops_test)
 emovae_test(gradient_test)
 emovae_test(philox_test)
 emovae_test(compute_test)
+emovae_test(thread_pool_test)
 
 # No Vulkan driver at all: the loader is pointed at a driver manifest that does not exist.
 add_test(NAME NoVulkanDeviceIsAClearError

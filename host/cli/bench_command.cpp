@@ -1,12 +1,14 @@
 // emovae bench train: pairs per second of the whole training step (forward, losses, backward,
 // Adam: one submit per batch) for batch 64, 256 and 1024 on each backend, in one run, as a
 // table; with the fixed cost of the step's dispatches on the Vulkan backend. --profile adds the
-// time of each op of the step at batch 256 (device time on Vulkan).
+// time of each op of the step at batch 256 (device time on Vulkan). --load N times every row a
+// second time with N busy threads beside it (what another program on the cores does to us).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <map>
 #include <random>
+#include <thread>
 
 #include "host/cli/commands.h"
 #include "host/model/vae.h"
@@ -101,6 +103,26 @@ double dispatch_overhead_ms(nn::Backend& backend) {
   return median(ms);
 }
 
+// N threads that keep a core busy each until destroyed: the load of other programs.
+class BusyThreads {
+ public:
+  explicit BusyThreads(int count) {
+    for (int i = 0; i < count; ++i)
+      threads_.emplace_back([this, i] {
+        volatile double x = 1.0 + i;
+        while (!stop_.load(std::memory_order_relaxed)) x = x * 1.0000001 + 1e-9;
+      });
+  }
+  ~BusyThreads() {
+    stop_ = true;
+    for (auto& t : threads_) t.join();
+  }
+
+ private:
+  std::atomic<bool> stop_{false};
+  std::vector<std::thread> threads_;
+};
+
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
@@ -111,16 +133,20 @@ void add_bench_command(CLI::App& app) {
   auto options = std::make_shared<nn::BackendOptions>();
   auto repeats = std::make_shared<int>(15);
   auto profile = std::make_shared<bool>(false);
+  auto load = std::make_shared<int>(0);
   auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
   // cpu first: lavapipe leaves worker threads behind that slow an Eigen run after it.
   train->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
   train->add_option("--device", options->device, "Vulkan device index or name substring");
   train->add_option("--repeats", *repeats, "timed steps per row (the median is reported)");
   train->add_flag("--profile", *profile, "also time each op of the step at batch 256 (timing adds some cost)");
-  train->callback([options, repeats, kinds, profile] {
+  train->add_option("--load", *load, "also time each row with this many busy threads beside it")
+      ->check(CLI::Range(0, 64));
+  train->callback([options, repeats, kinds, profile, load] {
     std::vector<std::pair<std::string, std::vector<OpShare>>> profiles;
-    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | barriers | dispatch cost |\n"
-                "|---|---|---|---|---|---|---|---|\n");
+    const std::string loaded = *load ? " | pairs/s, " + std::to_string(*load) + " busy thread(s) beside | kept" : "";
+    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | barriers | dispatch cost%s |\n"
+                "|---|---|---|---|---|---|---|---|%s\n", loaded.c_str(), *load ? "---|---|" : "");
     for (const std::string& kind : *kinds) {
       nn::BackendOptions o = *options;
       o.kind = kind;
@@ -137,8 +163,16 @@ void add_bench_command(CLI::App& app) {
                         100.0 * t.dispatches * per_dispatch / t.wall_ms);
           cost = buf;
         }
-        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %s |\n", kind.c_str(), batch, batch / t.wall_ms * 1e3,
-                    t.wall_ms, t.device_ms, t.dispatches, t.barriers, cost.c_str());
+        std::string under_load;
+        if (*load) {
+          BusyThreads busy(*load);
+          const double loaded_ms = time_step(*backend, batch, *repeats).wall_ms;
+          char buf[64];
+          std::snprintf(buf, sizeof buf, " | %.0f | %.0f%%", batch / loaded_ms * 1e3, 100.0 * t.wall_ms / loaded_ms);
+          under_load = buf;
+        }
+        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %s%s |\n", kind.c_str(), batch, batch / t.wall_ms * 1e3,
+                    t.wall_ms, t.device_ms, t.dispatches, t.barriers, cost.c_str(), under_load.c_str());
         std::fflush(stdout);
         if (batch == 256 && *profile) profiles.emplace_back(kind, std::move(t.ops));
       }

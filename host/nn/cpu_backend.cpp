@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-#include <omp.h>
+#include <thread>
 #include <optional>
 
 #include "host/nn/philox.h"
@@ -17,6 +17,8 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using View = Eigen::Map<RowMatrix, Eigen::Unaligned, Eigen::OuterStride<>>;
+
+constexpr uint32_t kMinBlockRows = 8;
 
 View view(float* base, const Tensor& t, uint32_t g) {
   return View(base + uint64_t(g) * t.group_stride, t.rows, t.cols, Eigen::OuterStride<>(t.ld));
@@ -51,30 +53,34 @@ ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps)
   return {mean, std::sqrt(sq / float(t.rows) + eps)};
 }
 
-// Runs task(g, first, count) over every group and a fixed partition of `rows` into one
-// contiguous block per thread. Eigen's own multi-threaded GEMM gives results that vary from run
-// to run; single-threaded Eigen on fixed blocks is deterministic for a given thread count.
+// Runs task(g, first, count) over every group and a fixed partition of `rows` into one block
+// per thread (smaller blocks were measured to slow Eigen's products more than they helped on a
+// loaded machine). Eigen's own multi-threaded GEMM gives results that vary from run to run;
+// single-threaded Eigen on fixed blocks is deterministic for a given thread count, whichever
+// thread runs a block.
 template <class Task>
-void parallel_blocks(int threads, uint32_t groups, uint32_t rows, Task task) {
-  const uint32_t blocks = std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(threads), (rows + 7) / 8));
+void parallel_blocks(ThreadPool& pool, uint32_t groups, uint32_t rows, Task task) {
+  const uint32_t blocks =
+      std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(pool.threads()), (rows + kMinBlockRows - 1) / kMinBlockRows));
   const uint32_t per_block = (rows + blocks - 1) / blocks;
-  const int tasks = int(groups * blocks);
-#pragma omp parallel for num_threads(threads) schedule(static) if (tasks > 1)
-  for (int t = 0; t < tasks; ++t) {
-    const uint32_t g = uint32_t(t) / blocks, first = (uint32_t(t) % blocks) * per_block;
+  pool.run(groups * blocks, [&](uint32_t t) {
+    const uint32_t g = t / blocks, first = (t % blocks) * per_block;
     if (first < rows) task(g, first, std::min(per_block, rows - first));
-  }
+  });
 }
 
 }  // namespace
 
-CpuBackend::CpuBackend(int threads) : threads_(threads > 0 ? threads : omp_get_num_procs()) {
+CpuBackend::CpuBackend(int threads)
+    : pool_(std::make_unique<ThreadPool>(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))) {
   Eigen::setNbThreads(1);  // parallelism comes from parallel_blocks
 }
 
+CpuBackend::~CpuBackend() = default;
+
 std::string CpuBackend::describe() const {
   return "cpu (Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
-         std::to_string(EIGEN_MINOR_VERSION) + ", " + std::to_string(threads_) + " threads)";
+         std::to_string(EIGEN_MINOR_VERSION) + ", " + std::to_string(pool_->threads()) + " threads)";
 }
 
 Tensor CpuBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool) {
@@ -136,7 +142,7 @@ void CpuBackend::submit_plan(PlanId plan) {
 
 void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
   recording_.push_back([=, this] {
-    parallel_blocks(threads_, x.groups, x.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+    parallel_blocks(*pool_, x.groups, x.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto Y = view(data(y), y, g).middleRows(first, count);
       Y.noalias() = view(data(x), x, g).middleRows(first, count) * view(data(w), w, g).transpose();
       Y.rowwise() += view(data(b), b, g).row(0);
@@ -151,7 +157,7 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
   std::optional<Tensor> mask;
   if (relu_output) mask = *relu_output;
   recording_.push_back([=, this] {
-    parallel_blocks(threads_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+    parallel_blocks(*pool_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DX = view(data(dx), dx, g).middleRows(first, count);
       DX.noalias() = view(data(dy), dy, g).middleRows(first, count) * view(data(w), w, g);
       if (mask) DX = (view(data(*mask), *mask, g).middleRows(first, count).array() > 0.0f).select(DX, 0.0f);
@@ -162,7 +168,7 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
 void CpuBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) {
   recording_.push_back([=, this] {
     // Blocks of dW's rows: the output features, i.e. columns of dY.
-    parallel_blocks(threads_, dy.groups, dw.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
+    parallel_blocks(*pool_, dy.groups, dw.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DY = view(data(dy), dy, g).middleCols(first, count);
       view(data(dw), dw, g).middleRows(first, count).noalias() = DY.transpose() * view(data(x), x, g);
       view(data(db), db, g).row(0).segment(first, count) = DY.colwise().sum();
@@ -295,7 +301,7 @@ void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Te
     // whatever the blocking. The moments of a parameter whose gradient stays zero (a dead ReLU
     // unit) decay geometrically into the denormal range, which x86 computes on ~100x slower:
     // both backends set them to zero there instead (adam.comp does the same).
-    parallel_blocks(threads_, 1, params.cols, [&](uint32_t, uint32_t first, uint32_t count) {
+    parallel_blocks(*pool_, 1, params.cols, [&](uint32_t, uint32_t first, uint32_t count) {
       using Flat = Eigen::Map<Eigen::ArrayXf>;
       Flat theta(data(params) + first, count), m1(data(m) + first, count), m2(data(v) + first, count);
       Eigen::Map<const Eigen::ArrayXf> g(data(grads) + first, count);

@@ -3,14 +3,17 @@
 // closures, run in order.
 #include <Eigen/Core>
 #include <functional>
+#include <memory>
 
 #include "host/nn/backend.h"
+#include "host/nn/thread_pool.h"
 
 namespace emovae::nn {
 
 class CpuBackend final : public Backend {
  public:
-  explicit CpuBackend(int threads = 0);
+  explicit CpuBackend(int threads = 0);  // 0: one per core
+  ~CpuBackend() override;
   std::string describe() const override;
   Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
   using Backend::alloc;
@@ -56,7 +59,7 @@ class CpuBackend final : public Backend {
   std::vector<std::function<void()>> recording_;
   std::vector<std::vector<std::function<void()>>> plans_;
   std::vector<std::vector<double>> op_ms_;  // by plan: each op's time in the last replay, if profiled
-  int threads_;
+  std::unique_ptr<ThreadPool> pool_;
 };
 
 }  // namespace emovae::nn
