@@ -1,44 +1,43 @@
 #pragma once
-// A VkBuffer with its memory, readable by kernels both as a storage buffer and as a uniform
-// texel buffer of vec4 (lavapipe gathers texels ~3x faster than storage-buffer loads).
+// A VkBuffer bound to memory from the context's pool. Buffers that kernels use can also be read
+// as a uniform texel buffer of vec4 (lavapipe gathers texels ~3x faster than storage-buffer
+// loads; GPUs read them through the texture path). Contents start zeroed.
 #include <cstddef>
 #include <cstdint>
 #include <span>
 
 #include "compute/context.h"
+#include "compute/memory.h"
 
 namespace emovae::compute {
 
-enum class MemoryKind {
-  Device,  // device-local; host access through staging unless the device-local memory is mappable
-  Stream,  // host-visible and coherent: inputs the host rewrites every step, results it reads back
-};
-
 class Buffer {
  public:
-  Buffer(const Context& context, size_t bytes, MemoryKind kind = MemoryKind::Device);
+  Buffer(const Context& context, size_t bytes, MemoryUse use = MemoryUse::Device);
   ~Buffer();
   Buffer(const Buffer&) = delete;
   Buffer& operator=(const Buffer&) = delete;
 
   VkBuffer handle() const { return buffer_; }
-  VkBufferView texel_view() const { return view_; }
+  VkBufferView texel_view() const { return view_; }  // none for upload staging
   size_t bytes() const { return bytes_; }
-  // Host pointer when the memory is mappable, else nullptr.
-  void* mapped() const { return mapped_; }
+  MemoryUse use() const { return use_; }
+  // Host address when the host maps this buffer's memory, else nullptr.
+  void* mapped() const { return allocation_.mapped; }
 
-  // Copies bytes in or out at a byte offset; through a staging buffer when not mappable.
+  // Copies bytes in or out at a byte offset, at once: through the mapping, or through the
+  // context's staging buffer and a submission that waits (after any work already queued).
   void write(size_t offset, std::span<const std::byte> data);
   void read(size_t offset, std::span<std::byte> data) const;
 
  private:
-  void staged_copy(VkBuffer src, size_t src_offset, VkBuffer dst, size_t dst_offset, size_t bytes) const;
+  void check_range(const char* what, size_t offset, size_t bytes) const;
   const Context& context_;
   size_t bytes_;
+  MemoryUse use_;
   VkBuffer buffer_ = VK_NULL_HANDLE;
-  VkDeviceMemory memory_ = VK_NULL_HANDLE;
+  Allocation allocation_;
   VkBufferView view_ = VK_NULL_HANDLE;
-  void* mapped_ = nullptr;
 };
 
 }  // namespace emovae::compute

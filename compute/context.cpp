@@ -5,6 +5,9 @@
 #include <cstdlib>
 #include <cstring>
 
+#include "compute/memory.h"
+#include "compute/transfers.h"
+
 namespace emovae::compute {
 
 const char* result_name(VkResult result) {
@@ -73,7 +76,14 @@ VkInstance create_instance(bool validation) {
   const char* extension = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
   VkInstanceCreateInfo info{VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO};
   info.pApplicationInfo = &app;
+  // Synchronization validation too: it reports missing barriers between dispatches, copies and
+  // submissions, which lavapipe (one dispatch at a time) would never show as wrong results.
+  const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+  VkValidationFeaturesEXT features{VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT};
+  features.enabledValidationFeatureCount = 1;
+  features.pEnabledValidationFeatures = enables;
   if (validation) {
+    info.pNext = &features;
     info.enabledLayerCount = 1;
     info.ppEnabledLayerNames = &layer;
     info.enabledExtensionCount = 1;
@@ -169,6 +179,8 @@ Context::Context(const ContextOptions& options) {
   want_validation = !(env && std::string(env) == "0");  // debug builds validate unless told not to
 #endif
   validation_ = want_validation && validation_available();
+  const char* memory_env = std::getenv("EMOVAE_VK_MEMORY");
+  imitate_discrete_ = options.imitate_discrete_gpu || (memory_env && std::string(memory_env) == "discrete");
   instance_ = create_instance(validation_);
   try {
     if (validation_) {
@@ -201,15 +213,17 @@ Context::Context(const ContextOptions& options) {
         break;
       }
     if (queue_family_ == family_count) throw Error("Vulkan device '" + info_.name + "' has no compute queue");
-    if (families[queue_family_].timestampValidBits == 0)
-      throw Error("Vulkan device '" + info_.name + "' has no timestamps on its compute queue");
+    timestamp_bits_ = families[queue_family_].timestampValidBits;  // 0: profiling is refused, training still runs
 
-    // Robust buffer access makes reads past the end of a texel buffer return zero on every
-    // device, as lavapipe does anyway; the GEMM tails rely on it.
+    // The GEMM's edge blocks fetch texels past the last row of an operand (their results are
+    // never stored). Robust buffer access keeps such reads from faulting: they return zero or
+    // some value from inside the buffer, never an error.
     VkPhysicalDeviceFeatures supported;
     vk::vkGetPhysicalDeviceFeatures(physical_, &supported);
+    if (!supported.robustBufferAccess)
+      throw Error("Vulkan device '" + info_.name + "' lacks robustBufferAccess, which the GEMM kernels need");
     VkPhysicalDeviceFeatures features{};
-    features.robustBufferAccess = supported.robustBufferAccess;
+    features.robustBufferAccess = VK_TRUE;
     float priority = 1.0f;
     VkDeviceQueueCreateInfo queue_info{VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO};
     queue_info.queueFamilyIndex = queue_family_;
@@ -229,6 +243,8 @@ Context::Context(const ContextOptions& options) {
     check(vk::vkCreateCommandPool(device_, &pool_info, nullptr, &pool_), "vkCreateCommandPool");
     VkFenceCreateInfo fence_info{VK_STRUCTURE_TYPE_FENCE_CREATE_INFO};
     check(vk::vkCreateFence(device_, &fence_info, nullptr, &fence_), "vkCreateFence");
+    memory_pool_ = std::make_unique<MemoryPool>(*this);
+    transfers_ = std::make_unique<Transfers>(*this);
   } catch (...) {
     release();
     throw;
@@ -240,6 +256,8 @@ Context::~Context() { release(); }
 void Context::release() {
   if (device_) {
     vk::vkDeviceWaitIdle(device_);
+    transfers_.reset();  // its staging buffers come from the pool
+    memory_pool_.reset();
     if (fence_) vk::vkDestroyFence(device_, fence_, nullptr);
     if (pool_) vk::vkDestroyCommandPool(device_, pool_, nullptr);
     vk::vkDestroyDevice(device_, nullptr);
@@ -275,19 +293,26 @@ void Context::clear_validation_messages() {
   messages_.clear();
 }
 
-uint32_t Context::memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
-                              VkMemoryPropertyFlags preferred) const {
-  uint32_t fallback = UINT32_MAX;
-  for (uint32_t i = 0; i < memory_.memoryTypeCount; ++i) {
-    if (!(type_bits & (1u << i))) continue;
-    VkMemoryPropertyFlags flags = memory_.memoryTypes[i].propertyFlags;
-    if ((flags & required) != required) continue;
-    if ((flags & preferred) == preferred) return i;
-    if (fallback == UINT32_MAX) fallback = i;
+std::string Context::describe_memory() const {
+  std::string out;
+  for (uint32_t h = 0; h < memory_.memoryHeapCount; ++h)
+    out += "  heap " + std::to_string(h) + ": " + std::to_string(memory_.memoryHeaps[h].size >> 20) + " MiB" +
+           (memory_.memoryHeaps[h].flags & VK_MEMORY_HEAP_DEVICE_LOCAL_BIT ? ", device-local" : "") + "\n";
+  for (uint32_t t = 0; t < memory_.memoryTypeCount; ++t) {
+    const VkMemoryPropertyFlags f = memory_.memoryTypes[t].propertyFlags;
+    std::string flags;
+    for (auto [bit, name] : {std::pair{VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT, "device-local"},
+                             {VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT, "host-visible"},
+                             {VK_MEMORY_PROPERTY_HOST_COHERENT_BIT, "coherent"},
+                             {VK_MEMORY_PROPERTY_HOST_CACHED_BIT, "cached"}})
+      if (f & bit) flags += std::string(flags.empty() ? "" : ", ") + name;
+    out += "  type " + std::to_string(t) + " (heap " + std::to_string(memory_.memoryTypes[t].heapIndex) + "): " +
+           (flags.empty() ? "no host access" : flags) + "\n";
   }
-  if (fallback == UINT32_MAX)
-    throw Error("Vulkan device '" + info_.name + "' has no memory type with the required properties");
-  return fallback;
+  out += std::string("  tensors in ") +
+         (memory_pool_->device_memory_mappable() ? "memory the host maps" : "device memory reached through staging copies") +
+         (imitate_discrete_ ? " (imitating a discrete GPU: EMOVAE_VK_MEMORY=discrete)" : "") + "\n";
+  return out;
 }
 
 void Context::submit_and_wait(VkCommandBuffer commands) const {

@@ -1,6 +1,7 @@
 #pragma once
 // One Vulkan instance, one chosen physical device, its compute queue and command pool.
 #include <cstdint>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <vector>
@@ -9,6 +10,9 @@
 #include "compute/vk_loader.h"
 
 namespace emovae::compute {
+
+class MemoryPool;
+class Transfers;
 
 struct DeviceInfo {
   uint32_t index = 0;
@@ -22,9 +26,13 @@ struct ContextOptions {
   // Index ("1") or case-insensitive name substring ("llvmpipe"). Empty: EMOVAE_DEVICE, else the
   // first discrete GPU, else an integrated or virtual GPU, else a CPU device.
   std::string device;
-  // Validation layers: on when asked, by EMOVAE_VALIDATION=1, or in debug builds (unless
-  // EMOVAE_VALIDATION=0); off when the layer is absent.
+  // Validation layers, with synchronization validation: on when asked, by EMOVAE_VALIDATION=1,
+  // or in debug builds (unless EMOVAE_VALIDATION=0); off when the layer is absent.
   bool validation = false;
+  // Treat device memory as a discrete GPU's: never map it, reach it through staging copies
+  // only, even where the host could map it (lavapipe). Also set by EMOVAE_VK_MEMORY=discrete.
+  // This is how a machine without a GPU tests the paths a GPU takes.
+  bool imitate_discrete_gpu = false;
 };
 
 class Context {
@@ -40,18 +48,20 @@ class Context {
   static bool validation_available();
 
   VkDevice device() const { return device_; }
-  VkPhysicalDevice physical_device() const { return physical_; }
   VkQueue queue() const { return queue_; }
   VkCommandPool command_pool() const { return pool_; }
   const DeviceInfo& info() const { return info_; }
   const VkPhysicalDeviceProperties& properties() const { return properties_; }
   const VkPhysicalDeviceMemoryProperties& memory_properties() const { return memory_; }
   bool validation_enabled() const { return validation_; }
+  bool imitates_discrete_gpu() const { return imitate_discrete_; }
+  // Timestamps on the compute queue: bits that are valid in each (0: the queue has none).
+  uint32_t timestamp_valid_bits() const { return timestamp_bits_; }
+  // Memory types and heaps, one line each, for `emovae devices`.
+  std::string describe_memory() const;
 
-  // A memory type allowed by `type_bits` with all of `required`; prefers types that also have
-  // `preferred`. Throws when none has `required`.
-  uint32_t memory_type(uint32_t type_bits, VkMemoryPropertyFlags required,
-                       VkMemoryPropertyFlags preferred = 0) const;
+  MemoryPool& memory() const { return *memory_pool_; }
+  Transfers& transfers() const { return *transfers_; }
 
   // Validation-layer errors and warnings seen so far (tests fail on any).
   std::vector<std::string> validation_messages() const;
@@ -74,7 +84,11 @@ class Context {
   VkCommandPool pool_ = VK_NULL_HANDLE;
   VkFence fence_ = VK_NULL_HANDLE;
   uint32_t queue_family_ = 0;
+  uint32_t timestamp_bits_ = 0;
   bool validation_ = false;
+  bool imitate_discrete_ = false;
+  std::unique_ptr<MemoryPool> memory_pool_;
+  std::unique_ptr<Transfers> transfers_;
   DeviceInfo info_;
   VkPhysicalDeviceProperties properties_{};
   VkPhysicalDeviceMemoryProperties memory_{};

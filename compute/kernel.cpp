@@ -24,6 +24,11 @@ Kernel::Kernel(const Context& context, KernelSpec spec) : context_(context), spe
     throw Error("kernel " + spec_.name + " needs " + std::to_string(spec_.push_constant_bytes) +
                 " bytes of push constants; the device allows " +
                 std::to_string(context.properties().limits.maxPushConstantsSize));
+  if (spec_.invocations > context.properties().limits.maxComputeWorkGroupInvocations)
+    throw Error("kernel " + spec_.name + " runs " + std::to_string(spec_.invocations) +
+                " invocations per workgroup; the device allows " +
+                std::to_string(context.properties().limits.maxComputeWorkGroupInvocations) +
+                " (maxComputeWorkGroupInvocations)");
   VkDevice device = context.device();
   std::vector<VkDescriptorSetLayoutBinding> bindings;
   for (uint32_t i = 0; i < spec_.bindings.size(); ++i) {

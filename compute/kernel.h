@@ -22,6 +22,7 @@ struct KernelSpec {
   std::vector<Binding> bindings;    // binding i of set 0
   uint32_t push_constant_bytes = 0;
   std::vector<uint32_t> specialization;  // constant_id i gets specialization[i]
+  uint32_t invocations = 1;              // per workgroup, as the shader's local size makes it
 };
 
 class Kernel {

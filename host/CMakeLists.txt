@@ -13,7 +13,7 @@ target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. $
 target_link_libraries(emovae_motion PUBLIC nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/vae.cpp
-            model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp)
+            model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
 add_library(emovae_render STATIC render/canvas.cpp render/contact_sheet.cpp render/plot.cpp)

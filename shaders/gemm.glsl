@@ -9,9 +9,9 @@
 // is contiguous either along r or along its other index (specialization constants), which
 // covers Y = X W^T, dX = dY W and dW = dY^T X without transposes in memory. Rows of every operand
 // are padded to a multiple of 4 floats; reads past K are masked (padding may hold anything),
-// reads past M or N only feed outputs that are never written. C is written in whole vec4s
-// through a storage texel buffer: the padding of each row of C, up to the next multiple of 4, is
-// overwritten with zeros.
+// reads past M or N only feed outputs that are never written. C is written in vec4s through a
+// storage texel buffer where all four columns belong to it, and element by element through a
+// storage buffer in a last, partial quad: nothing beside C (a column-range view) is touched.
 //
 // With SHARED_TILES (the GPU variant) a 16 x 16 workgroup computes a 64 x 64 block of C, each
 // invocation 4 x 4 outputs of it, from chunks of 16 values of r that the workgroup first stages
@@ -73,6 +73,7 @@ layout(binding = 2, rgba32f) uniform writeonly imageBuffer C;
 layout(binding = 3) uniform samplerBuffer Bias;  // bias, for the BIAS* modes
 layout(binding = 4) uniform samplerBuffer Aux;   // activation output, for MASK_RELU
 layout(binding = 5) writeonly buffer DBbuf { float DB[]; };  // bias gradient, for BIAS_GRAD
+layout(binding = 6) writeonly buffer Cbuf { float Cs[]; };   // C, for a last quad of fewer than 4 columns
 
 layout(push_constant) uniform P {
   uint M, N, K;
@@ -81,6 +82,7 @@ layout(push_constant) uniform P {
   uint c_off, ldc, c_gs;
   uint bias_off, bias_gs;
   uint aux_off, aux_ld, aux_gs;
+  uint db_off, cs_off;  // offsets inside the storage bindings of DB and C
 } p;
 
 const uint STORE = 0, BIAS = 1, BIAS_RELU = 2, BIAS_TANH = 3, MASK_RELU = 4, BIAS_GRAD = 5;
@@ -238,8 +240,10 @@ void main() {
       if (MODE == BIAS_TANH) v = tanh(v);                                                            \
       if (MODE == MASK_RELU)                                                                         \
         v = mix(vec4(0.0), v, greaterThan(texelFetch(Aux, int((p.aux_off + g * p.aux_gs + i * p.aux_ld + j) >> 2)), vec4(0.0))); \
-      imageStore(C, int((c_base + i * p.ldc + j) >> 2),                                                \
-                 mix(vec4(0.0), v, lessThan(uvec4(j) + uvec4(0, 1, 2, 3), uvec4(p.N))));                \
+      if (j + 4u <= p.N)                                                                               \
+        imageStore(C, int((c_base + i * p.ldc + j) >> 2), v);                                          \
+      else                                                                                             \
+        for (uint l = 0u; l < p.N - j; ++l) Cs[p.cs_off + g * p.c_gs + i * p.ldc + j + l] = v[l];      \
     }                                                                                                  \
   }
 #define STORE_ROW(ii)                                          \
@@ -248,7 +252,7 @@ void main() {
     const uint i = i0 + ii;                                    \
     if (i < p.M && j0 < p.N) {                                 \
       FOR_QUADS(STORE_QUAD)                                    \
-      if (MODE == BIAS_GRAD && j0 == 0) DB[p.bias_off + g * p.bias_gs + i] = row_sum[ii]; \
+      if (MODE == BIAS_GRAD && j0 == 0) DB[p.db_off + g * p.bias_gs + i] = row_sum[ii]; \
     }                                                          \
   }
   FOR_ROWS(STORE_ROW)

@@ -83,8 +83,8 @@ TEST_F(GenerationTest, AlphaZeroIsTheContentsOwnReconstruction) {
   // The content clip through the content encoder (means) and the decoder, both as normal.
   model::Generator g(*model);
   motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
-  auto latents = g.encode(features_of(content), 0, std::vector<uint32_t>(70, 0));
-  auto mixed = g.mix(latents, g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), 1, std::vector<uint32_t>(45, 0)),
+  auto latents = g.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0));
+  auto mixed = g.mix(latents, g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), {45}, 1, std::vector<uint32_t>(45, 0)),
                      {{0, 70, 0, 45, 0.0f}});
   EXPECT_EQ(mixed, latents);  // alpha 0: AdaIN leaves the content latents as they are
   auto reconstruction = g.decode(latents, std::vector<uint32_t>(70, 0));
@@ -97,8 +97,8 @@ TEST_F(GenerationTest, AlphaOneTakesTheStyleLatentMeanAndDeviation) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);
   model::Generator g(*model);
-  auto zc = g.encode(features_of(motion::read_bvh(dir_ / "content.bvh")), 0, std::vector<uint32_t>(70, 0));
-  auto zs = g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), 1, std::vector<uint32_t>(45, 3));
+  auto zc = g.encode(features_of(motion::read_bvh(dir_ / "content.bvh")), {70}, 0, std::vector<uint32_t>(70, 0));
+  auto zs = g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), {45}, 1, std::vector<uint32_t>(45, 3));
   auto mixed = g.mix(zc, zs, {{0, 70, 0, 45, 1.0f}});
   for (int c = 0; c < 3; ++c) {
     auto stats = [&](const std::vector<float>& z, size_t n) {
@@ -127,8 +127,8 @@ TEST_F(GenerationTest, VulkanAndEigenGenerateTheSameMotion) {
   auto layout = motion::feature_layout(a.skeleton);
   model::Generator ga(*cpu_model), gb(*gpu_model);
   motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
-  auto fa = ga.decode(ga.encode(features_of(content), 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
-  auto fb = gb.decode(gb.encode(features_of(content), 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fa = ga.decode(ga.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fb = gb.decode(gb.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
   for (size_t i = 0; i < fa.size(); ++i) ASSERT_NEAR(fa[i], fb[i], 1e-4) << "feature " << i;
   auto features = motion_features(a, layout);
   for (size_t f = 0; f < a.frame_count; ++f)

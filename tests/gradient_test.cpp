@@ -134,12 +134,14 @@ TEST(GradientTest, AdainIntoContentAndStyle) {
   }
 }
 
-TEST(GradientTest, MseThroughTanh) {
+// Row weights scale each row's squared error and its gradient (the weak pairs' weights).
+TEST(GradientTest, WeightedMseThroughTanh) {
   auto& b = cpu();
   const uint32_t rows = 6, cols = 5;
   auto pre = uniform_values(rows * cols, -1.5f, 1.5f, 10);
   Tensor z = tensor_with(b, 1, rows, cols, pre), y = b.alloc(rows, cols);
   Tensor target = tensor_with(b, 1, 3, cols, uniform_values(3 * cols, -1, 1, 11));
+  Tensor weights = tensor_with(b, 1, rows, 1, uniform_values(rows, 0, 2, 12));
   Tensor dz = b.alloc(rows, cols), sq = b.alloc(rows, 1);
   const float scale = 1.0f / (rows * cols);
   auto compute_y = [&] {
@@ -148,7 +150,7 @@ TEST(GradientTest, MseThroughTanh) {
     b.write(y, v);
   };
   b.begin_plan();
-  b.mse(y, target, scale, true, dz, sq);
+  b.mse(y, target, &weights, scale, true, dz, sq);
   auto plan = b.end_plan();
   compute_y();
   b.run(plan);

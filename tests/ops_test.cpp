@@ -10,6 +10,7 @@
 // 8 ulp of 1.0 (4.8e-7), which lavapipe's and glibc's tanh meet.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 
@@ -203,7 +204,7 @@ void compare_backends(const std::vector<std::tuple<uint32_t, uint32_t, std::vect
 }
 
 Tensor control_tensor(nn::Backend& b, uint64_t seed, uint64_t step) {
-  Tensor c = b.alloc(1, nn::kControlFloats, true);
+  Tensor c = b.alloc(1, nn::kControlFloats);
   b.write_control(c, {seed, step, 1e-3f, 0.1f, 0.001f});
   return c;
 }
@@ -223,7 +224,7 @@ TEST_F(OpsTest, ReparameterizeAndItsBackwardMatch) {
 }
 
 TEST_F(OpsTest, AdainAndItsBackwardMatch) {
-  for (auto [xr, yr] : {std::pair{1u, 1u}, {2u, 7u}, {256u, 256u}, {90u, 311u}}) {
+  for (auto [xr, yr] : {std::pair{1u, 1u}, {2u, 7u}, {256u, 256u}, {90u, 311u}, {5000u, 64u}}) {
     auto x = uniform_values(xr * 3, -2, 2, xr), y = uniform_values(yr * 3, -1, 3, yr);
     auto g = uniform_values(xr * 3, -1, 1, xr + yr);
     compare_backends({{xr, 3, x}, {yr, 3, y}, {xr, 3, g}}, {{xr, 3}, {xr, 3}, {yr, 3}},
@@ -261,15 +262,32 @@ TEST_F(OpsTest, AdainAlphaZeroIsIdentityAndAlphaOneTakesTheStyleStatistics) {
   }
 }
 
+// The reductions (MSE rows, segment sums, AdaIN's statistics) add in one fixed tree on both
+// backends, so they differ only where the GPU fuses a multiply into an add the CPU rounds
+// twice, or the other way round: at most one rounding of each product, which is within
+// gamma(terms per lane + tree depth) of the sum of the terms' magnitudes. The MSE's terms are
+// squares (all positive): 1e-5 relative covers lanes of up to ~80 terms (1188 columns, 5000
+// rows) with room.
 TEST_F(OpsTest, MseSegmentSumsOnehotAndAdamMatch) {
-  auto y = uniform_values(30 * 132, -0.99f, 0.99f, 1), t = uniform_values(10 * 132, -1, 1, 2);
-  compare_backends({{30, 132, y}, {10, 132, t}}, {{30, 132}, {30, 1}, {3, 1}, {30, 132}},
-                   [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
-                     b.mse(in[0], in[1], 1.0f / (10 * 132), true, out[0], out[1]);
-                     b.segment_sums(out[1], 10, 1.0f / (10 * 132), out[2]);
-                     b.mse(in[0], in[1], 0.5f, false, out[3], out[1]);
-                   },
-                   "mse");
+  for (uint32_t cols : {132u, 1188u}) {
+    auto y = uniform_values(30 * cols, -0.99f, 0.99f, 1), t = uniform_values(10 * cols, -1, 1, 2);
+    auto w = uniform_values(30, 0, 2, 3);
+    compare_backends({{30, cols, y}, {10, cols, t}, {30, 1, w}}, {{30, cols}, {30, 1}, {3, 1}, {30, cols}, {30, 1}},
+                     [&](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       b.mse(in[0], in[1], nullptr, 1.0f / (10 * cols), true, out[0], out[1]);
+                       b.segment_sums(out[1], 10, 1.0f / (10 * cols), out[2]);
+                       b.mse(in[0], in[1], &in[2], 0.5f, false, out[3], out[4]);
+                     },
+                     "mse " + std::to_string(cols) + " columns");
+  }
+  for (uint32_t segment : {1u, 63u, 64u, 300u, 5000u}) {
+    auto v = uniform_values(2 * segment, -1, 1, segment);
+    compare_backends({{2 * segment, 1, v}}, {{2, 1}},
+                     [&](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       b.segment_sums(in[0], segment, 0.5f, out[0]);
+                     },
+                     "segment_sums " + std::to_string(segment), 1e-5f, 1e-5f);
+  }
   std::vector<float> labels = {0, 4, 2, 2, 1, 3, 0};
   compare_backends({{7, 1, labels}}, {{7, 5}},
                    [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) { b.onehot(in[0], out[0]); },
@@ -318,9 +336,135 @@ TEST_F(OpsTest, ShapeMismatchNamesTheOpAndTheShapes) {
     // A view reaching past its buffer.
     Tensor past = y;
     past.rows = 5;
-    EXPECT_THROW(b->mse(past, past, 1, false, past, b->alloc(5, 1)), std::invalid_argument);
+    EXPECT_THROW(b->mse(past, past, nullptr, 1, false, past, b->alloc(5, 1)), std::invalid_argument);
     b->end_plan();
   }
+}
+
+// gather_windows copies rows: both backends give exactly the table's values, windows clamped to
+// each row's clip.
+TEST_F(OpsTest, GatherWindowsCopiesTheRowsAroundEachIndexInsideItsClip) {
+  const uint32_t rows = 10;
+  // (row, first, last): clips [0, 3] and [4, 9]
+  const std::vector<uint32_t> index = {0, 0, 3, 2, 0, 3, 3, 0, 3, 4, 4, 9, 7, 4, 9, 9, 4, 9};
+  for (uint32_t cols : {6u, 8u})  // element by element, and in vec4s
+    for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())})
+      for (uint32_t window : {1u, 3u, 5u}) {
+        auto table = uniform_values(rows * cols, -1, 1, 9);
+        const uint32_t width = window * cols + 2;  // two columns beside the windows stay untouched
+        Tensor t = tensor_with(*b, 1, rows, cols, table), i = b->alloc(6, 3);
+        Tensor d = tensor_with(*b, 1, 6, width, std::vector<float>(6 * width, 7.0f));
+        b->write_indices(i, index);
+        b->begin_plan();
+        b->gather_windows(t, i, window, d.col_range(0, window * cols));
+        b->run(b->end_plan());
+        auto got = b->read(d);
+        for (uint32_t r = 0; r < 6; ++r) {
+          for (uint32_t w = 0; w < window; ++w) {
+            const int64_t want =
+                std::clamp<int64_t>(int64_t(index[3 * r]) + w - (window - 1) / 2, index[3 * r + 1], index[3 * r + 2]);
+            for (uint32_t c = 0; c < cols; ++c)
+              ASSERT_EQ(got[r * width + w * cols + c], table[want * cols + c])
+                  << b->describe() << " columns " << cols << " window " << window << " row " << r << " offset " << w;
+          }
+          ASSERT_EQ(got[r * width + width - 1], 7.0f) << b->describe();
+        }
+      }
+}
+
+// Each replay stores its values in the ring's slot named by the control block; a slot past the
+// ring stores nothing.
+TEST_F(OpsTest, StoreInSlotWritesTheControlsSlotOnly) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    Tensor values = b->alloc(5, 1, nn::HostAccess::Input), control = b->alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+    Tensor ring = b->alloc(4, 5, nn::HostAccess::Result);
+    b->begin_plan();
+    b->upload(values);
+    b->upload(control);
+    b->store_in_slot(values, control, ring);
+    nn::PlanId plan = b->end_plan();
+    for (uint32_t slot : {2u, 0u, 9u}) {
+      b->write(values, std::vector<float>{1.0f + slot, 2, 3, 4, 5});
+      b->write_control(control, {0, 0, 0, 1, 1, slot});
+      b->run(plan);
+    }
+    auto got = b->read(ring);
+    const std::vector<float> want = {1, 2, 3, 4, 5, 0, 0, 0, 0, 0, 3, 2, 3, 4, 5, 0, 0, 0, 0, 0};
+    EXPECT_EQ(got, want) << b->describe();
+    EXPECT_EQ(b->stats(plan).upload_bytes, (5 + nn::kControlFloats) * sizeof(float)) << b->describe();
+  }
+}
+
+// What the host writes into an input tensor reaches the device at the plan's upload, each
+// replay anew, in mapped memory and through staging copies alike.
+TEST_F(OpsTest, UploadsBringEachReplaysInputs) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    Tensor in = b->alloc(3, 1, nn::HostAccess::Input), sum = b->alloc(1, 1, nn::HostAccess::Result);
+    b->begin_plan();
+    b->upload(in);
+    b->segment_sums(in, 3, 1.0f, sum);
+    nn::PlanId plan = b->end_plan();
+    for (float base : {1.0f, 10.0f, 100.0f}) {
+      b->write(in, std::vector<float>{base, 2 * base, 4 * base});
+      b->run(plan);
+      EXPECT_EQ(b->read(sum), std::vector<float>{7 * base}) << b->describe();
+    }
+    b->begin_plan();
+    EXPECT_THROW(b->upload(sum), std::invalid_argument) << b->describe();  // only inputs are uploaded
+    b->end_plan();
+  }
+}
+
+// The GEMM writes exactly C's elements: a column-range output leaves the columns beside it.
+TEST_F(OpsTest, LinearIntoAColumnRangeLeavesTheColumnsBesideIt) {
+  for (nn::Backend* backend : gemm_backends()) {
+    Tensor x = tensor_with(*backend, 1, 5, 4, uniform_values(20, -1, 1, 1));
+    Tensor w = tensor_with(*backend, 1, 3, 4, uniform_values(12, -1, 1, 2));
+    Tensor bias = tensor_with(*backend, 1, 1, 3, {0.5f, 0.5f, 0.5f});
+    Tensor d = tensor_with(*backend, 1, 5, 8, std::vector<float>(40, 7.0f));
+    backend->begin_plan();
+    backend->linear(x, w, bias, d.col_range(0, 3), Activation::None);
+    backend->run(backend->end_plan());
+    auto got = backend->read(d);
+    for (int r = 0; r < 5; ++r)
+      for (int c = 3; c < 8; ++c) EXPECT_EQ(got[r * 8 + c], 7.0f) << backend->describe() << " row " << r << " column " << c;
+  }
+}
+
+TEST_F(OpsTest, TensorsPastTheIndexLimitAreRefusedAtAlloc) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    try {
+      b->alloc(1u << 30, 4);  // 2^32 floats: rows * ld wrapped to 0 before sizes were 64-bit
+      ADD_FAILURE() << b->describe() << ": no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("at most 2^32 - 4"), std::string::npos) << e.what();
+    }
+  }
+}
+
+// Storage bindings cover only what an op touches: a view of a tensor larger than the device's
+// largest storage binding works, the whole tensor is refused naming the limit (before any
+// command is recorded, so the driver never sees an invalid descriptor).
+TEST_F(OpsTest, StorageBindingsCoverTheOperandNotTheWholeBuffer) {
+  auto& b = vulkan();
+  const uint64_t limit = b.context().properties().limits.maxStorageBufferRange;
+  if (limit > (uint64_t(256) << 20)) GTEST_SKIP() << "this device binds " << limit << " bytes: too large to exceed here";
+  const uint32_t row_floats = 1 << 20, rows = uint32_t(limit / 4 / row_floats) + 1;  // one row more than fits
+  Tensor table = tensor_with(b, 1, 1, 4, {1, 2, 3, 4}), index = b.alloc(rows, 3);
+  b.write_indices(index, std::vector<uint32_t>(size_t(rows) * 3, 0));
+  Tensor dst = b.alloc(rows, row_floats);
+  b.begin_plan();
+  b.gather_windows(table, index.row_range(0, 2), row_floats / 4, dst.row_range(rows - 2, 2));
+  b.run(b.end_plan());
+  EXPECT_EQ(b.read(dst.row_range(rows - 1, 1).col_range(row_floats - 4, 4)), (std::vector<float>{1, 2, 3, 4}));
+  b.begin_plan();
+  try {
+    b.gather_windows(table, index, row_floats / 4, dst);
+    ADD_FAILURE() << "no error";
+  } catch (const compute::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("maxStorageBufferRange"), std::string::npos) << e.what();
+  }
+  b.end_plan();
 }
 
 TEST_F(OpsTest, OpsOutsideAPlanAreRefused) {

@@ -68,7 +68,7 @@ TEST(PhiloxTest, VulkanDrawsTheSameBitsAsTheCpu) {
   nn::Backend* backends[2] = {&testing::cpu(), &testing::vulkan()};
   for (int k = 0; k < 2; ++k) {
     nn::Backend& b = *backends[k];
-    nn::Tensor stats = b.alloc(rows, 8), control = b.alloc(1, nn::kControlFloats, true);
+    nn::Tensor stats = b.alloc(rows, 8), control = b.alloc(1, nn::kControlFloats);
     nn::Tensor eps = b.alloc(rows, 4), z = b.alloc(rows, 4), kl = b.alloc(rows, 1);
     b.write_control(control, {0x123456789abcdefull, (uint64_t(7) << 32) + 3, 0, 1, 1});
     b.begin_plan();

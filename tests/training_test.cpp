@@ -21,34 +21,41 @@ using model::ModelConfig;
 // as (cos, sin) pairs like the data set's features: a VAE finds structure to encode, so its KL
 // terms are of order one (on structureless frames they collapse to ~1e-6, where only rounding
 // noise is left to compare).
-run::FrameSet random_frames(uint32_t count, uint32_t features, uint32_t seed) {
+std::vector<float> random_frames(uint32_t count, uint32_t features, uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> normal(0.0f, 1.0f);
   std::uniform_real_distribution<float> loading(-1.0f, 1.0f);
   std::vector<float> a(features / 2 * 3);
   std::mt19937 fixed(99);  // one factor model for every set
   for (auto& v : a) v = loading(fixed);
-  run::FrameSet set;
+  std::vector<float> frames;
   for (uint32_t f = 0; f < count; ++f) {
     float z[3] = {normal(rng), normal(rng), normal(rng)};
     for (uint32_t k = 0; k < features / 2; ++k) {
       float angle = a[3 * k] * z[0] + a[3 * k + 1] * z[1] + a[3 * k + 2] * z[2] + 0.05f * normal(rng);
-      set.features.push_back(std::cos(angle));
-      set.features.push_back(std::sin(angle));
+      frames.push_back(std::cos(angle));
+      frames.push_back(std::sin(angle));
     }
   }
-  set.count = count;
-  return set;
+  return frames;
+}
+
+// Frames of each style cut into clips of at most 40 frames (contents "c0", "c1", ...).
+void add_clips(run::TrainingData& data, const std::string& style, uint32_t count, uint32_t seed) {
+  const auto frames = random_frames(count, data.feature_count, seed);
+  for (uint32_t first = 0, k = 0; first < count; first += 40, ++k) {
+    const uint32_t n = std::min(40u, count - first);
+    data.add_clip(std::vector<float>(frames.begin() + size_t(first) * data.feature_count,
+                                     frames.begin() + size_t(first + n) * data.feature_count),
+                  n, "c" + std::to_string(k), style);
+  }
 }
 
 run::TrainingData synthetic_data(uint32_t per_emotion, uint32_t features = 132) {
   run::TrainingData data;
   data.feature_count = features;
-  data.content = random_frames(per_emotion + 13, features, 1);
-  data.emotions.resize(5);
-  for (uint32_t e = 1; e < 5; ++e) data.emotions[e] = random_frames(per_emotion + 7 * e, features, 10 + e);
-  data.all = data.content;
-  for (uint32_t e = 1; e < 5; ++e) data.all.append(data.emotions[e].features, data.emotions[e].count);
+  add_clips(data, "normal", per_emotion + 13, 1);
+  for (uint32_t e = 1; e < 5; ++e) add_clips(data, model::emotion_names()[e], per_emotion + 7 * e, 10 + e);
   return data;
 }
 
@@ -56,24 +63,31 @@ fs::path temp_path(const std::string& name) { return fs::temp_directory_path() /
 
 TEST(TrainingTest, EpochsVisitEveryStyleFrameOnceInSingleEmotionBatches) {
   auto data = synthetic_data(101);  // 108, 115, 122, 129 frames: none a multiple of 32
-  auto batches = run::epoch_batches(data, model::ModelKind::StyleVae, 32, 7, 0);
-  std::vector<std::vector<int>> seen(5);
-  for (uint32_t e = 1; e < 5; ++e) seen[e].assign(data.emotions[e].count, 0);
+  const ModelConfig config;
+  auto batches = run::epoch_batches(data, config, 32, 7, 0);
+  std::vector<int> seen(data.frame_count(), 0);
   size_t partial = 0;
   for (const auto& b : batches) {
     ASSERT_GE(b.emotion, 1u);
     ASSERT_EQ(b.content_rows.size(), b.style_rows.size());
-    for (uint32_t r : b.style_rows) seen[b.emotion][r]++;
-    for (uint32_t r : b.content_rows) ASSERT_LT(r, data.content.count);
+    for (uint32_t r : b.style_rows) {
+      ASSERT_EQ(data.clips[data.clip_of[r]].style, model::emotion_names()[b.emotion]);
+      seen[r]++;
+    }
+    for (uint32_t r : b.content_rows) ASSERT_EQ(data.clips[data.clip_of[r]].style, "normal");
+    // The paper's objective: the mixed latents reconstruct the content frame, weight 1.
+    ASSERT_EQ(b.mixed_targets, b.content_rows);
+    ASSERT_EQ(b.mixed_weights, std::vector<float>(b.style_rows.size(), 1.0f));
     partial += b.style_rows.size() < 32;
   }
   for (uint32_t e = 1; e < 5; ++e)
-    for (int n : seen[e]) ASSERT_EQ(n, 1);
+    for (uint32_t r : data.emotions[e]) ASSERT_EQ(seen[r], 1);
+  for (uint32_t r : data.content) ASSERT_EQ(seen[r], 0);
   EXPECT_EQ(partial, 4u);  // each emotion's last batch, kept
-  auto again = run::epoch_batches(data, model::ModelKind::StyleVae, 32, 7, 0);
+  auto again = run::epoch_batches(data, config, 32, 7, 0);
   EXPECT_EQ(again[3].style_rows, batches[3].style_rows);
   EXPECT_EQ(again[3].content_rows, batches[3].content_rows);
-  EXPECT_NE(run::epoch_batches(data, model::ModelKind::StyleVae, 32, 7, 1)[0].style_rows, batches[0].style_rows);
+  EXPECT_NE(run::epoch_batches(data, config, 32, 7, 1)[0].style_rows, batches[0].style_rows);
 }
 
 struct RunResult {
@@ -269,7 +283,7 @@ TEST(TrainingTest, NanStopsTrainingNamingTheStepAndTermAndKeepsTheCheckpoint) {
   }
   auto good = fs::file_size(options.out);
   auto good_state = run::read_safetensors(options.out).metadata.at("training");
-  data.emotions[2].features[5] = std::nanf("");
+  data.frames[size_t(data.emotions[2][0]) * data.feature_count + 5] = std::nanf("");
   options.epochs = 6;
   options.resume = options.out;
   model::Model model(testing::cpu(), ModelConfig{});

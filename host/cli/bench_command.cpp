@@ -12,6 +12,7 @@
 
 #include "host/cli/commands.h"
 #include "host/model/vae.h"
+#include "host/nn/allocations.h"
 
 namespace emovae::cli {
 namespace {
@@ -32,7 +33,8 @@ struct OpShare {
 
 struct StepTiming {
   double wall_ms, device_ms;
-  size_t dispatches, barriers;
+  size_t dispatches, copies, barriers;
+  uint64_t upload_bytes;     // host to device, per step
   std::vector<OpShare> ops;  // when profiling
 };
 
@@ -50,32 +52,57 @@ void add_profile(const std::vector<nn::OpTime>& replay, int replays, std::vector
   }
 }
 
+// A training step at batch `batch` on random frames, timed as the trainer runs it: one step
+// queued behind the one running (the median over rounds of 8 steps). With profiling on, also
+// each op's device time in the last replays.
 StepTiming time_step(nn::Backend& backend, uint32_t batch, int repeats) {
-  model::Model model(backend, model::ModelConfig{});
+  const model::ModelConfig config;
+  model::Model model(backend, config);
   model.parameters().initialize(1);
-  model::TrainingStep step(model, batch);
+  nn::Allocations memory(backend);
+  const uint32_t frames = 4096;
   std::mt19937 rng(1);
   std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> values(size_t(frames) * config.features);
+  for (auto& v : values) v = u(rng);
+  const nn::Tensor table = memory.alloc(frames, config.features);
+  backend.write(table, values);
+  const nn::Tensor ring = memory.alloc(32, uint32_t(model::loss_names(config).size()), nn::HostAccess::Result);
+  model::TrainingStep step(model, batch, table, ring);
+  std::uniform_int_distribution<uint32_t> row(0, frames - 1);
+  auto references = [&](uint32_t count) {
+    std::vector<uint32_t> refs;
+    for (uint32_t r = 0; r < count; ++r) refs.insert(refs.end(), {row(rng), 0, frames - 1});
+    return refs;
+  };
   for (int set = 0; set < 2; ++set) {
     auto& in = step.inputs(set);
-    std::vector<float> x(in.encoder_input.elements());
-    for (auto& v : x) v = u(rng);
-    backend.write(in.encoder_input, x);
+    backend.write_indices(in.frames, references(in.frames.rows));
+    backend.write(in.encoder_labels, std::vector<float>(in.encoder_labels.elements(), 1.0f));
     backend.write(in.decoder_labels, std::vector<float>(in.decoder_labels.elements(), 1.0f));
+    backend.write_indices(in.mixed_targets, references(batch));
+    backend.write(in.mixed_weights, std::vector<float>(batch, 1.0f));
     backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
   }
-  for (int i = 0; i < 3; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
-  std::vector<double> wall, device;
+  for (int i = 0; i < 4; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
+  std::vector<double> per_step, device;
   std::vector<OpShare> ops;
+  const int in_round = 8;
   for (int i = 0; i < repeats; ++i) {
     auto start = Clock::now();
-    backend.run(step.plan(i % 2));
-    wall.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count());
-    device.push_back(backend.stats(step.plan(i % 2)).device_ms);
-    add_profile(backend.profile(step.plan(i % 2)), repeats, ops);
+    for (int k = 0; k < in_round; ++k) {
+      backend.wait(step.plan(k % 2));
+      backend.write_control(step.inputs(k % 2).control, {1, uint64_t(k), 1e-4f, 0.1f, 0.001f, uint32_t(k)});
+      backend.submit(step.plan(k % 2));
+    }
+    backend.wait(step.plan(0));
+    backend.wait(step.plan(1));
+    per_step.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count() / in_round);
+    device.push_back(backend.stats(step.plan(1)).device_ms);
+    add_profile(backend.profile(step.plan(1)), repeats, ops);
   }
   auto stats = backend.stats(step.plan(0));
-  return {median(wall), median(device), stats.dispatches, stats.barriers, std::move(ops)};
+  return {median(per_step), median(device), stats.dispatches, stats.copies, stats.barriers, stats.upload_bytes, std::move(ops)};
 }
 
 void print_profile(const std::string& kind, uint32_t batch, std::vector<OpShare> ops) {
@@ -84,8 +111,14 @@ void print_profile(const std::string& kind, uint32_t batch, std::vector<OpShare>
   std::sort(ops.begin(), ops.end(), [](const OpShare& a, const OpShare& b) { return a.ms > b.ms; });
   std::printf("\nprofile: %s, batch %u, %.2f ms per step in ops\n\n| op (output shape) | per step | ms per step | share |\n"
               "|---|---|---|---|\n", kind.c_str(), batch, total);
-  for (const OpShare& op : ops)
+  double reductions = 0;
+  for (const OpShare& op : ops) {
     std::printf("| %s | %d | %.3f | %.1f%% |\n", op.label.c_str(), op.per_step, op.ms, 100 * op.ms / total);
+    for (const char* name : {"adain ", "adain_backward ", "mse ", "segment_sums "})
+      if (op.label.rfind(name, 0) == 0) reductions += op.ms;
+  }
+  std::printf("\nreductions (adain, adain_backward, mse, segment_sums): %.3f ms per step, %.1f%% of the ops' time\n",
+              reductions, 100 * reductions / total);
 }
 
 // Device time of one trivial dispatch inside a command buffer, from a plan of many.
@@ -145,8 +178,9 @@ void add_bench_command(CLI::App& app) {
   train->callback([options, repeats, kinds, profile, load] {
     std::vector<std::pair<std::string, std::vector<OpShare>>> profiles;
     const std::string loaded = *load ? " | pairs/s, " + std::to_string(*load) + " busy thread(s) beside | kept" : "";
-    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | barriers | dispatch cost%s |\n"
-                "|---|---|---|---|---|---|---|---|%s\n", loaded.c_str(), *load ? "---|---|" : "");
+    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | copies | barriers | host to device "
+                "per step | dispatch cost%s |\n|---|---|---|---|---|---|---|---|---|---|%s\n",
+                loaded.c_str(), *load ? "---|---|" : "");
     for (const std::string& kind : *kinds) {
       nn::BackendOptions o = *options;
       o.kind = kind;
@@ -171,14 +205,17 @@ void add_bench_command(CLI::App& app) {
           std::snprintf(buf, sizeof buf, " | %.0f | %.0f%%", batch / loaded_ms * 1e3, 100.0 * t.wall_ms / loaded_ms);
           under_load = buf;
         }
-        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %s%s |\n", kind.c_str(), batch, batch / t.wall_ms * 1e3,
-                    t.wall_ms, t.device_ms, t.dispatches, t.barriers, cost.c_str(), under_load.c_str());
+        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %zu | %llu B | %s%s |\n", kind.c_str(), batch,
+                    batch / t.wall_ms * 1e3, t.wall_ms, t.device_ms, t.dispatches, t.copies, t.barriers,
+                    (unsigned long long)t.upload_bytes, cost.c_str(), under_load.c_str());
         std::fflush(stdout);
         if (batch == 256 && *profile) profiles.emplace_back(kind, std::move(t.ops));
       }
     }
-    std::printf("\none submit per step (the whole step is one recorded command buffer); dispatch cost: device time of "
-                "a trivial dispatch inside a command buffer, times the step's dispatches\n");
+    std::printf("\none submit per step (the whole step is one recorded command buffer), one step queued behind the one "
+                "running; host to device: the step's row indices, labels, weights and control block (the frames stay on "
+                "the device); copies: those uploads, where the device's memory is not mapped by the host; dispatch "
+                "cost: device time of a trivial dispatch inside a command buffer, times the step's dispatches\n");
     for (auto& [kind, ops] : profiles) print_profile(kind, 256, std::move(ops));
   });
 }

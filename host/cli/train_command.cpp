@@ -16,8 +16,10 @@ struct TrainArgs {
   std::optional<std::string> resume, log;
   uint32_t epochs = 20, batch = 256, checkpoint_every = 5;
   uint64_t seed = 1;
-  std::string objective = "mixed";
-  float learning_rate = 1e-4f, beta = 0.001f, alpha = 0.3f;
+  std::string objective = "paper";
+  float learning_rate = 1e-4f, beta = 0.001f, alpha = 0.3f, mixed_weight = 1.0f;
+  uint32_t window = 1;
+  std::vector<std::string> hold_out;
   nn::BackendOptions backend;
 };
 
@@ -32,13 +34,17 @@ std::string duration_text(double seconds) {
 void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto root = motion::data_root(a.data);
   auto index = motion::scan_dataset(root);
-  run::TrainingData data = run::load_training_data(index);
+  run::TrainingData data = run::load_training_data(index, {a.hold_out});
   auto backend = nn::make_backend(a.backend);
   model::ModelConfig config = kind == model::ModelKind::StyleVae ? model::ModelConfig{} : model::ModelConfig::evaluator();
   config.learning_rate = a.learning_rate;
   config.beta = a.beta;
   config.alpha = a.alpha;
-  if (kind == model::ModelKind::StyleVae) config.objective = a.objective == "self" ? model::Objective::Self : model::Objective::Mixed;
+  config.window = a.window;
+  if (kind == model::ModelKind::StyleVae) {
+    config.objective = model::objective_from_string(a.objective);
+    config.mixed_weight = a.mixed_weight;
+  }
   if (a.resume) {
     // The checkpoint's configuration rules; flags that disagree are an error, not a silent override.
     model::ModelConfig stored = run::checkpoint_config(*a.resume);
@@ -102,8 +108,18 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
   command->add_option("--beta", a->beta, "weight of the KL terms")->capture_default_str();
   if (kind == model::ModelKind::StyleVae) {
     command->add_option("--alpha", a->alpha, "AdaIN blend in the mixed objective")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
-    command->add_option("--objective", a->objective, "mixed (default) or self")->check(CLI::IsMember({"mixed", "self"}));
+    command->add_option("--objective", a->objective,
+                        "paper (the paper's mixed term), self (no mixed term) or weak-pairs (docs/method.md)")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"paper", "self", "weak-pairs"}));
+    command->add_option("--mixed-weight", a->mixed_weight, "weight of the mixed term's content targets")
+        ->capture_default_str()
+        ->check(CLI::Range(0.0f, 100.0f));
+    command->add_option("--hold-out", a->hold_out, "contents whose emotional takes are left out of training")->delimiter(',');
   }
+  command->add_option("--window", a->window, "frames each encoder sees and the decoder reconstructs (odd; 1: the paper)")
+      ->capture_default_str()
+      ->check([](const std::string& v) { return std::stoul(v) % 2 == 1 ? "" : "the window must be an odd count of frames"; });
   add_backend_options(*command, a->backend);
   command->callback([a, kind] { run_training(*a, kind); });
 }

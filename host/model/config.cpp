@@ -25,13 +25,23 @@ ModelConfig ModelConfig::evaluator() {
 }
 
 std::string to_string(ModelKind kind) { return kind == ModelKind::StyleVae ? "style-vae" : "evaluator"; }
-std::string to_string(Objective objective) { return objective == Objective::Mixed ? "mixed" : "self"; }
+std::string to_string(Objective objective) {
+  return objective == Objective::Paper ? "paper" : objective == Objective::Self ? "self" : "weak-pairs";
+}
+
+Objective objective_from_string(const std::string& name) {
+  if (name == "paper" || name == "mixed") return Objective::Paper;  // "mixed": checkpoints before the name changed
+  if (name == "self") return Objective::Self;
+  if (name == "weak-pairs") return Objective::WeakPairs;
+  throw std::invalid_argument("unknown objective '" + name + "': expected paper, self or weak-pairs");
+}
 
 nlohmann::json ModelConfig::to_json() const {
   return {{"kind", to_string(kind)},   {"features", features}, {"labels", labels},
           {"latent", latent},          {"hidden", hidden},     {"beta", beta},
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
-          {"learning_rate", learning_rate}, {"objective", to_string(objective)}};
+          {"learning_rate", learning_rate}, {"objective", to_string(objective)},
+          {"mixed_weight", mixed_weight},   {"window", window}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -53,10 +63,16 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     c.alpha = field("alpha").get<float>();
     c.adain_epsilon = field("adain_epsilon").get<float>();
     c.learning_rate = field("learning_rate").get<float>();
-    std::string objective = field("objective").get<std::string>();
-    if (objective != "mixed" && objective != "self")
-      throw std::runtime_error("model config: field 'objective' is '" + objective + "', expected mixed or self");
-    c.objective = objective == "mixed" ? Objective::Mixed : Objective::Self;
+    try {
+      c.objective = objective_from_string(field("objective").get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("model config: field 'objective': ") + e.what());
+    }
+    // Fields added later: checkpoints written before them hold the paper's values.
+    if (j.contains("mixed_weight")) c.mixed_weight = j.at("mixed_weight").get<float>();
+    if (j.contains("window")) c.window = j.at("window").get<uint32_t>();
+    if (c.window == 0 || c.window % 2 == 0)
+      throw std::runtime_error("model config: field 'window' is " + std::to_string(c.window) + ", expected an odd count of frames");
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("model config: ") + e.what());
   }
@@ -69,6 +85,7 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   if (labels != o.labels) return "labels (" + std::to_string(labels) + " vs " + std::to_string(o.labels) + ")";
   if (latent != o.latent) return "latent (" + std::to_string(latent) + " vs " + std::to_string(o.latent) + ")";
   if (hidden != o.hidden) return "hidden layer sizes (" + nlohmann::json(hidden).dump() + " vs " + nlohmann::json(o.hidden).dump() + ")";
+  if (window != o.window) return "window (" + std::to_string(window) + " vs " + std::to_string(o.window) + " frames)";
   return "";
 }
 

@@ -13,7 +13,14 @@ const std::vector<std::string>& emotion_names();
 uint32_t emotion_index(const std::string& name);
 
 enum class ModelKind { StyleVae, Evaluator };
-enum class Objective { Mixed, Self };
+// The style VAE's training objective (docs/method.md):
+// - Paper: the paper's reading. The mixed latent of a content and a style frame, decoded with
+//   the style's emotion, reconstructs the content frame (weight mixed_weight).
+// - Self: only the two self-reconstructions.
+// - WeakPairs: as Paper, but where the content frame's content has a real take in the style's
+//   emotion, the mixed latent reconstructs that take's frame aligned to it in time (DTW), with
+//   weight 1; other content frames keep the Paper target with weight mixed_weight.
+enum class Objective { Paper, Self, WeakPairs };
 
 struct ModelConfig {
   ModelKind kind = ModelKind::StyleVae;
@@ -25,7 +32,15 @@ struct ModelConfig {
   float alpha = 0.3f;                        // AdaIN blend in training (mixed objective)
   float adain_epsilon = 1e-5f;
   float learning_rate = 1e-4f;
-  Objective objective = Objective::Mixed;
+  Objective objective = Objective::Paper;
+  float mixed_weight = 1.0f;  // weight of the mixed term's content targets (Paper, WeakPairs)
+  // Frames each encoder sees and the decoder reconstructs around a frame: W = 1 is the paper's
+  // model of independent frames; W > 1 (odd) gives both a temporal context of W frames.
+  uint32_t window = 1;
+
+  uint32_t encoder_inputs() const { return window * features + labels; }
+  uint32_t decoder_outputs() const { return window * features; }
+  bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
 
   static ModelConfig evaluator();
   nlohmann::json to_json() const;
@@ -36,5 +51,6 @@ struct ModelConfig {
 
 std::string to_string(ModelKind kind);
 std::string to_string(Objective objective);
+Objective objective_from_string(const std::string& name);  // throws listing the names
 
 }  // namespace emovae::model

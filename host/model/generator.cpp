@@ -9,7 +9,7 @@ struct Generator::EncodePlan {
   explicit EncodePlan(nn::Backend& b) : memory(b) {}
   std::unique_ptr<Mlp> encoder;
   nn::Allocations memory;
-  nn::Tensor input, control, eps, z, kl;
+  nn::Tensor frames, labels, control, input, eps, z, kl;
   nn::PlanId means, samples;
 };
 
@@ -29,26 +29,38 @@ uint32_t Generator::chunk_rows(uint32_t remaining) const {
   return remaining >= max_chunk_ ? max_chunk_ : std::min(max_chunk_, (remaining + 63) / 64 * 64);
 }
 
-Generator::EncodePlan& Generator::encode_plan(uint32_t group, uint32_t rows) {
+Generator::EncodePlan& Generator::encode_plan(const nn::Tensor& table, uint32_t group, uint32_t rows) {
   auto& plan = encode_plans_[{group, rows}];
   if (plan) return *plan;
   nn::Backend& b = model_.backend();
+  const ModelConfig& c = model_.config();
   plan = std::make_unique<EncodePlan>(b);
-  const uint32_t latent = model_.config().latent;
   MlpShape shape = model_.encoder_shape();
   shape.only_group = int(group);
   plan->encoder = std::make_unique<Mlp>(b, model_.parameters(), shape, rows);
   nn::Allocations& memory = plan->memory;
-  plan->input = memory.alloc(rows, model_.encoder_inputs(), true);
-  plan->control = memory.alloc(1, nn::kControlFloats, true);
-  plan->eps = memory.alloc(rows, latent);
-  plan->z = memory.alloc(rows, latent);
+  plan->frames = memory.alloc(rows, 3, nn::HostAccess::Input);
+  if (c.labels) plan->labels = memory.alloc(rows, 1, nn::HostAccess::Input);
+  plan->control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+  plan->input = memory.alloc(rows, model_.encoder_inputs());
+  plan->eps = memory.alloc(rows, c.latent);
+  plan->z = memory.alloc(rows, c.latent);
   plan->kl = memory.alloc(rows, 1);
+  auto record_input = [&] {
+    b.upload(plan->frames);
+    b.gather_windows(table, plan->frames, c.window, plan->input.col_range(0, c.decoder_outputs()));
+    if (c.labels) {
+      b.upload(plan->labels);
+      b.onehot(plan->labels, plan->input.col_range(c.decoder_outputs(), c.labels));
+    }
+    plan->encoder->record_forward(plan->input);
+  };
   b.begin_plan();
-  plan->encoder->record_forward(plan->input);
+  record_input();
   plan->means = memory.end_plan();
   b.begin_plan();
-  plan->encoder->record_forward(plan->input);
+  b.upload(plan->control);
+  record_input();
   b.reparameterize(plan->encoder->output(), plan->control, group, plan->eps, plan->z, plan->kl);
   plan->samples = memory.end_plan();
   return *plan;
@@ -60,48 +72,51 @@ Generator::DecodePlan& Generator::decode_plan(uint32_t rows) {
   nn::Backend& b = model_.backend();
   plan = std::make_unique<DecodePlan>(b);
   plan->decoder = std::make_unique<Mlp>(b, model_.parameters(), model_.decoder_shape(), rows);
-  plan->input = plan->memory.alloc(rows, model_.decoder_inputs(), true);
+  plan->input = plan->memory.alloc(rows, model_.decoder_inputs(), nn::HostAccess::Input);
   b.begin_plan();
+  b.upload(plan->input);
   plan->decoder->record_forward(plan->input);
   plan->plan = plan->memory.end_plan();
   return *plan;
 }
 
-namespace {
-// Rows of `width` values with a one-hot block of `labels` columns appended (none when 0).
-std::vector<float> with_onehot(const float* rows, uint32_t count, uint32_t width, const uint32_t* labels,
-                               uint32_t label_count, uint32_t padded_rows) {
-  std::vector<float> out(size_t(padded_rows) * (width + label_count), 0.0f);
-  for (uint32_t r = 0; r < count; ++r) {
-    std::copy_n(rows + size_t(r) * width, width, out.data() + size_t(r) * (width + label_count));
-    if (label_count) {  // models without conditioning (the evaluator) ignore the labels
-      if (labels[r] >= label_count)
-        throw std::invalid_argument("label " + std::to_string(labels[r]) + " is outside the model's " +
-                                    std::to_string(label_count) + " emotions");
-      out[size_t(r) * (width + label_count) + width + labels[r]] = 1.0f;
-    }
-  }
-  return out;
-}
-}  // namespace
-
-std::vector<float> Generator::encode(const std::vector<float>& features, uint32_t group,
-                                     const std::vector<uint32_t>& labels, bool sample, uint64_t seed) {
+std::vector<float> Generator::encode(const std::vector<float>& features, const std::vector<uint32_t>& clip_frames,
+                                     uint32_t group, const std::vector<uint32_t>& labels, bool sample, uint64_t seed) {
   const ModelConfig& c = model_.config();
   const uint32_t rows = uint32_t(features.size() / c.features);
-  if (features.size() != size_t(rows) * c.features || labels.size() != rows)
+  uint64_t clip_total = 0;
+  for (uint32_t n : clip_frames) clip_total += n;
+  if (features.size() != size_t(rows) * c.features || labels.size() != rows || clip_total != rows)
     throw std::invalid_argument("encode: " + std::to_string(features.size()) + " values are not rows of " +
-                                std::to_string(c.features) + " features with one label each");
+                                std::to_string(c.features) + " features with one label each, in clips of the given lengths");
   if (group >= model_.encoder_groups()) throw std::invalid_argument("encode: the model has no encoder " + std::to_string(group));
+  for (uint32_t label : labels)
+    if (c.labels && label >= c.labels)
+      throw std::invalid_argument("label " + std::to_string(label) + " is outside the model's " + std::to_string(c.labels) +
+                                  " emotions");
   nn::Backend& b = model_.backend();
+  nn::Allocations memory(b);  // the table of this call's clips
+  const nn::Tensor table = memory.alloc(rows, c.features);
+  b.write(table, features);
+  std::vector<uint32_t> refs;  // (row, first, last row of its clip)
+  refs.reserve(size_t(rows) * 3);
+  for (uint32_t first = 0, k = 0; k < clip_frames.size(); first += clip_frames[k++])
+    for (uint32_t r = first; r < first + clip_frames[k]; ++r) refs.insert(refs.end(), {r, first, first + clip_frames[k] - 1});
+
   std::vector<float> latents;
   latents.reserve(size_t(rows) * c.latent);
   uint64_t chunk_index = 0;
   for (uint32_t first = 0; first < rows; ++chunk_index) {
     const uint32_t count = std::min(rows - first, chunk_rows(rows - first));
-    EncodePlan& plan = encode_plan(group, chunk_rows(rows - first));
-    b.write(plan.input, with_onehot(features.data() + size_t(first) * c.features, count, c.features,
-                                    labels.data() + first, c.labels, plan.input.rows));
+    EncodePlan& plan = encode_plan(table, group, chunk_rows(rows - first));
+    std::vector<uint32_t> chunk(size_t(plan.frames.rows) * 3, refs[size_t(first) * 3]);  // padding rows repeat a real one
+    std::copy_n(refs.begin() + size_t(first) * 3, size_t(count) * 3, chunk.begin());
+    b.write_indices(plan.frames, chunk);
+    if (c.labels) {
+      std::vector<float> chunk_labels(plan.labels.rows, 0.0f);
+      for (uint32_t r = 0; r < count; ++r) chunk_labels[r] = float(labels[first + r]);
+      b.write(plan.labels, chunk_labels);
+    }
     std::vector<float> out;
     if (sample) {
       b.write_control(plan.control, {seed, chunk_index, 0, 1, 1});
@@ -116,6 +131,7 @@ std::vector<float> Generator::encode(const std::vector<float>& features, uint32_
     }
     first += count;
   }
+  encode_plans_.clear();  // they read this call's table
   return latents;
 }
 
@@ -154,16 +170,27 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
   const uint32_t rows = uint32_t(latents.size() / c.latent);
   if (labels.size() != rows) throw std::invalid_argument("decode: one label per latent row is needed");
   nn::Backend& b = model_.backend();
+  const uint32_t middle = (c.window - 1) / 2 * c.features;  // the frame a window is centred on
   std::vector<float> features;
   features.reserve(size_t(rows) * c.features);
   for (uint32_t first = 0; first < rows;) {
     const uint32_t count = std::min(rows - first, chunk_rows(rows - first));
     DecodePlan& plan = decode_plan(chunk_rows(rows - first));
-    b.write(plan.input, with_onehot(latents.data() + size_t(first) * c.latent, count, c.latent, labels.data() + first,
-                                    c.labels, plan.input.rows));
+    const uint32_t width = model_.decoder_inputs();
+    std::vector<float> input(size_t(plan.input.rows) * width, 0.0f);
+    for (uint32_t r = 0; r < count; ++r) {
+      std::copy_n(latents.data() + size_t(first + r) * c.latent, c.latent, input.data() + size_t(r) * width);
+      if (c.labels) {
+        if (labels[first + r] >= c.labels)
+          throw std::invalid_argument("label " + std::to_string(labels[first + r]) + " is outside the model's " +
+                                      std::to_string(c.labels) + " emotions");
+        input[size_t(r) * width + c.latent + labels[first + r]] = 1.0f;
+      }
+    }
+    b.write(plan.input, input);
     b.run(plan.plan);
-    std::vector<float> out = b.read(plan.decoder->output());
-    features.insert(features.end(), out.begin(), out.begin() + size_t(count) * c.features);
+    std::vector<float> out = b.read(plan.decoder->output().row_range(0, count).col_range(middle, c.features));
+    features.insert(features.end(), out.begin(), out.end());
     first += count;
   }
   return features;

@@ -12,7 +12,7 @@ std::vector<ParameterSpec> all_parameters(const MlpShape& encoder, const MlpShap
 
 MlpShape make_encoder_shape(const ModelConfig& c) {
   MlpShape s{c.kind == ModelKind::StyleVae ? "encoders" : "encoder", c.kind == ModelKind::StyleVae ? 2u : 1u, {}, nn::Activation::None};
-  s.sizes.push_back(c.features + c.labels);
+  s.sizes.push_back(c.encoder_inputs());
   s.sizes.insert(s.sizes.end(), c.hidden.begin(), c.hidden.end());
   s.sizes.push_back(2 * c.latent);  // mu and log sigma^2
   return s;
@@ -22,7 +22,7 @@ MlpShape make_decoder_shape(const ModelConfig& c) {
   MlpShape s{"decoder", 1, {}, nn::Activation::Tanh};
   s.sizes.push_back(c.latent + c.labels);
   s.sizes.insert(s.sizes.end(), c.hidden.rbegin(), c.hidden.rend());
-  s.sizes.push_back(c.features);
+  s.sizes.push_back(c.decoder_outputs());
   return s;
 }
 
@@ -35,31 +35,44 @@ Model::Model(nn::Backend& backend, ModelConfig config)
       decoder_(make_decoder_shape(config_)),
       parameters_(backend, all_parameters(encoder_, decoder_)) {}
 
-TrainingStep::TrainingStep(Model& model, uint32_t batch) : model_(model), batch_(batch), memory_(model.backend()) {
+TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring)
+    : model_(model), batch_(batch), table_(table), ring_(loss_ring), memory_(model.backend()) {
   const ModelConfig& c = model.config();
   nn::Backend& b = model.backend();
   const uint32_t groups = model.encoder_groups();
-  const bool mixed = c.kind == ModelKind::StyleVae && c.objective == Objective::Mixed;
-  // Decoder rows: [z_content; z_style; z_mixed] (style VAE, mixed), [z_content; z_style]
-  // (self), [z] (evaluator). Their targets repeat the encoder input rows with period groups*B.
-  decoder_rows_ = batch * (groups + (mixed ? 1 : 0));
+  // Decoder rows: [z_content; z_style; z_mixed] (style VAE with a mixed term), [z_content;
+  // z_style] (self), [z] (evaluator).
+  decoder_rows_ = batch * (groups + (c.has_mixed_term() ? 1 : 0));
+  if (table.cols != c.features)
+    throw std::invalid_argument("the data table has " + std::to_string(table.cols) + " features per frame, the model takes " +
+                                std::to_string(c.features));
+  if (loss_ring.cols != loss_names(c).size())
+    throw std::invalid_argument("the loss ring must have one column per loss term");
   for (auto& in : inputs_) {
-    in.encoder_input = memory_.alloc(groups, batch, model.encoder_inputs(), true);
-    in.decoder_labels = memory_.alloc(decoder_rows_, 1, true);
-    in.control = memory_.alloc(1, nn::kControlFloats, true);
+    in.frames = memory_.alloc(groups * batch, 3, nn::HostAccess::Input);
+    if (c.labels) {
+      in.encoder_labels = memory_.alloc(groups * batch, 1, nn::HostAccess::Input);
+      in.decoder_labels = memory_.alloc(decoder_rows_, 1, nn::HostAccess::Input);
+    }
+    if (c.has_mixed_term()) {
+      in.mixed_targets = memory_.alloc(batch, 3, nn::HostAccess::Input);
+      in.mixed_weights = memory_.alloc(batch, 1, nn::HostAccess::Input);
+    }
+    in.control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
   }
   encoder_ = std::make_unique<Mlp>(b, model.parameters(), model.encoder_shape(), batch);
   decoder_ = std::make_unique<Mlp>(b, model.parameters(), model.decoder_shape(), decoder_rows_);
+  encoder_input_ = memory_.alloc(groups, batch, model.encoder_inputs());
+  if (c.has_mixed_term()) mixed_target_ = memory_.alloc(batch, c.decoder_outputs());
   stats_ = encoder_->output();
   d_stats_ = memory_.alloc(groups, batch, 2 * c.latent);
   eps_ = memory_.alloc(groups * batch, c.latent);
   kl_rows_ = memory_.alloc(groups * batch, 1);
   decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
   d_decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
-  d_output_ = memory_.alloc(decoder_rows_, c.features);
+  d_output_ = memory_.alloc(decoder_rows_, c.decoder_outputs());
   sq_rows_ = memory_.alloc(decoder_rows_, 1);
-  const uint32_t blocks = decoder_rows_ / batch;
-  losses_ = memory_.alloc(blocks + groups, 1, true);
+  losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
   record(0);
   record(1);
 }
@@ -68,25 +81,40 @@ void TrainingStep::record(int set) {
   const ModelConfig& c = model_.config();
   nn::Backend& b = model_.backend();
   const StepInputs& in = inputs_[set];
-  const uint32_t groups = model_.encoder_groups(), B = batch_, L = c.latent;
-  const bool mixed = decoder_rows_ > groups * B;
+  const uint32_t groups = model_.encoder_groups(), B = batch_, L = c.latent, width = c.decoder_outputs();
+  const bool mixed = c.has_mixed_term();
   const nn::Tensor latents = decoder_input_.col_range(0, L);
   const nn::Tensor d_latents = d_decoder_input_.col_range(0, L);
+  const nn::Tensor encoder_frames = encoder_input_.flatten_groups().col_range(0, width);
 
   b.begin_plan();
-  if (c.labels > 0) b.onehot(in.decoder_labels, decoder_input_.col_range(L, c.labels));
-  encoder_->record_forward(in.encoder_input);
+  for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.decoder_labels, &in.mixed_targets, &in.mixed_weights,
+                              &in.control})
+    if (t->valid()) b.upload(*t);
+  b.gather_windows(table_, in.frames, c.window, encoder_frames);
+  if (c.labels > 0) {
+    b.onehot(in.encoder_labels, encoder_input_.flatten_groups().col_range(width, c.labels));
+    b.onehot(in.decoder_labels, decoder_input_.col_range(L, c.labels));
+  }
+  if (mixed) b.gather_windows(table_, in.mixed_targets, c.window, mixed_target_);
+  encoder_->record_forward(encoder_input_);
   b.reparameterize(stats_.flatten_groups(), in.control, 0, eps_, latents.row_range(0, groups * B), kl_rows_);
   if (mixed)
     b.adain(latents.row_range(0, B), latents.row_range(B, B), c.alpha, c.adain_epsilon, latents.row_range(2 * B, B));
   decoder_->record_forward(decoder_input_);
 
-  const nn::Tensor target = in.encoder_input.flatten_groups().col_range(0, c.features);
-  const float mean_scale = 1.0f / float(B * c.features);  // each block's MSE is a mean over B x features
-  b.mse(decoder_->output(), target, mean_scale, true, d_output_, sq_rows_);
+  // Each block's MSE is a mean over B x window x features.
+  const float mean_scale = 1.0f / float(B * width);
+  const uint32_t own = groups * B;  // rows that reconstruct their own encoder input
+  b.mse(decoder_->output().row_range(0, own), encoder_frames, nullptr, mean_scale, true, d_output_.row_range(0, own),
+        sq_rows_.row_range(0, own));
+  if (mixed)
+    b.mse(decoder_->output().row_range(own, B), mixed_target_, &in.mixed_weights, mean_scale, true,
+          d_output_.row_range(own, B), sq_rows_.row_range(own, B));
   const uint32_t blocks = decoder_rows_ / B;
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));
+  b.store_in_slot(losses_, in.control, ring_);
 
   decoder_->record_backward(decoder_input_, d_output_, &d_decoder_input_);
   if (mixed)  // the mixed latents' gradient flows into both encoders' latents
@@ -94,7 +122,7 @@ void TrainingStep::record(int set) {
                      d_latents.row_range(2 * B, B), d_latents.row_range(0, B), d_latents.row_range(B, B));
   b.reparameterize_backward(stats_.flatten_groups(), eps_, d_latents.row_range(0, groups * B), c.beta / float(B),
                             d_stats_.flatten_groups());
-  encoder_->record_backward(in.encoder_input, d_stats_, nullptr);
+  encoder_->record_backward(encoder_input_, d_stats_, nullptr);
   const ParameterSet& p = model_.parameters();
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
   plans_[set] = memory_.end_plan();
@@ -102,7 +130,7 @@ void TrainingStep::record(int set) {
 
 std::vector<std::string> loss_names(const ModelConfig& c) {
   if (c.kind == ModelKind::Evaluator) return {"recon", "kl"};
-  if (c.objective == Objective::Self) return {"recon_content", "recon_style", "kl_content", "kl_style"};
+  if (!c.has_mixed_term()) return {"recon_content", "recon_style", "kl_content", "kl_style"};
   return {"recon_content", "recon_style", "recon_mixed", "kl_content", "kl_style"};
 }
 

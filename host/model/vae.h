@@ -1,11 +1,15 @@
 #pragma once
 // The two models of the method, written once against nn::Backend:
 // - the style-transfer VAE: a content and a style encoder (one batched pair of stacks, groups
-//   0 and 1), a shared decoder, emotion one-hot conditioning, trained with the "mixed" or
-//   "self" objective of paper-notes;
+//   0 and 1), a shared decoder, emotion one-hot conditioning, trained with one of the
+//   objectives of config.h;
 // - the evaluator VAE: one encoder, one decoder, no conditioning.
-// A TrainingStep records one whole step (forward, losses, backward, Adam) for one batch size,
-// twice: once per input set, so the host can fill one set while the device runs the other.
+// Encoders read a window of `window` frames around each frame and the decoder reconstructs it
+// (window 1: the paper's independent frames).
+// A TrainingStep records one whole step (gather, forward, losses, backward, Adam) for one batch
+// size, twice: once per input set, so the host can fill one set while the device runs the
+// other. The frames stay on the device in a table uploaded once; each step the host sends only
+// row indices, labels and weights.
 #include <array>
 #include <memory>
 #include <string>
@@ -27,7 +31,7 @@ class Model {
   const MlpShape& encoder_shape() const { return encoder_; }
   const MlpShape& decoder_shape() const { return decoder_; }
   uint32_t encoder_groups() const { return encoder_.groups; }
-  uint32_t encoder_inputs() const { return config_.features + config_.labels; }
+  uint32_t encoder_inputs() const { return config_.encoder_inputs(); }
   uint32_t decoder_inputs() const { return config_.latent + config_.labels; }
 
  private:
@@ -37,31 +41,39 @@ class Model {
   ParameterSet parameters_;
 };
 
-// What the host writes before each replay.
+// What the host writes before each replay (Input tensors: the plan uploads them). A frame
+// reference is (row, first row of its clip, last row of its clip) in the data table: the window
+// around the row stays inside its clip.
 struct StepInputs {
-  nn::Tensor encoder_input;   // [groups, B, features + labels]: content (and style) frames with their one-hot
-  nn::Tensor decoder_labels;  // [decoder rows, 1]: the emotion index of each decoder row (style VAE)
-  nn::Tensor control;         // seed, step, learning rate, Adam corrections
+  nn::Tensor frames;          // [groups * B, 3]: the encoders' frames, content rows then style rows
+  nn::Tensor encoder_labels;  // [groups * B, 1]: each encoder row's emotion index (style VAE)
+  nn::Tensor decoder_labels;  // [decoder rows, 1]: each decoder row's emotion index (style VAE)
+  nn::Tensor mixed_targets;   // [B, 3]: the frames the mixed latents reconstruct (mixed term)
+  nn::Tensor mixed_weights;   // [B, 1]: their weights (mixed term)
+  nn::Tensor control;         // seed, step, learning rate, Adam corrections, loss slot
 };
 
 class TrainingStep {
  public:
-  TrainingStep(Model& model, uint32_t batch);
+  // `table`: every frame's features [frames, features], on the device; `loss_ring`: [slots,
+  // loss terms], where each replay stores its loss terms in the control's slot.
+  TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring);
   uint32_t batch() const { return batch_; }
   StepInputs& inputs(int set) { return inputs_[set]; }
   nn::PlanId plan(int set) const { return plans_[set]; }
-  const nn::Tensor& losses() const { return losses_; }  // loss_names(config) order
   uint32_t decoder_rows() const { return decoder_rows_; }
 
  private:
   void record(int set);
   Model& model_;
   uint32_t batch_, decoder_rows_;
+  nn::Tensor table_, ring_;
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{};
   std::unique_ptr<Mlp> encoder_, decoder_;
   nn::Allocations memory_;  // after the Mlps: its plans go before their activations
-  nn::Tensor stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_, d_output_, sq_rows_, losses_;
+  nn::Tensor encoder_input_, mixed_target_, stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_,
+      d_output_, sq_rows_, losses_;
 };
 
 // The loss terms a training step reports: the mean reconstruction MSE of each decoder block,

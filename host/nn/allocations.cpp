@@ -15,8 +15,8 @@ Allocations::~Allocations() {
     }
 }
 
-Tensor Allocations::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream) {
-  tensors_.push_back(backend_.alloc(groups, rows, cols, stream));
+Tensor Allocations::alloc(uint32_t groups, uint32_t rows, uint32_t cols, HostAccess access) {
+  tensors_.push_back(backend_.alloc(groups, rows, cols, access));
   return tensors_.back();
 }
 

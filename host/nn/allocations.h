@@ -15,8 +15,8 @@ class Allocations {
   Allocations(const Allocations&) = delete;
   Allocations& operator=(const Allocations&) = delete;
 
-  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false);
-  Tensor alloc(uint32_t rows, uint32_t cols, bool stream = false) { return alloc(1, rows, cols, stream); }
+  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, HostAccess access = HostAccess::Setup);
+  Tensor alloc(uint32_t rows, uint32_t cols, HostAccess access = HostAccess::Setup) { return alloc(1, rows, cols, access); }
   PlanId end_plan();  // the backend's end_plan(), the plan owned here
 
  private:

@@ -40,9 +40,39 @@ void Backend::validate(const char* op, const char* name, const Tensor& t) const 
                  ") reaches past the end of its buffer of " + std::to_string(buffer_floats(t.buffer)) + " floats");
 }
 
+void Backend::begin_op(std::string label) {
+  labels_.push_back(std::move(label));
+  on_op_begin();
+}
+
 void Backend::check_tensor(const char* op, const char* name, const Tensor& t) {
   validate(op, name, t);
   recording_buffers_.push_back(t.buffer);
+}
+
+void Backend::check_access(const char* op, const char* name, const Tensor& t, HostAccess access) const {
+  static const char* names[] = {"a set-up", "an input", "a result"};
+  if (access_.at(t.buffer) != access)
+    fail(op, std::string(name) + " must be " + names[int(access)] + " tensor, got " + names[int(access_.at(t.buffer))] +
+                 " tensor");
+}
+
+Tensor Backend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, HostAccess access) {
+  Tensor t;
+  t.groups = groups;
+  t.rows = rows;
+  t.cols = cols;
+  t.ld = padded_ld(cols);
+  // In 64 bits: rows * ld and groups * rows * ld pass 2^32 for large requests.
+  const uint64_t group_floats = uint64_t(rows) * t.ld, floats = uint64_t(groups) * group_floats;
+  if (floats > kMaxTensorFloats)
+    throw std::invalid_argument("alloc: a " + t.shape() + " tensor holds " + std::to_string(floats) +
+                                " floats; tensors hold at most 2^32 - 4 (the kernels' 32-bit element indices)");
+  t.group_stride = uint32_t(group_floats);
+  t.buffer = create_buffer(floats, access);
+  if (access_.size() <= t.buffer) access_.resize(t.buffer + 1);
+  access_[t.buffer] = access;
+  return t;
 }
 
 void Backend::check_plan(const char* op, PlanId plan) const {
@@ -62,7 +92,9 @@ void Backend::wait(PlanId plan) {
 
 PlanStats Backend::stats(PlanId plan) const {
   check_plan("stats", plan);
-  return plan_stats(plan);
+  PlanStats stats = plan_stats(plan);
+  stats.upload_bytes = plan_upload_bytes_[plan];
+  return stats;
 }
 
 void Backend::free(const Tensor& t) {
@@ -101,13 +133,19 @@ std::vector<float> Backend::read(const Tensor& t) {
   return read_dense(t);
 }
 
+void Backend::write_indices(const Tensor& t, std::span<const uint32_t> indices) {
+  std::vector<float> bits(indices.size());
+  std::memcpy(bits.data(), indices.data(), indices.size() * sizeof(uint32_t));
+  write(t, bits);
+}
+
 void Backend::write_control(const Tensor& control, const StepControl& c) {
   validate("write_control", "control", control);
   if (control.elements() != kControlFloats) fail("write_control", "the control tensor must hold 8 floats");
   uint32_t words[kControlFloats] = {uint32_t(c.seed), uint32_t(c.seed >> 32), uint32_t(c.step),
                                     uint32_t(c.step >> 32), std::bit_cast<uint32_t>(c.learning_rate),
                                     std::bit_cast<uint32_t>(c.adam_correction1),
-                                    std::bit_cast<uint32_t>(c.adam_correction2), 0};
+                                    std::bit_cast<uint32_t>(c.adam_correction2), c.slot};
   float values[kControlFloats];
   std::memcpy(values, words, sizeof(words));
   write_dense(control, values);
@@ -118,6 +156,7 @@ void Backend::begin_plan() {
   recording_ = true;
   labels_.clear();
   recording_buffers_.clear();
+  recording_upload_bytes_ = 0;
   begin_recording();
 }
 
@@ -129,7 +168,9 @@ PlanId Backend::end_plan() {
     plan_labels_.resize(plan + 1);
     plan_buffers_.resize(plan + 1);
     freed_plans_.resize(plan + 1, false);
+    plan_upload_bytes_.resize(plan + 1, 0);
   }
+  plan_upload_bytes_[plan] = recording_upload_bytes_;
   plan_labels_[plan] = std::move(labels_);
   labels_.clear();
   std::sort(recording_buffers_.begin(), recording_buffers_.end());
@@ -152,6 +193,33 @@ std::vector<OpTime> Backend::profile(PlanId plan) const {
 #define EMOVAE_NEEDS_PLAN(op) \
   if (!recording_) throw std::logic_error(std::string(op) + ": ops are recorded into a plan; call begin_plan first")
 
+void Backend::upload(const Tensor& t) {
+  const char* op = "upload";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "tensor", t);
+  check_access(op, "tensor", t, HostAccess::Input);
+  begin_op(std::string(op) + " " + t.shape());
+  recording_upload_bytes_ += t.elements() * sizeof(float);
+  record_upload(t);
+}
+
+void Backend::gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) {
+  const char* op = "gather_windows";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"table", &table}, {"index", &index}, {"dst", &dst}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix (flatten groups first)");
+  }
+  needs_aligned(op, "table", table);
+  if (window == 0) fail(op, "the window must hold at least one row");
+  if (index.cols != 3) fail(op, "index must hold (row, first, last) per row, 3 columns, got " + index.shape());
+  if (dst.rows != index.rows || uint64_t(dst.cols) != uint64_t(window) * table.cols)
+    fail(op, "dst must be " + std::to_string(index.rows) + "x" + std::to_string(uint64_t(window) * table.cols) +
+                 " (window x table columns), got " + dst.shape());
+  begin_op(std::string(op) + " " + dst.shape());
+  record_gather_windows(table, index, window, dst);
+}
+
 void Backend::linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
   const char* op = "linear";
   EMOVAE_NEEDS_PLAN(op);
@@ -165,7 +233,7 @@ void Backend::linear(const Tensor& x, const Tensor& w, const Tensor& b, const Te
   if (y.rows != x.rows || y.cols != w.rows)
     fail(op, "y must be " + std::to_string(x.rows) + "x" + std::to_string(w.rows) + ", got " + y.shape());
   if (b.rows != 1 || b.cols != w.rows) fail(op, "b must be 1x" + std::to_string(w.rows) + ", got " + b.shape());
-  labels_.push_back(std::string(op) + " " + y.shape());
+  begin_op(std::string(op) + " " + y.shape());
   record_linear(x, w, b, y, act);
 }
 
@@ -185,7 +253,7 @@ void Backend::linear_backward_input(const Tensor& dy, const Tensor& w, const Ten
     needs_aligned(op, "relu_output", *relu_output);
     same_shape(op, "relu_output", *relu_output, "dx", dx);
   }
-  labels_.push_back(std::string(op) + " " + dx.shape());
+  begin_op(std::string(op) + " " + dx.shape());
   record_linear_backward_input(dy, w, dx, relu_output);
 }
 
@@ -202,7 +270,7 @@ void Backend::linear_backward_params(const Tensor& dy, const Tensor& x, const Te
   if (dw.rows != dy.cols || dw.cols != x.cols)
     fail(op, "dw must be " + std::to_string(dy.cols) + "x" + std::to_string(x.cols) + ", got " + dw.shape());
   if (db.rows != 1 || db.cols != dy.cols) fail(op, "db must be 1x" + std::to_string(dy.cols) + ", got " + db.shape());
-  labels_.push_back(std::string(op) + " " + dw.shape());
+  begin_op(std::string(op) + " " + dw.shape());
   record_linear_backward_params(dy, x, dw, db);
 }
 
@@ -214,7 +282,7 @@ void Backend::onehot(const Tensor& labels, const Tensor& dst) {
   if (labels.groups != 1 || dst.groups != 1) fail(op, "labels and dst must be single matrices");
   if (labels.cols != 1 || labels.rows != dst.rows)
     fail(op, "labels must be " + std::to_string(dst.rows) + "x1, got " + labels.shape());
-  labels_.push_back(std::string(op) + " " + dst.shape());
+  begin_op(std::string(op) + " " + dst.shape());
   record_onehot(labels, dst);
 }
 
@@ -235,7 +303,7 @@ void Backend::reparameterize(const Tensor& stats, const Tensor& control, uint32_
   same_shape(op, "z", z, "eps", eps);
   if (kl_rows.rows != stats.rows || kl_rows.cols != 1)
     fail(op, "kl_rows must be " + std::to_string(stats.rows) + "x1, got " + kl_rows.shape());
-  labels_.push_back(std::string(op) + " " + z.shape());
+  begin_op(std::string(op) + " " + z.shape());
   record_reparameterize(stats, control, stream, eps, z, kl_rows);
 }
 
@@ -251,7 +319,7 @@ void Backend::reparameterize_backward(const Tensor& stats, const Tensor& eps, co
     fail(op, "eps must have stats' rows and half its columns, got stats " + both(stats, eps));
   same_shape(op, "dz", dz, "eps", eps);
   same_shape(op, "dstats", dstats, "stats", stats);
-  labels_.push_back(std::string(op) + " " + dstats.shape());
+  begin_op(std::string(op) + " " + dstats.shape());
   record_reparameterize_backward(stats, eps, dz, kl_scale, dstats);
 }
 
@@ -265,7 +333,7 @@ void Backend::adain(const Tensor& x, const Tensor& y, float alpha, float eps, co
   if (x.cols != y.cols) fail(op, "x and y must have one column count (latent size), got " + both(x, y));
   same_shape(op, "out", out, "x", x);
   if (!(alpha >= 0 && alpha <= 1)) fail(op, "alpha must lie in [0, 1], got " + std::to_string(alpha));
-  labels_.push_back(std::string(op) + " " + out.shape());
+  begin_op(std::string(op) + " " + out.shape());
   record_adain(x, y, alpha, eps, out);
 }
 
@@ -281,25 +349,30 @@ void Backend::adain_backward(const Tensor& x, const Tensor& y, float alpha, floa
   same_shape(op, "dout", dout, "x", x);
   same_shape(op, "dx", dx, "x", x);
   same_shape(op, "dy", dy, "y", y);
-  labels_.push_back(std::string(op) + " " + dx.shape());
+  begin_op(std::string(op) + " " + dx.shape());
   record_adain_backward(x, y, alpha, eps, dout, dx, dy);
 }
 
-void Backend::mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
-                  const Tensor& sq_rows) {
+void Backend::mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                  bool through_tanh, const Tensor& dy, const Tensor& sq_rows) {
   const char* op = "mse";
   EMOVAE_NEEDS_PLAN(op);
   for (auto [name, t] : {std::pair{"y", &y}, {"target", &target}, {"dy", &dy}, {"sq_rows", &sq_rows}}) {
     check_tensor(op, name, *t);
     if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix (flatten groups first)");
   }
+  if (row_weights) {
+    check_tensor(op, "row_weights", *row_weights);
+    if (row_weights->groups != 1 || row_weights->rows != y.rows || row_weights->cols != 1)
+      fail(op, "row_weights must be " + std::to_string(y.rows) + "x1, got " + row_weights->shape());
+  }
   if (target.cols != y.cols || target.rows == 0)
     fail(op, "target must have y's columns and at least one row, got y " + both(y, target));
   same_shape(op, "dy", dy, "y", y);
   if (sq_rows.rows != y.rows || sq_rows.cols != 1)
     fail(op, "sq_rows must be " + std::to_string(y.rows) + "x1, got " + sq_rows.shape());
-  labels_.push_back(std::string(op) + " " + dy.shape());
-  record_mse(y, target, grad_scale, through_tanh, dy, sq_rows);
+  begin_op(std::string(op) + " " + dy.shape());
+  record_mse(y, target, row_weights, grad_scale, through_tanh, dy, sq_rows);
 }
 
 void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
@@ -311,8 +384,22 @@ void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, 
     fail(op, "values and out must be column vectors");
   if (segment == 0 || values.rows != uint64_t(segment) * out.rows)
     fail(op, "values must hold out.rows segments of " + std::to_string(segment) + ", got " + both(values, out));
-  labels_.push_back(std::string(op) + " " + out.shape());
+  begin_op(std::string(op) + " " + out.shape());
   record_segment_sums(values, segment, scale, out);
+}
+
+void Backend::store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) {
+  const char* op = "store_in_slot";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"values", &values}, {"control", &control}, {"ring", &ring}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix");
+  }
+  if (values.cols != 1 || values.rows != ring.cols)
+    fail(op, "values must be a column of " + std::to_string(ring.cols) + " (the ring's columns), got " + values.shape());
+  if (control.elements() != kControlFloats) fail(op, "control must hold 8 floats");
+  begin_op(std::string(op) + " " + ring.shape());
+  record_store_in_slot(values, control, ring);
 }
 
 void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
@@ -327,7 +414,7 @@ void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, c
   same_shape(op, "m", m, "params", params);
   same_shape(op, "v", v, "params", params);
   if (control.elements() != kControlFloats) fail(op, "control must hold 8 floats");
-  labels_.push_back(std::string(op) + " " + params.shape());
+  begin_op(std::string(op) + " " + params.shape());
   record_adam(params, grads, m, v, control, config);
 }
 
@@ -345,7 +432,7 @@ std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
     return make_backend(chosen);
   }
   if (options.kind == "cpu") return std::make_unique<CpuBackend>(options.threads);
-  if (options.kind == "vulkan") return std::make_unique<VulkanBackend>(options.device, options.validation);
+  if (options.kind == "vulkan") return std::make_unique<VulkanBackend>(VulkanOptions{options.device, options.validation});
   throw std::invalid_argument("unknown backend '" + options.kind + "': expected vulkan, cpu or auto");
 }
 

@@ -4,6 +4,13 @@
 // they are recorded into the open plan, which is then replayed as often as needed with only
 // the contents of input tensors changing. The public methods check shapes (once, here, for both
 // backends) and then record through the protected virtuals.
+//
+// Host access. A tensor is allocated for one of three kinds of host access (HostAccess):
+// set-up tensors are written and read at once, outside plans (immediate, but slow where the
+// host cannot map device memory); per-step inputs are written by the host before each replay
+// and moved to the device by an upload op recorded at the top of the plan; results are written
+// by kernels into memory the host reads after waiting for the plan. A plan must not run while
+// the host writes or reads tensors it uses (wait for it first).
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -14,7 +21,13 @@
 
 namespace emovae::nn {
 
-enum class Activation : uint32_t { None = 1, Relu = 2, Tanh = 3 };  // values = gemm.comp modes
+enum class Activation { None, Relu, Tanh };
+
+enum class HostAccess {
+  Setup,   // written and read at once (parameters, data tables, latents)
+  Input,   // rewritten before replays; a plan's upload() op brings it to the device
+  Result,  // written by kernels into host-readable memory (losses, generated rows)
+};
 
 // What a replayed plan reads that changes between replays; the host writes it into a control
 // tensor (8 floats of bits) before each submit.
@@ -24,6 +37,7 @@ struct StepControl {
   float learning_rate = 0;
   float adam_correction1 = 1;  // 1 - beta1^t
   float adam_correction2 = 1;  // 1 - beta2^t
+  uint32_t slot = 0;           // the row of store_in_slot's ring
 };
 constexpr uint32_t kControlFloats = 8;
 
@@ -43,8 +57,10 @@ struct OpTime {
 
 struct PlanStats {
   size_t dispatches = 0;  // kernels launched per replay (0 on the CPU backend)
+  size_t copies = 0;      // host-to-device copies per replay (0 where the device maps its memory)
   size_t barriers = 0;
   double device_ms = 0;   // timestamps around the last replay (0 where not measured)
+  uint64_t upload_bytes = 0;  // what the host sends per replay: the bytes of its upload() ops
 };
 
 class Backend {
@@ -52,12 +68,18 @@ class Backend {
   virtual ~Backend() = default;
   virtual std::string describe() const = 0;  // backend, device and driver
 
-  // Memory. Tensors start zeroed. `stream` memory is host-visible: inputs rewritten each step.
-  virtual Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) = 0;
-  Tensor alloc(uint32_t rows, uint32_t cols, bool stream = false) { return alloc(1, rows, cols, stream); }
-  // Dense values in group, row, column order (padding skipped).
+  // Memory. Tensors start zeroed. Sizes are refused, naming the limit, past 2^32 floats (32-bit
+  // element indices) or what the device can hold in one buffer.
+  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, HostAccess access = HostAccess::Setup);
+  Tensor alloc(uint32_t rows, uint32_t cols, HostAccess access = HostAccess::Setup) {
+    return alloc(1, rows, cols, access);
+  }
+  // Dense values in group, row, column order (padding skipped). An Input tensor's write reaches
+  // the device at the next upload() of it; a Result tensor's read sees the last finished plan.
   void write(const Tensor& t, std::span<const float> dense);
   std::vector<float> read(const Tensor& t);
+  // Row indices (gather_windows) are stored as the bits of uint32 values.
+  void write_indices(const Tensor& t, std::span<const uint32_t> indices);
   void write_control(const Tensor& control, const StepControl& values);
 
   // Plans.
@@ -79,6 +101,13 @@ class Backend {
   void set_profiling(bool on) { profiling_ = on; }
   std::vector<OpTime> profile(PlanId plan) const;  // empty unless the plan was profiled
 
+  // Recorded at the top of a plan: what the host wrote into Input tensor t reaches the device.
+  void upload(const Tensor& t);
+  // dst[r, w*F + c] = table[clamp(p + w - (window - 1) / 2, first, last), c] for w < window,
+  // c < F = table.cols, where row r of `index` [R, 3] holds the indices p, first, last: a
+  // window of rows around p that stays inside rows [first, last] (its clip). window 1 gathers
+  // rows p.
+  void gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst);
   // y = act(x w^T + b) per group; x [G,M,K], w [G,N,K], b [G,1,N], y [G,M,N].
   void linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act);
   // dx = dy w, then, with relu_output, zeroed where relu_output <= 0 (the ReLU that made x).
@@ -100,17 +129,24 @@ class Backend {
   // dx += d/dx, dy += d/dy of sum(dout * out).
   void adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
                       const Tensor& dx, const Tensor& dy);
-  // Row r of y against row (r mod target.rows) of target: sq_rows[r] = sum_c (y - t)^2,
-  // dy = grad_scale * 2 (y - t), times (1 - y^2) when y is a tanh output (the pre-activation grad).
-  void mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
-           const Tensor& sq_rows);
+  // Row r of y against row (r mod target.rows) of target, weighted by w_r = row_weights[r] (1
+  // without weights): sq_rows[r] = w_r sum_c (y - t)^2, dy = w_r grad_scale 2 (y - t), times
+  // (1 - y^2) when y is a tanh output (the pre-activation gradient). Sums in the fixed tree
+  // order of reduce.glsl.
+  void mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale, bool through_tanh,
+           const Tensor& dy, const Tensor& sq_rows);
   // out[k] = scale * sum of values[k*segment .. (k+1)*segment), in a fixed order.
   void segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out);
+  // ring[s, k] = values[k] for the slot s in control word 7: each replay leaves its values in
+  // the slot the host chose for it, so several replays can be in flight before it reads them.
+  void store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring);
   // Adam with bias correction over flat [1, P] tensors, in place; lr and corrections from control.
   void adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v, const Tensor& control,
             const AdamConfig& config);
 
  protected:
+  // A buffer of `floats` floats (zeroed) for tensors of this access; returns its index.
+  virtual uint32_t create_buffer(uint64_t floats, HostAccess access) = 0;
   virtual void write_dense(const Tensor& t, std::span<const float> dense) = 0;
   virtual std::vector<float> read_dense(const Tensor& t) = 0;
   virtual void begin_recording() = 0;
@@ -121,6 +157,8 @@ class Backend {
   virtual void release_buffer(uint32_t buffer) = 0;  // its memory; the index stays taken
   virtual void release_plan(PlanId plan) = 0;       // waits for it first
   virtual size_t buffer_count() const = 0;          // buffers ever allocated
+  virtual void record_upload(const Tensor& t) = 0;
+  virtual void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) = 0;
   virtual void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) = 0;
   virtual void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                             const Tensor* relu_output) = 0;
@@ -134,9 +172,10 @@ class Backend {
   virtual void record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) = 0;
   virtual void record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps,
                                      const Tensor& dout, const Tensor& dx, const Tensor& dy) = 0;
-  virtual void record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh,
-                          const Tensor& dy, const Tensor& sq_rows) = 0;
+  virtual void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                          bool through_tanh, const Tensor& dy, const Tensor& sq_rows) = 0;
   virtual void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) = 0;
+  virtual void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) = 0;
   virtual void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                            const Tensor& control, const AdamConfig& config) = 0;
 
@@ -144,12 +183,16 @@ class Backend {
   virtual uint64_t buffer_floats(uint32_t buffer) const = 0;
 
   bool profiling() const { return profiling_; }
+  // Called before each op's record_* call, in record order.
+  virtual void on_op_begin() {}
   // The time of each op of the plan's last replay, in record order; empty if not profiled.
   virtual std::vector<double> op_milliseconds(PlanId plan) const = 0;
 
  private:
   // check_tensor: a tensor an op of the open plan uses (remembered for free()); validate: any.
+  void begin_op(std::string label);
   void check_tensor(const char* op, const char* name, const Tensor& t);
+  void check_access(const char* op, const char* name, const Tensor& t, HostAccess access) const;
   void validate(const char* op, const char* name, const Tensor& t) const;
   void check_plan(const char* op, PlanId plan) const;
   bool recording_ = false;
@@ -157,6 +200,9 @@ class Backend {
   std::vector<uint32_t> recording_buffers_;          // buffers the open plan uses
   std::vector<std::vector<uint32_t>> plan_buffers_;  // by plan id, sorted
   std::vector<bool> freed_plans_;                    // by plan id
+  std::vector<HostAccess> access_;                   // by buffer index
+  uint64_t recording_upload_bytes_ = 0;
+  std::vector<uint64_t> plan_upload_bytes_;          // by plan id
   bool profiling_ = false;
   std::vector<std::string> labels_;                    // of the plan being recorded
   std::vector<std::vector<std::string>> plan_labels_;  // by plan id

@@ -27,29 +27,41 @@ View view(float* base, const Tensor& t, uint32_t g) {
 struct Control {
   uint64_t seed, step;
   float lr, correction1, correction2;
+  uint32_t slot;
 };
 
 Control read_control(const float* p) {
   uint32_t w[kControlFloats];
   std::memcpy(w, p, sizeof(w));
   return {uint64_t(w[0]) | uint64_t(w[1]) << 32, uint64_t(w[2]) | uint64_t(w[3]) << 32,
-          std::bit_cast<float>(w[4]), std::bit_cast<float>(w[5]), std::bit_cast<float>(w[6])};
+          std::bit_cast<float>(w[4]), std::bit_cast<float>(w[5]), std::bit_cast<float>(w[6]), w[7]};
+}
+
+uint32_t index_at(const float* p) { return std::bit_cast<uint32_t>(*p); }
+
+// The sum of term(i) for i < n in the order of shaders/reduce.glsl: lane t of kLanes adds the
+// terms i = t, t + kLanes, ... in turn, then the lanes are added pairwise in a fixed tree.
+// mse.comp reduces over 16 lanes, the other kernels over 64.
+template <uint32_t kLanes = 64, class Term>
+float tree_sum(uint32_t n, Term term) {
+  float lanes[kLanes] = {};
+  for (uint32_t i = 0; i < n; ++i) lanes[i % kLanes] += term(i);
+  for (uint32_t stride = kLanes / 2; stride > 0; stride /= 2)
+    for (uint32_t t = 0; t < stride; ++t) lanes[t] += lanes[t + stride];
+  return lanes[0];
 }
 
 struct ColumnStats {
   float mean, sigma;
 };
 
-// Per-column mean and sqrt(biased variance + eps), summed sequentially over rows as the kernel does.
+// Per-column mean and sqrt(biased variance + eps), in two passes, as adain.comp computes them.
 ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps) {
-  float sum = 0;
-  for (uint32_t r = 0; r < t.rows; ++r) sum += p[r * t.ld + c];
-  float mean = sum / float(t.rows);
-  float sq = 0;
-  for (uint32_t r = 0; r < t.rows; ++r) {
-    float d = p[r * t.ld + c] - mean;
-    sq += d * d;
-  }
+  const float mean = tree_sum(t.rows, [&](uint32_t r) { return p[uint64_t(r) * t.ld + c]; }) / float(t.rows);
+  const float sq = tree_sum(t.rows, [&](uint32_t r) {
+    const float d = p[uint64_t(r) * t.ld + c] - mean;
+    return d * d;
+  });
   return {mean, std::sqrt(sq / float(t.rows) + eps)};
 }
 
@@ -83,16 +95,9 @@ std::string CpuBackend::describe() const {
          std::to_string(EIGEN_MINOR_VERSION) + ", " + std::to_string(pool_->threads()) + " threads)";
 }
 
-Tensor CpuBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool) {
-  Tensor t;
-  t.buffer = static_cast<uint32_t>(buffers_.size());
-  t.groups = groups;
-  t.rows = rows;
-  t.cols = cols;
-  t.ld = padded_ld(cols);
-  t.group_stride = rows * t.ld;
-  buffers_.emplace_back(std::max<uint64_t>(uint64_t(groups) * t.group_stride, 4), 0.0f);
-  return t;
+uint32_t CpuBackend::create_buffer(uint64_t floats, HostAccess) {
+  buffers_.emplace_back(std::max<uint64_t>(floats, 4), 0.0f);
+  return static_cast<uint32_t>(buffers_.size() - 1);
 }
 
 void CpuBackend::write_dense(const Tensor& t, std::span<const float> dense) {
@@ -138,6 +143,26 @@ void CpuBackend::submit_plan(PlanId plan) {
     ops[i]();
     ms[i] = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
   }
+}
+
+void CpuBackend::record_upload(const Tensor&) {
+  recording_.push_back([] {});  // the host wrote it where the ops read it
+}
+
+void CpuBackend::record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    const float* idx = data(index);
+    const int64_t half = (int64_t(window) - 1) / 2;
+    for (uint32_t r = 0; r < dst.rows; ++r) {
+      const int64_t p = index_at(idx + uint64_t(r) * index.ld), first = index_at(idx + uint64_t(r) * index.ld + 1),
+                    last = index_at(idx + uint64_t(r) * index.ld + 2);
+      for (uint32_t w = 0; w < window; ++w) {
+        const int64_t row = std::clamp(p + int64_t(w) - half, first, last);
+        std::copy_n(data(table) + uint64_t(row) * table.ld, table.cols,
+                    data(dst) + uint64_t(r) * dst.ld + uint64_t(w) * table.cols);
+      }
+    }
+  });
 }
 
 void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
@@ -242,42 +267,44 @@ void CpuBackend::record_adain_backward(const Tensor& x, const Tensor& y, float a
     float *pdx = data(dx), *pdy = data(dy);
     for (uint32_t c = 0; c < x.cols; ++c) {
       ColumnStats sx = column_stats(px, x, c, eps), sy = column_stats(py, y, c, eps);
-      float sum_g = 0, sum_gn = 0;
-      for (uint32_t r = 0; r < x.rows; ++r) {
-        float g = pg[r * dout.ld + c], n = (px[r * x.ld + c] - sx.mean) / sx.sigma;
-        sum_g += g;
-        sum_gn += g * n;
-      }
+      auto g = [&](uint32_t r) { return pg[uint64_t(r) * dout.ld + c]; };
+      auto n = [&](uint32_t r) { return (px[uint64_t(r) * x.ld + c] - sx.mean) / sx.sigma; };
+      const float sum_g = tree_sum(x.rows, g);
+      const float sum_gn = tree_sum(x.rows, [&](uint32_t r) { return g(r) * n(r); });
       const float rows = float(x.rows);
-      float mean_g = sum_g / rows, mean_gn = sum_gn / rows;
-      for (uint32_t r = 0; r < x.rows; ++r) {
-        float g = pg[r * dout.ld + c], n = (px[r * x.ld + c] - sx.mean) / sx.sigma;
-        pdx[r * dx.ld + c] += (1.0f - alpha) * g + alpha * sy.sigma / sx.sigma * (g - mean_g - n * mean_gn);
-      }
-      float d_sigma_y = alpha * sum_gn, d_mean_y = alpha * sum_g;
+      const float mean_g = sum_g / rows, mean_gn = sum_gn / rows;
+      for (uint32_t r = 0; r < x.rows; ++r)
+        pdx[uint64_t(r) * dx.ld + c] += (1.0f - alpha) * g(r) + alpha * sy.sigma / sx.sigma * (g(r) - mean_g - n(r) * mean_gn);
+      const float d_sigma_y = alpha * sum_gn, d_mean_y = alpha * sum_g;
       const float yrows = float(y.rows);
       for (uint32_t r = 0; r < y.rows; ++r)
-        pdy[r * dy.ld + c] += d_mean_y / yrows + d_sigma_y * (py[r * y.ld + c] - sy.mean) / (yrows * sy.sigma);
+        pdy[uint64_t(r) * dy.ld + c] += d_mean_y / yrows + d_sigma_y * (py[uint64_t(r) * y.ld + c] - sy.mean) / (yrows * sy.sigma);
     }
   });
 }
 
-void CpuBackend::record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh,
-                            const Tensor& dy, const Tensor& sq_rows) {
+void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                            bool through_tanh, const Tensor& dy, const Tensor& sq_rows) {
+  std::optional<Tensor> weights;
+  if (row_weights) weights = *row_weights;
   recording_.push_back([=, this] {
     const float *py = data(y), *pt = data(target);
     float *pd = data(dy), *ps = data(sq_rows);
     for (uint32_t r = 0; r < y.rows; ++r) {
-      const float* trow = pt + (r % target.rows) * target.ld;
-      float sum = 0;
+      const float* yrow = py + uint64_t(r) * y.ld;
+      const float* trow = pt + uint64_t(r % target.rows) * target.ld;
+      const float w = weights ? data(*weights)[uint64_t(r) * weights->ld] : 1.0f;
       for (uint32_t c = 0; c < y.cols; ++c) {
-        float v = py[r * y.ld + c], diff = v - trow[c];
-        sum += diff * diff;
-        float grad = grad_scale * 2.0f * diff;
+        const float v = yrow[c];
+        float grad = w * grad_scale * 2.0f * (v - trow[c]);
         if (through_tanh) grad *= 1.0f - v * v;
-        pd[r * dy.ld + c] = grad;
+        pd[uint64_t(r) * dy.ld + c] = grad;
       }
-      ps[r * sq_rows.ld] = sum;
+      const float sum = tree_sum<16>(y.cols, [&](uint32_t c) {
+        const float diff = yrow[c] - trow[c];
+        return diff * diff;
+      });
+      ps[uint64_t(r) * sq_rows.ld] = w * sum;
     }
   });
 }
@@ -285,11 +312,17 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, float grad_sc
 void CpuBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
   recording_.push_back([=, this] {
     const float* pv = data(values);
-    for (uint32_t k = 0; k < out.rows; ++k) {
-      float sum = 0;
-      for (uint32_t i = 0; i < segment; ++i) sum += pv[(k * segment + i) * values.ld];
-      data(out)[k * out.ld] = scale * sum;
-    }
+    for (uint32_t k = 0; k < out.rows; ++k)
+      data(out)[uint64_t(k) * out.ld] =
+          scale * tree_sum(segment, [&](uint32_t i) { return pv[(uint64_t(k) * segment + i) * values.ld]; });
+  });
+}
+
+void CpuBackend::record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) {
+  recording_.push_back([=, this] {
+    const uint32_t slot = read_control(data(control)).slot;
+    if (slot >= ring.rows) return;  // as the kernel: a slot outside the ring stores nothing
+    for (uint32_t k = 0; k < values.rows; ++k) data(ring)[uint64_t(slot) * ring.ld + k] = data(values)[uint64_t(k) * values.ld];
   });
 }
 

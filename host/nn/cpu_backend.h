@@ -15,12 +15,11 @@ class CpuBackend final : public Backend {
   explicit CpuBackend(int threads = 0);  // 0: one per core
   ~CpuBackend() override;
   std::string describe() const override;
-  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
-  using Backend::alloc;
 
   float* data(const Tensor& t) { return buffers_.at(t.buffer).data() + t.offset; }
 
  protected:
+  uint32_t create_buffer(uint64_t floats, HostAccess access) override;
   void write_dense(const Tensor& t, std::span<const float> dense) override;
   std::vector<float> read_dense(const Tensor& t) override;
   void begin_recording() override { recording_.clear(); }
@@ -31,6 +30,8 @@ class CpuBackend final : public Backend {
   void release_buffer(uint32_t buffer) override { AlignedFloats().swap(buffers_.at(buffer)); }
   void release_plan(PlanId plan) override;
   size_t buffer_count() const override { return buffers_.size(); }
+  void record_upload(const Tensor& t) override;
+  void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) override;
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                     const Tensor* relu_output) override;
@@ -43,9 +44,10 @@ class CpuBackend final : public Backend {
   void record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) override;
   void record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
                              const Tensor& dx, const Tensor& dy) override;
-  void record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
-                  const Tensor& sq_rows) override;
+  void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                  bool through_tanh, const Tensor& dy, const Tensor& sq_rows) override;
   void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) override;
+  void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) override;
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }

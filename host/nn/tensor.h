@@ -30,7 +30,7 @@ struct Tensor {
 
   // Rows [first, first + count) of every group.
   Tensor row_range(uint32_t first, uint32_t count) const {
-    if (first + count > rows) throw std::out_of_range("rows " + range(first, count) + " of a " + shape() + " tensor");
+    if (uint64_t(first) + count > rows) throw std::out_of_range("rows " + range(first, count) + " of a " + shape() + " tensor");
     Tensor t = *this;
     t.offset += first * ld;
     t.rows = count;
@@ -38,7 +38,7 @@ struct Tensor {
   }
   // Columns [first, first + count): offset may then not be a multiple of 4 (elementwise ops only).
   Tensor col_range(uint32_t first, uint32_t count) const {
-    if (first + count > cols) throw std::out_of_range("columns " + range(first, count) + " of a " + shape() + " tensor");
+    if (uint64_t(first) + count > cols) throw std::out_of_range("columns " + range(first, count) + " of a " + shape() + " tensor");
     Tensor t = *this;
     t.offset += first;
     t.cols = count;
@@ -69,5 +69,8 @@ struct Tensor {
 };
 
 inline uint32_t padded_ld(uint32_t cols) { return (cols + 3) / 4 * 4; }
+
+// The most floats a tensor's buffer holds: element indices are 32-bit in every kernel.
+constexpr uint64_t kMaxTensorFloats = (uint64_t(1) << 32) - 4;
 
 }  // namespace emovae::nn

@@ -18,66 +18,114 @@ uint32_t block_for(uint32_t extent, uint32_t largest) {
 }
 
 constexpr uint32_t kElementwiseGroup = 64;
+constexpr uint32_t kReduceGroup = 64;  // shaders/reduce.glsl's tree width
+
+using compute::Binding;
 
 }  // namespace
 
-VulkanBackend::VulkanBackend(const std::string& device, bool validation, GemmKernel gemm)
-    : context_(std::make_unique<compute::Context>(compute::ContextOptions{device, validation})),
-      shared_tiles_(gemm == GemmKernel::SharedTiles || (gemm == GemmKernel::ByDevice && !context_->info().is_cpu)) {}
+// The bindings, accesses and push constants of one dispatch, operand by operand. Storage
+// buffers bind just the bytes the operand spans (from an aligned offset), so an op on a view
+// never binds, or is limited by, the rest of a large tensor; the kernel is given the operand's
+// offset inside its binding. A binding a kernel leaves unused in some mode is bound to one of
+// the dispatch's own operands, accessed the same way: a placeholder buffer would be a shared
+// write target between dispatches (synchronization validation counts every bound descriptor).
+class VulkanBackend::Dispatcher {
+ public:
+  Dispatcher(VulkanBackend& backend, const compute::KernelSpec& spec) : backend_(backend) {
+    d_.kernel = &backend.kernel(spec);
+  }
+  uint32_t storage(const Tensor& t, bool write) {
+    const compute::Buffer& buffer = backend_.buffer(t);
+    const size_t align = backend_.context_->properties().limits.minStorageBufferOffsetAlignment;
+    const size_t first = size_t(t.offset) * 4, end = first + t.span() * 4;
+    const size_t base = first / align * align;
+    d_.bindings.push_back({&buffer, base, std::max<size_t>(end - base, 4)});
+    d_.accesses.push_back({&buffer, first, end - first, write});
+    return uint32_t((first - base) / 4);
+  }
+  // Texel views cover the whole buffer: the offset stays the tensor's own.
+  uint32_t texel(const Tensor& t, bool write) {
+    const compute::Buffer& buffer = backend_.buffer(t);
+    d_.bindings.push_back({&buffer});
+    d_.accesses.push_back({&buffer, size_t(t.offset) * 4, t.span() * 4, write});
+    return t.offset;
+  }
+  void record(std::vector<uint32_t> push, uint32_t gx, uint32_t gy = 1, uint32_t gz = 1) {
+    d_.push = std::move(push);
+    d_.groups[0] = gx;
+    d_.groups[1] = gy;
+    d_.groups[2] = gz;
+    backend_.recording_.stream->record(d_);
+  }
+
+ private:
+  VulkanBackend& backend_;
+  compute::Dispatch d_;
+};
+
+VulkanBackend::VulkanBackend(const VulkanOptions& options)
+    : context_(std::make_unique<compute::Context>(
+          compute::ContextOptions{options.device, options.validation, options.imitate_discrete_gpu})) {
+  // The shared-tiles kernel needs 256 invocations per workgroup; the register blocks 16.
+  const bool can_share = context_->properties().limits.maxComputeWorkGroupInvocations >= 256;
+  shared_tiles_ = can_share && (options.gemm == GemmKernel::SharedTiles ||
+                                (options.gemm == GemmKernel::ByDevice && !context_->info().is_cpu));
+  if (options.gemm == GemmKernel::SharedTiles && !can_share)
+    throw compute::Error("the shared-tiles GEMM needs 256 invocations per workgroup; device '" +
+                         context_->info().name + "' allows " +
+                         std::to_string(context_->properties().limits.maxComputeWorkGroupInvocations));
+}
 
 VulkanBackend::~VulkanBackend() {
   for (auto& plan : plans_)
-    if (plan) plan->wait();
+    if (plan.stream) plan.stream->wait();
 }
 
 std::string VulkanBackend::describe() const {
   const auto& info = context_->info();
   return "vulkan (device " + std::to_string(info.index) + ": " + info.name + ", " + info.type + ", driver " +
          info.driver + (shared_tiles_ ? ", GEMM in shared-memory tiles" : ", GEMM in register blocks") +
+         (context_->memory().device_memory_mappable() ? ", tensors in mapped memory" : ", tensors in device memory") +
+         (context_->imitates_discrete_gpu() ? " (imitating a discrete GPU)" : "") +
          (context_->validation_enabled() ? ", validation on" : "") + ")";
 }
 
-Tensor VulkanBackend::alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream) {
-  Tensor t;
-  t.buffer = static_cast<uint32_t>(buffers_.size());
-  t.groups = groups;
-  t.rows = rows;
-  t.cols = cols;
-  t.ld = padded_ld(cols);
-  t.group_stride = rows * t.ld;
-  uint64_t floats = uint64_t(groups) * t.group_stride;
-  buffers_.push_back(std::make_unique<compute::Buffer>(
-      *context_, floats * 4, stream ? compute::MemoryKind::Stream : compute::MemoryKind::Device));
-  if (!buffers_.back()->mapped()) {
-    std::vector<std::byte> zeros(buffers_.back()->bytes());
-    buffers_.back()->write(0, zeros);
-  }
-  return t;
+uint32_t VulkanBackend::create_buffer(uint64_t floats, HostAccess access) {
+  TensorMemory memory;
+  const size_t bytes = size_t(floats) * 4;
+  memory.device = std::make_unique<compute::Buffer>(
+      *context_, bytes, access == HostAccess::Result ? compute::MemoryUse::Readback : compute::MemoryUse::Device);
+  if (access == HostAccess::Input && !memory.device->mapped())
+    memory.staging = std::make_unique<compute::Buffer>(*context_, bytes, compute::MemoryUse::Upload);
+  buffers_.push_back(std::move(memory));
+  return static_cast<uint32_t>(buffers_.size() - 1);
 }
 
 void VulkanBackend::write_dense(const Tensor& t, std::span<const float> dense) {
-  compute::Buffer& buffer = *buffers_.at(t.buffer);
-  if (auto* mapped = static_cast<float*>(buffer.mapped())) {  // rows straight into the mapping
+  TensorMemory& memory = buffers_.at(t.buffer);
+  compute::Buffer& target = memory.staging ? *memory.staging : *memory.device;
+  if (auto* mapped = static_cast<float*>(target.mapped())) {  // rows straight into the mapping
     for (uint32_t g = 0; g < t.groups; ++g)
       for (uint32_t r = 0; r < t.rows; ++r)
         std::memcpy(mapped + t.offset + uint64_t(g) * t.group_stride + uint64_t(r) * t.ld,
                     dense.data() + (uint64_t(g) * t.rows + r) * t.cols, t.cols * sizeof(float));
     return;
   }
-  // Through staging: read the span first, so what lies between the rows stays as it is.
   const uint64_t first = t.offset, count = t.span();
   std::vector<float> staged(count);
-  buffer.read(first * 4, std::as_writable_bytes(std::span(staged)));
+  if (t.elements() != count)  // gaps between the rows: keep what lies there
+    target.read(first * 4, std::as_writable_bytes(std::span(staged)));
   size_t i = 0;
   for (uint32_t g = 0; g < t.groups; ++g)
     for (uint32_t r = 0; r < t.rows; ++r)
       for (uint32_t c = 0; c < t.cols; ++c) staged[uint64_t(g) * t.group_stride + uint64_t(r) * t.ld + c] = dense[i++];
-  buffer.write(first * 4, std::as_bytes(std::span(staged)));
+  target.write(first * 4, std::as_bytes(std::span(staged)));
 }
 
 std::vector<float> VulkanBackend::read_dense(const Tensor& t) {
   std::vector<float> staged(t.span());
-  buffers_.at(t.buffer)->read(uint64_t(t.offset) * 4, std::as_writable_bytes(std::span(staged)));
+  buffer(t).read(uint64_t(t.offset) * 4, std::as_writable_bytes(std::span(staged)));
   std::vector<float> out;
   out.reserve(t.elements());
   for (uint32_t g = 0; g < t.groups; ++g)
@@ -86,29 +134,46 @@ std::vector<float> VulkanBackend::read_dense(const Tensor& t) {
   return out;
 }
 
-void VulkanBackend::begin_recording() { recording_ = std::make_unique<compute::Stream>(*context_, profiling()); }
+void VulkanBackend::begin_recording() { recording_ = {std::make_unique<compute::Stream>(*context_, profiling()), {}}; }
 
 PlanId VulkanBackend::end_recording() {
-  recording_->finish();
+  recording_.stream->finish();
   plans_.push_back(std::move(recording_));
+  recording_ = {};
   return static_cast<PlanId>(plans_.size() - 1);
 }
 
-void VulkanBackend::submit_plan(PlanId plan) { plans_.at(plan)->submit(); }
-void VulkanBackend::wait_plan(PlanId plan) { plans_.at(plan)->wait(); }
+void VulkanBackend::on_op_begin() { recording_.op_first_command.push_back(recording_.stream->command_count()); }
+
+void VulkanBackend::submit_plan(PlanId plan) { plans_.at(plan).stream->submit(); }
+void VulkanBackend::wait_plan(PlanId plan) { plans_.at(plan).stream->wait(); }
 
 void VulkanBackend::release_plan(PlanId plan) {
-  plans_.at(plan)->wait();
-  plans_.at(plan).reset();
+  plans_.at(plan).stream->wait();
+  plans_.at(plan) = {};
 }
 
 PlanStats VulkanBackend::plan_stats(PlanId plan) const {
-  const auto& stream = *plans_.at(plan);
-  return {stream.dispatch_count(), stream.barrier_count(), stream.last_milliseconds()};
+  const auto& stream = *plans_.at(plan).stream;
+  PlanStats stats;
+  stats.dispatches = stream.dispatch_count();
+  stats.copies = stream.command_count() - stream.dispatch_count();
+  stats.barriers = stream.barrier_count();
+  stats.device_ms = stream.last_milliseconds();
+  return stats;
 }
 
+// The time of each op: the sum over its commands (an upload to mapped memory has none).
 std::vector<double> VulkanBackend::op_milliseconds(PlanId plan) const {
-  return plans_.at(plan)->dispatch_milliseconds();
+  const Plan& p = plans_.at(plan);
+  const std::vector<double> commands = p.stream->command_milliseconds();
+  if (commands.empty()) return {};
+  std::vector<double> ops(p.op_first_command.size(), 0.0);
+  for (size_t op = 0; op < ops.size(); ++op) {
+    const size_t end = op + 1 < ops.size() ? p.op_first_command[op + 1] : commands.size();
+    for (size_t c = p.op_first_command[op]; c < end; ++c) ops[op] += commands[c];
+  }
+  return ops;
 }
 
 const compute::Kernel& VulkanBackend::kernel(const compute::KernelSpec& spec) {
@@ -122,151 +187,157 @@ const compute::Kernel& VulkanBackend::kernel(const compute::KernelSpec& spec) {
   return *it->second;
 }
 
-void VulkanBackend::dispatch(const compute::KernelSpec& spec, std::vector<Operand> operands,
-                             std::vector<uint32_t> push, uint32_t gx, uint32_t gy, uint32_t gz) {
-  compute::Dispatch d;
-  d.kernel = &kernel(spec);
-  for (const Operand& o : operands) {
-    d.bindings.push_back(buffers_.at(o.tensor->buffer).get());
-    d.accesses.push_back({d.bindings.back(), uint64_t(o.tensor->offset) * 4, o.tensor->span() * 4, o.write});
-  }
-  d.push = std::move(push);
-  d.groups[0] = gx;
-  d.groups[1] = gy;
-  d.groups[2] = gz;
-  recording_->record(d);
+void VulkanBackend::record_upload(const Tensor& t) {
+  const TensorMemory& memory = buffers_.at(t.buffer);
+  if (!memory.staging) return;  // the host wrote it where the kernels read it
+  const size_t offset = size_t(t.offset) * 4;
+  recording_.stream->record_copy(*memory.staging, offset, *memory.device, offset, std::max<size_t>(t.span() * 4, 4));
 }
 
-// C (m x n per group) = sum over k of A(i, r) B(r, j), through gemm.comp. Unused bindings are
-// bound to C without an access, so they cause no barrier.
+void VulkanBackend::record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) {
+  const bool quads = table.cols % 4 == 0 && table.offset % 4 == 0 && dst.offset % 4 == 0 && dst.ld % 4 == 0;
+  Dispatcher d(*this, {"gather_windows", {Binding::Texel, Binding::Storage, Binding::Storage, Binding::Image}, 10 * 4,
+                       {kElementwiseGroup, quads ? 1u : 0u}, kElementwiseGroup});
+  const uint32_t t_off = d.texel(table, false), i_off = d.storage(index, false), d_off = d.storage(dst, true);
+  const uint32_t dq_off = d.texel(dst, true);
+  d.record({t_off, table.ld, table.cols, i_off, index.ld, d_off, dq_off, dst.ld, dst.cols, window},
+           ceil_div(quads ? dst.cols / 4 : dst.cols, kElementwiseGroup), dst.rows);
+}
+
+// C (m x n per group) = sum over k of A(i, r) B(r, j), through gemm.glsl. C is stored in vec4
+// image stores where four columns belong to it, element by element in its last quad when n is
+// not a multiple of 4: what lies beside a column-range view is never written.
 void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k,
-                         uint32_t mode, const Tensor* bias, const Tensor* aux, const Tensor* bias_grad) {
+                         Epilogue mode, const Tensor* bias, const Tensor* aux, const Tensor* bias_grad) {
   // Register blocks: 16x16 outputs per invocation (smaller for small matrices), 16 invocations
-  // along the rows per workgroup, one column block per workgroup (see lavapipe-notes). Shared
-  // tiles: 64x64 outputs per workgroup of 16x16 invocations.
+  // along the rows per workgroup, one column block per workgroup (see docs/performance.md).
+  // Shared tiles: 64x64 outputs per workgroup of 16x16 invocations.
   const uint32_t tile = shared_tiles_ ? 64 : block_for(std::min(m, n), 16);
   const uint32_t lx = 16;
   compute::KernelSpec spec{shared_tiles_ ? "gemm_shared" : "gemm_t" + std::to_string(tile),
-                           {compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Image,
-                            compute::Binding::Texel, compute::Binding::Texel, compute::Binding::Storage},
-                           17 * 4,
-                           {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, mode}};
-  compute::Dispatch d;
-  d.kernel = &kernel(spec);
-  auto buffer_of = [&](const Tensor* t) { return buffers_.at((t ? t : &c)->buffer).get(); };
-  d.bindings = {buffer_of(&a.t), buffer_of(&b.t), buffer_of(&c), buffer_of(bias), buffer_of(aux), buffer_of(bias_grad)};
-  auto access = [&](const Tensor& t, bool write) {
-    d.accesses.push_back({buffers_.at(t.buffer).get(), uint64_t(t.offset) * 4, t.span() * 4, write});
-  };
-  access(a.t, false);
-  access(b.t, false);
-  access(c, true);
-  if (bias) access(*bias, false);
-  if (bias_grad) access(*bias_grad, true);
-  if (aux) access(*aux, false);
-  const Tensor* bias_tensor = bias_grad ? bias_grad : bias;
-  d.push = {m, n, k,
-            a.t.offset, a.t.ld, a.t.group_stride,
-            b.t.offset, b.t.ld, b.t.group_stride,
-            c.offset, c.ld, c.group_stride,
-            bias_tensor ? bias_tensor->offset : 0u, bias_tensor ? bias_tensor->group_stride : 0u,
-            aux ? aux->offset : 0u, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u};
-  d.groups[0] = shared_tiles_ ? ceil_div(m, tile) : ceil_div(ceil_div(m, tile), lx);
-  d.groups[1] = ceil_div(n, tile);
-  d.groups[2] = c.groups;
-  recording_->record(d);
+                           {Binding::Texel, Binding::Texel, Binding::Image, Binding::Texel, Binding::Texel,
+                            Binding::Storage, Binding::Storage},
+                           19 * 4,
+                           {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode)},
+                           shared_tiles_ ? 256u : lx};
+  Dispatcher d(*this, spec);
+  const uint32_t a_off = d.texel(a.t, false), b_off = d.texel(b.t, false), c_off = d.texel(c, true);
+  const uint32_t bias_off = d.texel(bias ? *bias : a.t, false);
+  const uint32_t aux_off = d.texel(aux ? *aux : a.t, false);
+  const uint32_t db_off = d.storage(bias_grad ? *bias_grad : c, true);
+  const uint32_t cs_off = d.storage(c, true);
+  const Tensor* bias_tensor = bias_grad ? bias_grad : bias;  // one group stride serves either
+  d.record({m, n, k,
+            a_off, a.t.ld, a.t.group_stride,
+            b_off, b.t.ld, b.t.group_stride,
+            c_off, c.ld, c.group_stride,
+            bias_off, bias_tensor ? bias_tensor->group_stride : 0u,
+            aux_off, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u,
+            db_off, cs_off},
+           shared_tiles_ ? ceil_div(m, tile) : ceil_div(ceil_div(m, tile), lx), ceil_div(n, tile), c.groups);
 }
 
 void VulkanBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
-  gemm({x, true}, {w, true}, y, x.rows, w.rows, x.cols, static_cast<uint32_t>(act), &b, nullptr, nullptr);
+  const Epilogue mode = act == Activation::Relu ? Epilogue::BiasRelu : act == Activation::Tanh ? Epilogue::BiasTanh : Epilogue::Bias;
+  gemm({x, true}, {w, true}, y, x.rows, w.rows, x.cols, mode, &b, nullptr, nullptr);
 }
 
 void VulkanBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                                  const Tensor* relu_output) {
-  gemm({dy, true}, {w, false}, dx, dy.rows, w.cols, w.rows, relu_output ? 4u : 0u, nullptr, relu_output, nullptr);
+  gemm({dy, true}, {w, false}, dx, dy.rows, w.cols, w.rows, relu_output ? Epilogue::MaskRelu : Epilogue::Store, nullptr,
+       relu_output, nullptr);
 }
 
 void VulkanBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw,
                                                   const Tensor& db) {
-  gemm({dy, false}, {x, false}, dw, dy.cols, x.cols, x.rows, 5u, nullptr, nullptr, &db);
+  gemm({dy, false}, {x, false}, dw, dy.cols, x.cols, x.rows, Epilogue::BiasGrad, nullptr, nullptr, &db);
 }
 
 void VulkanBackend::record_onehot(const Tensor& labels, const Tensor& dst) {
-  dispatch({"onehot", {compute::Binding::Storage, compute::Binding::Storage}, 6 * 4, {kElementwiseGroup}},
-           {{&labels, false}, {&dst, true}}, {labels.offset, labels.ld, dst.offset, dst.ld, dst.rows, dst.cols},
-           ceil_div(dst.rows, kElementwiseGroup));
+  Dispatcher d(*this, {"onehot", {Binding::Storage, Binding::Storage}, 6 * 4, {kElementwiseGroup}, kElementwiseGroup});
+  const uint32_t l_off = d.storage(labels, false), d_off = d.storage(dst, true);
+  d.record({l_off, labels.ld, d_off, dst.ld, dst.rows, dst.cols}, ceil_div(dst.rows, kElementwiseGroup));
 }
 
 void VulkanBackend::record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream,
                                           const Tensor& eps, const Tensor& z, const Tensor& kl_rows) {
-  using compute::Binding;
-  dispatch({"reparameterize", std::vector<Binding>(5, Binding::Storage), 12 * 4, {kElementwiseGroup}},
-           {{&stats, false}, {&control, false}, {&eps, true}, {&z, true}, {&kl_rows, true}},
-           {stats.offset, stats.ld, control.offset, eps.offset, eps.ld, z.offset, z.ld, kl_rows.offset, kl_rows.ld,
-            stats.rows, eps.cols, stream},
+  Dispatcher d(*this, {"reparameterize", std::vector<Binding>(5, Binding::Storage), 12 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t s_off = d.storage(stats, false), c_off = d.storage(control, false), e_off = d.storage(eps, true),
+                 z_off = d.storage(z, true), k_off = d.storage(kl_rows, true);
+  d.record({s_off, stats.ld, c_off, e_off, eps.ld, z_off, z.ld, k_off, kl_rows.ld, stats.rows, eps.cols, stream},
            ceil_div(stats.rows, kElementwiseGroup));
 }
 
 void VulkanBackend::record_reparameterize_backward(const Tensor& stats, const Tensor& eps, const Tensor& dz,
                                                    float kl_scale, const Tensor& dstats) {
-  using compute::Binding;
-  dispatch({"reparameterize_backward", std::vector<Binding>(4, Binding::Storage), 11 * 4, {kElementwiseGroup}},
-           {{&stats, false}, {&eps, false}, {&dz, false}, {&dstats, true}},
-           {stats.offset, stats.ld, eps.offset, eps.ld, dz.offset, dz.ld, dstats.offset, dstats.ld, stats.rows,
-            eps.cols, bits(kl_scale)},
+  Dispatcher d(*this, {"reparameterize_backward", std::vector<Binding>(4, Binding::Storage), 11 * 4,
+                       {kElementwiseGroup}, kElementwiseGroup});
+  const uint32_t s_off = d.storage(stats, false), e_off = d.storage(eps, false), z_off = d.storage(dz, false),
+                 o_off = d.storage(dstats, true);
+  d.record({s_off, stats.ld, e_off, eps.ld, z_off, dz.ld, o_off, dstats.ld, stats.rows, eps.cols, bits(kl_scale)},
            ceil_div(stats.rows, kElementwiseGroup));
 }
 
+// The reductions run one workgroup per column (AdaIN) or per row or segment (MSE, segment sums)
+// through reduce.glsl's fixed tree: the same order on every run, and the CPU twin's order.
 void VulkanBackend::record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) {
-  using compute::Binding;
-  dispatch({"adain", std::vector<Binding>(3, Binding::Storage), 11 * 4, {kElementwiseGroup}},
-           {{&x, false}, {&y, false}, {&out, true}},
-           {x.offset, x.ld, x.rows, y.offset, y.ld, y.rows, out.offset, out.ld, x.cols, bits(alpha), bits(eps)},
-           ceil_div(x.cols, kElementwiseGroup));
+  Dispatcher d(*this, {"adain", std::vector<Binding>(3, Binding::Storage), 11 * 4, {}, kReduceGroup});
+  const uint32_t x_off = d.storage(x, false), y_off = d.storage(y, false), o_off = d.storage(out, true);
+  d.record({x_off, x.ld, x.rows, y_off, y.ld, y.rows, o_off, out.ld, x.cols, bits(alpha), bits(eps)}, x.cols);
 }
 
 void VulkanBackend::record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps,
                                           const Tensor& dout, const Tensor& dx, const Tensor& dy) {
-  using compute::Binding;
-  dispatch({"adain_backward", std::vector<Binding>(5, Binding::Storage), 15 * 4, {kElementwiseGroup}},
-           {{&x, false}, {&y, false}, {&dout, false}, {&dx, true}, {&dy, true}},
-           {x.offset, x.ld, x.rows, y.offset, y.ld, y.rows, dout.offset, dout.ld, dx.offset, dx.ld, dy.offset,
-            dy.ld, x.cols, bits(alpha), bits(eps)},
-           ceil_div(x.cols, kElementwiseGroup));
+  Dispatcher d(*this, {"adain_backward", std::vector<Binding>(5, Binding::Storage), 15 * 4, {}, kReduceGroup});
+  const uint32_t x_off = d.storage(x, false), y_off = d.storage(y, false), g_off = d.storage(dout, false),
+                 dx_off = d.storage(dx, true), dy_off = d.storage(dy, true);
+  d.record({x_off, x.ld, x.rows, y_off, y.ld, y.rows, g_off, dout.ld, dx_off, dx.ld, dy_off, dy.ld, x.cols, bits(alpha),
+            bits(eps)},
+           x.cols);
 }
 
-void VulkanBackend::record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh,
-                               const Tensor& dy, const Tensor& sq_rows) {
-  using compute::Binding;
-  dispatch({"mse", std::vector<Binding>(4, Binding::Storage), 13 * 4, {kElementwiseGroup}},
-           {{&y, false}, {&target, false}, {&dy, true}, {&sq_rows, true}},
-           {y.offset, y.ld, target.offset, target.ld, target.rows, dy.offset, dy.ld, sq_rows.offset, sq_rows.ld,
-            y.rows, y.cols, bits(grad_scale), through_tanh ? 1u : 0u},
-           ceil_div(y.rows, kElementwiseGroup));
+void VulkanBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                               bool through_tanh, const Tensor& dy, const Tensor& sq_rows) {
+  Dispatcher d(*this, {"mse", std::vector<Binding>(5, Binding::Storage), 15 * 4, {}, 64});
+  const uint32_t y_off = d.storage(y, false), t_off = d.storage(target, false);
+  const uint32_t w_off = d.storage(row_weights ? *row_weights : y, false);
+  const uint32_t d_off = d.storage(dy, true), s_off = d.storage(sq_rows, true);
+  d.record({y_off, y.ld, t_off, target.ld, target.rows, w_off, row_weights ? row_weights->ld : 0u, d_off, dy.ld, s_off,
+            sq_rows.ld, y.rows, y.cols, bits(grad_scale), through_tanh ? 1u : 0u},
+           ceil_div(y.rows, 4));  // 4 rows per workgroup
 }
 
 void VulkanBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
-  using compute::Binding;
-  dispatch({"segment_sums", std::vector<Binding>(2, Binding::Storage), 7 * 4, {kElementwiseGroup}},
-           {{&values, false}, {&out, true}},
-           {values.offset, values.ld, out.offset, out.ld, out.rows, segment, bits(scale)},
-           ceil_div(out.rows, kElementwiseGroup));
+  Dispatcher d(*this, {"segment_sums", std::vector<Binding>(2, Binding::Storage), 6 * 4, {}, kReduceGroup});
+  const uint32_t v_off = d.storage(values, false), o_off = d.storage(out, true);
+  d.record({v_off, values.ld, o_off, out.ld, segment, bits(scale)}, out.rows);
+}
+
+void VulkanBackend::record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) {
+  Dispatcher d(*this, {"store_in_slot", std::vector<Binding>(3, Binding::Storage), 7 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t v_off = d.storage(values, false), c_off = d.storage(control, false), r_off = d.storage(ring, true);
+  d.record({v_off, values.ld, c_off, r_off, ring.ld, ring.rows, values.rows}, ceil_div(values.rows, kElementwiseGroup));
 }
 
 void VulkanBackend::record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                                 const Tensor& control, const AdamConfig& config) {
-  using compute::Binding;
   for (const Tensor* t : {&params, &grads, &m, &v})
     if (t->offset % 4) throw std::invalid_argument("adam: flat tensors must start on a multiple of 4 floats");
-  dispatch({"adam",
-            {Binding::Texel, Binding::Texel, Binding::Texel, Binding::Texel, Binding::Image, Binding::Image,
-             Binding::Image, Binding::Storage},
-            9 * 4,
-            {kElementwiseGroup}},
-           {{&params, false}, {&grads, false}, {&m, false}, {&v, false}, {&params, true}, {&m, true}, {&v, true},
-            {&control, false}},
-           {params.offset, grads.offset, m.offset, v.offset, control.offset, params.cols, bits(config.beta1),
-            bits(config.beta2), bits(config.epsilon)},
+  Dispatcher d(*this, {"adam",
+                       {Binding::Texel, Binding::Texel, Binding::Texel, Binding::Texel, Binding::Image, Binding::Image,
+                        Binding::Image, Binding::Storage},
+                       9 * 4,
+                       {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t p_off = d.texel(params, false), g_off = d.texel(grads, false), m_off = d.texel(m, false),
+                 v_off = d.texel(v, false);
+  d.texel(params, true);
+  d.texel(m, true);
+  d.texel(v, true);
+  const uint32_t c_off = d.storage(control, false);
+  d.record({p_off, g_off, m_off, v_off, c_off, params.cols, bits(config.beta1), bits(config.beta2), bits(config.epsilon)},
            ceil_div(ceil_div(params.cols, 4), kElementwiseGroup));
 }
 

@@ -1,6 +1,6 @@
 #pragma once
-// The kernels of shaders/ through compute/: each recorded op becomes one dispatch (or none)
-// in the plan's command stream, with the barriers its data dependencies need.
+// The kernels of shaders/ through compute/: each recorded op becomes one dispatch (or a copy,
+// or nothing) in the plan's command stream, with the barriers its data dependencies need.
 #include <map>
 #include <memory>
 
@@ -15,16 +15,22 @@ namespace emovae::nn {
 // The GEMM kernel: register blocks (CPU devices: lavapipe) or shared-memory tiles (GPUs).
 enum class GemmKernel { ByDevice, RegisterBlocks, SharedTiles };
 
+struct VulkanOptions {
+  std::string device;  // index or name substring; empty: EMOVAE_DEVICE, else the best device
+  bool validation = false;
+  bool imitate_discrete_gpu = false;  // see compute::ContextOptions
+  GemmKernel gemm = GemmKernel::ByDevice;
+};
+
 class VulkanBackend final : public Backend {
  public:
-  VulkanBackend(const std::string& device, bool validation, GemmKernel gemm = GemmKernel::ByDevice);
+  explicit VulkanBackend(const VulkanOptions& options);
   ~VulkanBackend() override;
   std::string describe() const override;
-  Tensor alloc(uint32_t groups, uint32_t rows, uint32_t cols, bool stream = false) override;
-  using Backend::alloc;
   compute::Context& context() { return *context_; }
 
  protected:
+  uint32_t create_buffer(uint64_t floats, HostAccess access) override;
   void write_dense(const Tensor& t, std::span<const float> dense) override;
   std::vector<float> read_dense(const Tensor& t) override;
   void begin_recording() override;
@@ -32,9 +38,11 @@ class VulkanBackend final : public Backend {
   void submit_plan(PlanId plan) override;
   void wait_plan(PlanId plan) override;
   PlanStats plan_stats(PlanId plan) const override;
-  void release_buffer(uint32_t buffer) override { buffers_.at(buffer).reset(); }
+  void release_buffer(uint32_t buffer) override { buffers_.at(buffer) = {}; }
   void release_plan(PlanId plan) override;
   size_t buffer_count() const override { return buffers_.size(); }
+  void record_upload(const Tensor& t) override;
+  void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) override;
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
                                     const Tensor* relu_output) override;
@@ -47,37 +55,45 @@ class VulkanBackend final : public Backend {
   void record_adain(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& out) override;
   void record_adain_backward(const Tensor& x, const Tensor& y, float alpha, float eps, const Tensor& dout,
                              const Tensor& dx, const Tensor& dy) override;
-  void record_mse(const Tensor& y, const Tensor& target, float grad_scale, bool through_tanh, const Tensor& dy,
-                  const Tensor& sq_rows) override;
+  void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
+                  bool through_tanh, const Tensor& dy, const Tensor& sq_rows) override;
   void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) override;
+  void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) override;
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
   uint64_t buffer_floats(uint32_t buffer) const override {
-    return buffers_.at(buffer) ? buffers_.at(buffer)->bytes() / 4 : 0;
+    return buffers_.at(buffer).device ? buffers_.at(buffer).device->bytes() / 4 : 0;
   }
-  std::vector<double> op_milliseconds(PlanId plan) const override;  // one dispatch per op
+  void on_op_begin() override;
+  std::vector<double> op_milliseconds(PlanId plan) const override;
 
  private:
-  struct Operand {
-    const Tensor* tensor;
-    bool write;
+  // A tensor's memory: what kernels use, and for an Input tensor the host cannot map, the
+  // staging copy that the host writes and upload() copies from.
+  struct TensorMemory {
+    std::unique_ptr<compute::Buffer> device, staging;
   };
+  struct Plan {
+    std::unique_ptr<compute::Stream> stream;
+    std::vector<size_t> op_first_command;  // by op: the index of its first command
+  };
+  class Dispatcher;
   struct GemmOperand {
     const Tensor& t;
     bool along_r;  // contiguous along the reduction index
   };
+  enum class Epilogue : uint32_t { Store = 0, Bias = 1, BiasRelu = 2, BiasTanh = 3, MaskRelu = 4, BiasGrad = 5 };
   const compute::Kernel& kernel(const compute::KernelSpec& spec);
-  void dispatch(const compute::KernelSpec& spec, std::vector<Operand> operands, std::vector<uint32_t> push,
-                uint32_t groups_x, uint32_t groups_y = 1, uint32_t groups_z = 1);
-  void gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k, uint32_t mode,
+  const compute::Buffer& buffer(const Tensor& t) const { return *buffers_.at(t.buffer).device; }
+  void gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k, Epilogue mode,
             const Tensor* bias, const Tensor* aux, const Tensor* bias_grad);
 
   std::unique_ptr<compute::Context> context_;
   bool shared_tiles_;  // the GEMM kernel
-  std::vector<std::unique_ptr<compute::Buffer>> buffers_;
+  std::vector<TensorMemory> buffers_;
   std::map<std::string, std::unique_ptr<compute::Kernel>> kernels_;
-  std::vector<std::unique_ptr<compute::Stream>> plans_;
-  std::unique_ptr<compute::Stream> recording_;
+  std::vector<Plan> plans_;
+  Plan recording_;
 };
 
 }  // namespace emovae::nn

@@ -77,13 +77,14 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
   std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
   std::vector<float> content_features, style_features;
-  std::vector<uint32_t> content_labels, style_labels;
+  std::vector<uint32_t> content_labels, style_labels, content_clips, style_clips;
   for (size_t j = 0; j < jobs.size(); ++j) {
     if (!content_at.count(content_clip[j])) {
       content_at[content_clip[j]] = uint32_t(content_labels.size());
       const auto& f = clips.features[content_clip[j]];
       content_features.insert(content_features.end(), f.begin(), f.end());
       content_labels.resize(content_labels.size() + clips.motions[content_clip[j]].frame_count, 0);
+      content_clips.push_back(uint32_t(clips.motions[content_clip[j]].frame_count));
     }
     auto key = std::make_pair(style_clip[j], jobs[j].emotion);
     if (!style_at.count(key)) {
@@ -91,10 +92,11 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
       const auto& f = clips.features[style_clip[j]];
       style_features.insert(style_features.end(), f.begin(), f.end());
       style_labels.resize(style_labels.size() + clips.motions[style_clip[j]].frame_count, jobs[j].emotion);
+      style_clips.push_back(uint32_t(clips.motions[style_clip[j]].frame_count));
     }
   }
-  auto content_latents = generator.encode(content_features, 0, content_labels, settings.sample, settings.seed);
-  auto style_latents = generator.encode(style_features, 1, style_labels, settings.sample, settings.seed + 1);
+  auto content_latents = generator.encode(content_features, content_clips, 0, content_labels, settings.sample, settings.seed);
+  auto style_latents = generator.encode(style_features, style_clips, 1, style_labels, settings.sample, settings.seed + 1);
 
   std::vector<model::LatentPair> pairs;
   std::vector<uint32_t> decoder_labels;

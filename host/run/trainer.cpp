@@ -51,7 +51,7 @@ std::string read_log_rows(const std::filesystem::path& path, uint32_t epochs, si
 void Trainer::request_stop() { g_stop = true; }
 
 Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions options)
-    : model_(model), data_(data), options_(std::move(options)) {
+    : model_(model), data_(data), options_(std::move(options)), memory_(model.backend()) {
   if (data.feature_count != model.config().features)
     throw TrainingError("the data has " + std::to_string(data.feature_count) + " features per frame, the model takes " +
                         std::to_string(model.config().features));
@@ -71,6 +71,10 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
     log_csv_ = csv_header(model.config());
     if (options_.resume) log_csv_ += read_log_rows(*options_.log, state_.epoch, model::loss_names(model.config()).size());
   }
+  // The data set goes to the device once; steps gather their frames there.
+  table_ = memory_.alloc(data.frame_count(), data.feature_count);
+  model.backend().write(table_, data.frames);
+  ring_ = memory_.alloc(kRingSlots, uint32_t(model::loss_names(model.config()).size()), nn::HostAccess::Result);
   g_stop = false;
 }
 
@@ -78,119 +82,138 @@ Trainer::~Trainer() = default;
 
 model::TrainingStep& Trainer::step_for(uint32_t rows) {
   auto& step = steps_[rows];
-  if (!step) step = std::make_unique<model::TrainingStep>(model_, rows);
+  if (!step) step = std::make_unique<model::TrainingStep>(model_, rows, table_, ring_);
   return *step;
 }
 
-void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step) {
+void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot) {
   const auto& c = model_.config();
-  const uint32_t rows = static_cast<uint32_t>(batch.style_rows.size());
-  const uint32_t width = c.features + c.labels;
-  const bool style_vae = c.kind == model::ModelKind::StyleVae;
-  const FrameSet& style_set = style_vae ? data_.emotions[batch.emotion] : data_.all;
-  scratch_.assign(size_t(model_.encoder_groups()) * rows * width, 0.0f);
-  auto put = [&](uint32_t group, uint32_t r, const FrameSet& set, uint32_t frame, uint32_t label) {
-    float* row = scratch_.data() + (size_t(group) * rows + r) * width;
-    std::copy_n(set.features.data() + size_t(frame) * c.features, c.features, row);
-    if (c.labels) row[c.features + label] = 1.0f;
-  };
-  for (uint32_t r = 0; r < rows; ++r) {
-    if (style_vae) {
-      put(0, r, data_.content, batch.content_rows[r], 0);
-      put(1, r, style_set, batch.style_rows[r], batch.emotion);
-    } else {
-      put(0, r, style_set, batch.style_rows[r], 0);
-    }
-  }
+  auto& backend = model_.backend();
   model::StepInputs& in = step.inputs(set);
-  model_.backend().write(in.encoder_input, scratch_);
+  const uint32_t rows = static_cast<uint32_t>(batch.style_rows.size());
+  const bool style_vae = c.kind == model::ModelKind::StyleVae;
+  auto frames = [&](const std::vector<uint32_t>& list) {  // (row, first and last row of its clip)
+    for (uint32_t row : list) {
+      const Clip& clip = data_.clips[data_.clip_of[row]];
+      indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
+    }
+  };
+  indices_.clear();
+  if (style_vae) frames(batch.content_rows);
+  frames(batch.style_rows);
+  backend.write_indices(in.frames, indices_);
   if (style_vae) {
+    values_.assign(2 * rows, float(batch.emotion));
+    std::fill_n(values_.begin(), rows, 0.0f);  // content frames are normal
+    backend.write(in.encoder_labels, values_);
     // Decoder rows [content; style; mixed]: the content latents decode as normal, the others
     // with the batch's emotion.
-    std::vector<float> labels(step.decoder_rows(), float(batch.emotion));
-    std::fill_n(labels.begin(), rows, 0.0f);
-    model_.backend().write(in.decoder_labels, labels);
+    values_.assign(step.decoder_rows(), float(batch.emotion));
+    std::fill_n(values_.begin(), rows, 0.0f);
+    backend.write(in.decoder_labels, values_);
+  }
+  if (c.has_mixed_term()) {
+    indices_.clear();
+    frames(batch.mixed_targets);
+    backend.write_indices(in.mixed_targets, indices_);
+    backend.write(in.mixed_weights, batch.mixed_weights);
   }
   const nn::AdamConfig adam;
   const double t = double(global_step + 1);
-  model_.backend().write_control(in.control, {options_.seed, global_step, c.learning_rate,
-                                              float(1.0 - std::pow(double(adam.beta1), t)),
-                                              float(1.0 - std::pow(double(adam.beta2), t))});
+  backend.write_control(in.control, {options_.seed, global_step, c.learning_rate,
+                                     float(1.0 - std::pow(double(adam.beta1), t)),
+                                     float(1.0 - std::pow(double(adam.beta2), t)), slot});
+}
+
+void Trainer::read_losses(std::vector<Pending>& pending, size_t count) {
+  if (count == 0) return;
+  const auto& c = model_.config();
+  auto& backend = model_.backend();
+  backend.wait(pending[count - 1].plan);  // the queue runs in order: every earlier step is done too
+  const std::vector<float> ring = backend.read(ring_);
+  const size_t terms = model::loss_names(c).size();
+  std::vector<double>& sums = state_.epoch_sums;
+  for (size_t i = 0; i < count; ++i) {
+    const Pending& p = pending[i];
+    const std::vector<float> step_terms(ring.begin() + p.slot * terms, ring.begin() + (p.slot + 1) * terms);
+    for (size_t k = 0; k < terms; ++k)
+      if (!std::isfinite(step_terms[k]))
+        throw TrainingError("step " + std::to_string(p.step) + " (epoch " + std::to_string(state_.epoch + 1) +
+                            "): loss term '" + model::loss_names(c)[k] + "' is " + std::to_string(step_terms[k]) +
+                            "; training stopped, the last good checkpoint (" + options_.out.string() + ") is kept");
+    for (size_t k = 0; k < terms; ++k) sums[k] += double(step_terms[k]) * p.rows;
+    state_.epoch_pairs += p.rows;
+    if (record_steps_) step_records_.push_back({p.step, step_terms});
+    state_.step = p.step + 1;
+    state_.batch_in_epoch = uint32_t(p.batch_index + 1);
+  }
+  pending.erase(pending.begin(), pending.begin() + std::ptrdiff_t(count));
+  if (on_progress && state_.epoch_pairs) {
+    const double elapsed = std::chrono::duration<double>(Clock::now() - epoch_start_).count();
+    std::vector<float> means(terms);
+    for (size_t k = 0; k < terms; ++k) means[k] = float(sums[k] / double(state_.epoch_pairs));
+    on_progress(state_.epoch + 1, double(state_.batch_in_epoch) / double(epoch_batches_),
+                double(state_.epoch_pairs - pairs_before_) / elapsed, means);
+  }
 }
 
 std::vector<EpochRecord> Trainer::run() {
   std::vector<EpochRecord> done;
   const auto& c = model_.config();
+  auto& backend = model_.backend();
   const uint64_t run_start_step = state_.step;
   const size_t term_count = model::loss_names(c).size();
+  uint64_t next_step = state_.step;  // the step number of the next submission
   auto stop_requested = [&] {  // Ctrl-C, or the step budget of this run
-    return g_stop || (options_.max_steps && state_.step - run_start_step >= options_.max_steps);
+    return g_stop || (options_.max_steps && next_step - run_start_step >= options_.max_steps);
   };
+  std::vector<Pending> pending;
   while (state_.epoch < options_.epochs && !interrupted_) {
-    const auto batches = epoch_batches(data_, c.kind, options_.batch, options_.seed, state_.epoch);
-    const auto epoch_start = Clock::now();
-    std::vector<double>& sums = state_.epoch_sums;
-    uint64_t& pairs = state_.epoch_pairs;
-    if (state_.batch_in_epoch == 0 || sums.size() != term_count) {
-      sums.assign(term_count, 0.0);
-      pairs = 0;
+    const auto batches = epoch_batches(data_, c, options_.batch, options_.seed, state_.epoch);
+    epoch_start_ = Clock::now();
+    epoch_batches_ = batches.size();
+    if (state_.batch_in_epoch == 0 || state_.epoch_sums.size() != term_count) {
+      state_.epoch_sums.assign(term_count, 0.0);
+      state_.epoch_pairs = 0;
     }
-    const uint64_t pairs_before = pairs;  // done before a resume: not part of this run's speed
-    size_t index = state_.batch_in_epoch;
-    int set = 0;
-    if (index < batches.size()) fill_inputs(step_for(uint32_t(batches[index].style_rows.size())), set, batches[index], state_.step);
-    for (; index < batches.size(); ++index) {
-      model::TrainingStep& step = step_for(uint32_t(batches[index].style_rows.size()));
-      auto& backend = model_.backend();
-      backend.submit(step.plan(set));
-      // While the device runs this step, the host writes the next batch into the other set.
-      if (index + 1 < batches.size())
-        fill_inputs(step_for(uint32_t(batches[index + 1].style_rows.size())), 1 - set, batches[index + 1], state_.step + 1);
-      backend.wait(step.plan(set));
-      std::vector<float> terms = backend.read(step.losses());
-      for (size_t k = 0; k < terms.size(); ++k)
-        if (!std::isfinite(terms[k]))
-          throw TrainingError("step " + std::to_string(state_.step) + " (epoch " + std::to_string(state_.epoch + 1) +
-                              "): loss term '" + model::loss_names(c)[k] + "' is " + std::to_string(terms[k]) +
-                              "; training stopped, the last good checkpoint (" + options_.out.string() + ") is kept");
-      const uint32_t rows = uint32_t(batches[index].style_rows.size());
-      for (size_t k = 0; k < terms.size(); ++k) sums[k] += double(terms[k]) * rows;
-      pairs += rows;
-      if (record_steps_) step_records_.push_back({state_.step, terms});
-      ++state_.step;
-      state_.batch_in_epoch = uint32_t(index + 1);
-      set = 1 - set;
-      const double elapsed = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-      if (on_progress && pairs) {
-        std::vector<float> means(term_count);
-        for (size_t k = 0; k < term_count; ++k) means[k] = float(sums[k] / double(pairs));
-        on_progress(state_.epoch + 1, double(index + 1) / double(batches.size()), double(pairs - pairs_before) / elapsed, means);
-      }
+    pairs_before_ = state_.epoch_pairs;
+    for (size_t index = state_.batch_in_epoch; index < batches.size(); ++index) {
       if (stop_requested()) {
-        interrupted_ = index + 1 < batches.size();
-        if (interrupted_) break;
+        interrupted_ = true;
+        break;
       }
+      const uint32_t rows = uint32_t(batches[index].style_rows.size());
+      model::TrainingStep& step = step_for(rows);
+      const int set = next_set_[rows];
+      next_set_[rows] = 1 - set;
+      backend.wait(step.plan(set));  // the step that last used this input set is done with it
+      const uint32_t slot = uint32_t(next_step % kRingSlots);
+      fill_inputs(step, set, batches[index], next_step, slot);
+      backend.submit(step.plan(set));
+      pending.push_back({next_step, slot, rows, index, step.plan(set)});
+      ++next_step;
+      // Read all but the step just submitted, which keeps the device busy meanwhile.
+      if (pending.size() > kReadEvery) read_losses(pending, pending.size() - 1);
     }
+    read_losses(pending, pending.size());
     if (interrupted_) break;
     EpochRecord record;
     record.epoch = state_.epoch + 1;
     record.step = state_.step;
-    for (double s : sums) record.terms.push_back(float(pairs ? s / double(pairs) : 0.0));
+    const uint64_t pairs = state_.epoch_pairs;
+    for (double sum : state_.epoch_sums) record.terms.push_back(float(pairs ? sum / double(pairs) : 0.0));
     record.total = model::total_loss(c, record.terms);
-    record.seconds = std::chrono::duration<double>(Clock::now() - epoch_start).count();
-    record.pairs_per_second = double(pairs - pairs_before) / record.seconds;
+    record.seconds = std::chrono::duration<double>(Clock::now() - epoch_start_).count();
+    record.pairs_per_second = double(pairs - pairs_before_) / record.seconds;
     ++state_.epoch;
     state_.batch_in_epoch = 0;
-    sums.assign(term_count, 0.0);
-    pairs = 0;
+    state_.epoch_sums.assign(term_count, 0.0);
+    state_.epoch_pairs = 0;
     done.push_back(record);
     if (on_epoch) on_epoch(record);
     log_epoch(record);
     if (state_.epoch % options_.checkpoint_every == 0 || state_.epoch == options_.epochs) save();
-    if (stop_requested()) {
-      interrupted_ = state_.epoch < options_.epochs;
-      break;
-    }
+    if (stop_requested() && state_.epoch < options_.epochs) interrupted_ = true;
   }
   if (interrupted_) save();
   return done;

@@ -1,9 +1,12 @@
 #pragma once
 // The training loop: batches of each epoch replayed through a recorded TrainingStep (one per
-// batch size in use), the next batch's upload overlapping the current step, losses checked for
-// NaN/inf after every step, checkpoints every few epochs, at the end and on interruption, and
-// a loss CSV per epoch.
+// batch size in use), with the data set on the device and one step always queued behind the
+// one running: the host fills and submits step k + 1 while the device runs step k. Each step
+// leaves its loss terms in a slot of a ring that the host reads (and checks for NaN/inf, naming
+// the step) every few steps and at the end of each epoch. Checkpoints every few epochs, at the
+// end and on interruption, and a loss CSV per epoch.
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <map>
@@ -67,8 +70,21 @@ class Trainer {
   static void request_stop();
 
  private:
+  // A submitted step whose losses the host has not read yet.
+  struct Pending {
+    uint64_t step;
+    uint32_t slot, rows;
+    size_t batch_index;
+    nn::PlanId plan;
+  };
+  static constexpr uint32_t kRingSlots = 32;
+  static constexpr size_t kReadEvery = 16;  // steps between reads of the ring (at most kRingSlots - 2)
+
   model::TrainingStep& step_for(uint32_t rows);
-  void fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step);
+  void fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot);
+  // Reads the losses of the first `count` pending steps (waiting for them), checks them and
+  // adds them to the epoch's sums.
+  void read_losses(std::vector<Pending>& pending, size_t count);
   void save();
   void log_epoch(const EpochRecord& record);
 
@@ -76,12 +92,20 @@ class Trainer {
   const TrainingData& data_;
   TrainOptions options_;
   TrainingState state_;
+  nn::Allocations memory_;  // the data table and the loss ring; before steps_, whose plans use them
+  nn::Tensor table_, ring_;
   std::map<uint32_t, std::unique_ptr<model::TrainingStep>> steps_;
+  std::map<uint32_t, int> next_set_;  // by batch size: the input set of its step to fill next
   std::string log_csv_;  // the loss log so far (header and one row per epoch), when logging
   std::vector<StepRecord> step_records_;
   bool record_steps_ = false;
   bool interrupted_ = false;
-  std::vector<float> scratch_;
+  std::vector<uint32_t> indices_;
+  std::vector<float> values_;
+  // The epoch in progress, for progress reports.
+  std::chrono::steady_clock::time_point epoch_start_;
+  uint64_t pairs_before_ = 0;  // pairs of this epoch done before a resume
+  size_t epoch_batches_ = 0;
 };
 
 }  // namespace emovae::run

@@ -6,15 +6,27 @@
 #include <stdexcept>
 
 #include "host/motion/features.h"
+#include "host/run/weak_pairs.h"
 
 namespace emovae::run {
 
-void FrameSet::append(const std::vector<float>& more, uint32_t rows) {
-  features.insert(features.end(), more.begin(), more.end());
-  count += rows;
+void TrainingData::add_clip(const std::vector<float>& features, uint32_t count, const std::string& content_name,
+                            const std::string& style) {
+  const uint32_t first = frame_count();
+  frames.insert(frames.end(), features.begin(), features.end());
+  clips.push_back({first, count, content_name, style});
+  clip_of.resize(first + count, uint32_t(clips.size() - 1));
+  const auto& names = model::emotion_names();
+  if (emotions.size() < names.size()) emotions.resize(names.size());
+  const auto e = std::find(names.begin(), names.end(), style) - names.begin();
+  for (uint32_t row = first; row < first + count; ++row) {
+    all.push_back(row);
+    if (e == 0) content.push_back(row);
+    else if (e < std::ptrdiff_t(names.size())) emotions[e].push_back(row);
+  }
 }
 
-TrainingData load_training_data(const motion::DatasetIndex& index) {
+TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options) {
   auto motions = motion::load_motions(index.motions);
   if (motions.empty()) throw std::runtime_error("the data set holds no motions");
   TrainingData data;
@@ -27,14 +39,13 @@ TrainingData load_training_data(const motion::DatasetIndex& index) {
     if (!motions[i].skeleton.same_layout(reference))
       throw std::runtime_error(index.motions[i].bvh.string() + ": its skeleton differs from " +
                                index.motions[0].bvh.string() + "'s (joints or channels)");
-    auto features = motion::motion_features(motions[i], layout);
-    const uint32_t rows = static_cast<uint32_t>(motions[i].frame_count);
-    data.all.append(features, rows);
-    const auto& names = model::emotion_names();
-    auto e = std::find(names.begin(), names.end(), index.motions[i].style);
-    if (e == names.begin()) data.content.append(features, rows);
-    else if (e != names.end()) data.emotions[e - names.begin()].append(features, rows);
+    const auto& entry = index.motions[i];
+    const bool emotional = std::count(motion::paper_emotions().begin(), motion::paper_emotions().end(), entry.style);
+    if (emotional && std::count(options.hold_out.begin(), options.hold_out.end(), entry.content)) continue;
+    data.add_clip(motion::motion_features(motions[i], layout), uint32_t(motions[i].frame_count), entry.content,
+                  entry.style);
   }
+  align_weak_pairs(data);
   return data;
 }
 
@@ -48,41 +59,54 @@ uint64_t mix(uint64_t x) {
 }
 }  // namespace
 
-std::vector<Batch> epoch_batches(const TrainingData& data, model::ModelKind kind, uint32_t batch, uint64_t seed,
-                                 uint32_t epoch) {
+std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
+                                 uint64_t seed, uint32_t epoch) {
   if (batch == 0) throw std::invalid_argument("the batch size must be at least 1");
   std::mt19937_64 rng(mix(seed ^ mix(epoch)));
   std::vector<Batch> batches;
-  auto cut = [&](uint32_t emotion, uint32_t count) {
-    std::vector<uint32_t> order(count);
-    std::iota(order.begin(), order.end(), 0u);
+  auto cut = [&](uint32_t emotion, const std::vector<uint32_t>& rows) {
+    std::vector<uint32_t> order = rows;
     std::shuffle(order.begin(), order.end(), rng);
-    for (uint32_t first = 0; first < count; first += batch) {
+    for (size_t first = 0; first < order.size(); first += batch) {
       Batch b;
       b.emotion = emotion;
-      b.style_rows.assign(order.begin() + first, order.begin() + std::min(count, first + batch));
+      b.style_rows.assign(order.begin() + first, order.begin() + std::min(order.size(), first + batch));
       batches.push_back(std::move(b));
     }
   };
-  if (kind == model::ModelKind::Evaluator) {
-    cut(0, data.all.count);
-  } else {
-    if (data.content.count == 0) throw std::runtime_error("the data set has no normal (content) frames");
-    for (uint32_t e = 1; e < data.emotions.size(); ++e) cut(e, data.emotions[e].count);
-    std::shuffle(batches.begin(), batches.end(), rng);
-    for (size_t i = 0; i < batches.size(); ++i) {
-      std::mt19937_64 pick(mix(seed ^ mix(epoch) ^ mix(i + 1)));
-      std::uniform_int_distribution<uint32_t> content(0, data.content.count - 1);
-      for (size_t r = 0; r < batches[i].style_rows.size(); ++r) batches[i].content_rows.push_back(content(pick));
+  if (config.kind == model::ModelKind::Evaluator) {
+    cut(0, data.all);
+    return batches;
+  }
+  if (data.content.empty()) throw std::runtime_error("the data set has no normal (content) frames");
+  for (uint32_t e = 1; e < data.emotions.size(); ++e) cut(e, data.emotions[e]);
+  std::shuffle(batches.begin(), batches.end(), rng);
+  const bool weak = config.objective == model::Objective::WeakPairs;
+  for (size_t i = 0; i < batches.size(); ++i) {
+    Batch& b = batches[i];
+    std::mt19937_64 pick(mix(seed ^ mix(epoch) ^ mix(i + 1)));
+    std::uniform_int_distribution<size_t> content(0, data.content.size() - 1);
+    for (size_t r = 0; r < b.style_rows.size(); ++r) b.content_rows.push_back(data.content[content(pick)]);
+    if (!config.has_mixed_term()) continue;
+    for (uint32_t row : b.content_rows) {
+      const std::vector<uint32_t>* takes =
+          weak && b.emotion < data.aligned.size() && row < data.aligned[b.emotion].size() ? &data.aligned[b.emotion][row] : nullptr;
+      if (takes && !takes->empty()) {  // a real take of this emotion, aligned: the target
+        b.mixed_targets.push_back((*takes)[std::uniform_int_distribution<size_t>(0, takes->size() - 1)(pick)]);
+        b.mixed_weights.push_back(1.0f);
+      } else {
+        b.mixed_targets.push_back(row);
+        b.mixed_weights.push_back(config.mixed_weight);
+      }
     }
   }
   return batches;
 }
 
 uint64_t pairs_per_epoch(const TrainingData& data, model::ModelKind kind) {
-  if (kind == model::ModelKind::Evaluator) return data.all.count;
+  if (kind == model::ModelKind::Evaluator) return data.all.size();
   uint64_t n = 0;
-  for (size_t e = 1; e < data.emotions.size(); ++e) n += data.emotions[e].count;
+  for (size_t e = 1; e < data.emotions.size(); ++e) n += data.emotions[e].size();
   return n;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
-// The frames a model trains on, as feature rows, and the batches of each epoch.
+// The frames a model trains on, as feature rows of one table (uploaded to the device once), the
+// sets of rows each model draws from, and the batches of each epoch.
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "host/model/config.h"
@@ -8,38 +10,58 @@
 
 namespace emovae::run {
 
-struct FrameSet {
-  std::vector<float> features;  // count x feature_count
-  uint32_t count = 0;
-  void append(const std::vector<float>& more, uint32_t rows);
+// One clip: rows [first, first + count) of TrainingData::frames.
+struct Clip {
+  uint32_t first = 0, count = 0;
+  std::string content, style;
 };
 
 struct TrainingData {
   uint32_t feature_count = 0;
-  std::string skeleton;             // Skeleton::signature() of the motions (empty for synthetic data)
-  FrameSet content;                 // every `normal` frame (the style VAE's content set)
-  std::vector<FrameSet> emotions;   // by emotion index: the style set (indices 1..4)
-  FrameSet all;                     // every frame of the data set (the evaluator)
+  std::string skeleton;                         // Skeleton::signature() of the motions (empty for synthetic data)
+  std::vector<float> frames;                    // every frame, clip after clip: frame_count() x feature_count
+  std::vector<Clip> clips;
+  std::vector<uint32_t> clip_of;                // by frame row: its clip
+  std::vector<uint32_t> content;                // rows of the `normal` clips: the style VAE's content set
+  std::vector<std::vector<uint32_t>> emotions;  // by emotion index (1..4): rows of that emotion's clips, its style set
+  std::vector<uint32_t> all;                    // every row: the evaluator's set
+  // Weak pairs (WeakPairs objective): aligned[e][row] lists, for a normal row whose content has
+  // real takes in emotion e, the row of each such take aligned with it in time (run/weak_pairs).
+  std::vector<std::vector<std::vector<uint32_t>>> aligned;
+
+  uint32_t frame_count() const { return feature_count ? uint32_t(frames.size() / feature_count) : 0; }
+  // Appends a clip of `count` feature rows and files its rows under its style's set: the content
+  // set for `normal`, the style set of one of the four emotions, the evaluator's for all.
+  void add_clip(const std::vector<float>& features, uint32_t count, const std::string& content, const std::string& style);
+};
+
+struct DataOptions {
+  // Contents whose emotional takes are left out (held-out protocol): their normal takes stay,
+  // their angry, happy, sad and tired takes are neither style frames nor weak-pair targets.
+  std::vector<std::string> hold_out;
 };
 
 // Loads the motions of the data set and turns them into feature rows. Throws if a motion has
 // another skeleton than the first (the model's input layout is fixed).
-TrainingData load_training_data(const motion::DatasetIndex& index);
+TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options = {});
 
-// One training batch: `style_rows` index the emotion's frames (the evaluator: every frame),
-// `content_rows` the content frames they are paired with.
+// One training batch: `style_rows` are frames of one emotion (the evaluator: any frames), paired
+// with the `content_rows`. For the mixed term, `mixed_targets` are the rows the mixed latents
+// reconstruct, with `mixed_weights` (empty without a mixed term).
 struct Batch {
   uint32_t emotion = 0;
   std::vector<uint32_t> style_rows;
   std::vector<uint32_t> content_rows;
+  std::vector<uint32_t> mixed_targets;
+  std::vector<float> mixed_weights;
 };
 
-// The batches of epoch `epoch`, a pure function of (data sizes, batch size, seed, epoch), so a
-// resumed run sees the same batches. Style VAE: each emotion's frames shuffled and cut into
+// The batches of epoch `epoch`, a pure function of (data, config, batch size, seed, epoch), so
+// a resumed run sees the same batches. Style VAE: each emotion's frames shuffled and cut into
 // batches of one emotion (the last one partial), each style frame paired with a uniformly drawn
 // normal frame; all batches then shuffled. Evaluator: all frames shuffled and cut.
-std::vector<Batch> epoch_batches(const TrainingData& data, model::ModelKind kind, uint32_t batch, uint64_t seed,
-                                 uint32_t epoch);
+std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
+                                 uint64_t seed, uint32_t epoch);
 
 // Pairs (style frames) per epoch.
 uint64_t pairs_per_epoch(const TrainingData& data, model::ModelKind kind);

@@ -8,7 +8,7 @@ nn::CpuBackend& cpu() {
 }
 
 nn::VulkanBackend& vulkan() {
-  static nn::VulkanBackend backend("", true);
+  static nn::VulkanBackend backend(nn::VulkanOptions{"", true});
   return backend;
 }
 
@@ -17,7 +17,7 @@ nn::VulkanBackend* shared_tiles_backend = nullptr;  // created on first use
 }  // namespace
 
 nn::VulkanBackend& vulkan_shared_tiles() {
-  static nn::VulkanBackend backend("", true, nn::GemmKernel::SharedTiles);
+  static nn::VulkanBackend backend(nn::VulkanOptions{"", true, false, nn::GemmKernel::SharedTiles});
   shared_tiles_backend = &backend;
   return backend;
 }
