@@ -83,8 +83,8 @@ TEST_F(GenerationTest, AlphaZeroIsTheContentsOwnReconstruction) {
   // The content clip through the content encoder (means) and the decoder, both as normal.
   model::Generator g(*model);
   motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
-  auto latents = g.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0));
-  auto mixed = g.mix(latents, g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), {45}, 1, std::vector<uint32_t>(45, 0)),
+  auto latents = g.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0));
+  auto mixed = g.mix(latents, g.encode({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}}, 1, std::vector<uint32_t>(45, 0)),
                      {{0, 70, 0, 45, 0.0f}});
   EXPECT_EQ(mixed, latents);  // alpha 0: AdaIN leaves the content latents as they are
   auto reconstruction = g.decode(latents, std::vector<uint32_t>(70, 0));
@@ -97,8 +97,8 @@ TEST_F(GenerationTest, AlphaOneTakesTheStyleLatentMeanAndDeviation) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);
   model::Generator g(*model);
-  auto zc = g.encode(features_of(motion::read_bvh(dir_ / "content.bvh")), {70}, 0, std::vector<uint32_t>(70, 0));
-  auto zs = g.encode(features_of(motion::read_bvh(dir_ / "style.bvh")), {45}, 1, std::vector<uint32_t>(45, 3));
+  auto zc = g.encode({features_of(motion::read_bvh(dir_ / "content.bvh")), {70}}, 0, std::vector<uint32_t>(70, 0));
+  auto zs = g.encode({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}}, 1, std::vector<uint32_t>(45, 3));
   auto mixed = g.mix(zc, zs, {{0, 70, 0, 45, 1.0f}});
   for (int c = 0; c < 3; ++c) {
     auto stats = [&](const std::vector<float>& z, size_t n) {
@@ -127,8 +127,8 @@ TEST_F(GenerationTest, VulkanAndEigenGenerateTheSameMotion) {
   auto layout = motion::feature_layout(a.skeleton);
   model::Generator ga(*cpu_model), gb(*gpu_model);
   motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
-  auto fa = ga.decode(ga.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
-  auto fb = gb.decode(gb.encode(features_of(content), {70}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fa = ga.decode(ga.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fb = gb.decode(gb.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
   for (size_t i = 0; i < fa.size(); ++i) ASSERT_NEAR(fa[i], fb[i], 1e-4) << "feature " << i;
   auto features = motion_features(a, layout);
   for (size_t f = 0; f < a.frame_count; ++f)
@@ -138,6 +138,53 @@ TEST_F(GenerationTest, VulkanAndEigenGenerateTheSameMotion) {
       double d = std::remainder(a.frame(f)[col] - b.frame(f)[col], 360.0);
       ASSERT_LE(std::abs(d), 57.3 * 1e-4 / std::max(r, 1e-3)) << "frame " << f << " channel " << col;
     }
+  testing::expect_no_validation_messages();
+}
+
+// A model with a temporal window and a residual decoder: both backends generate the same
+// motion, clips shorter than the window are generated (their windows clamp to the clip), and
+// with the decoder's last layer zero the change is zero: the output is the content itself.
+TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheContent) {
+  model::ModelConfig config;
+  config.window = 9;
+  config.residual = true;
+  const std::string skeleton = chain_clip(1, 0).skeleton.signature();
+  motion::write_bvh(chain_clip(3, 7), dir_ / "short.bvh");
+  auto make = [&](nn::Backend& backend) {
+    auto m = std::make_unique<model::Model>(backend, config);
+    m->parameters().initialize(6);
+    return m;
+  };
+  auto cpu_model = make(testing::cpu()), gpu_model = make(testing::vulkan());
+  std::vector<run::GenerationJob> jobs = {job(0.3f, 2), {dir_ / "short.bvh", dir_ / "style.bvh", 3, 0.5f, {}}};
+  auto a = run::generate(*cpu_model, jobs, {false, 1, skeleton});
+  auto b = run::generate(*gpu_model, jobs, {false, 1, skeleton});
+  ASSERT_EQ(a[1].frame_count, 3u);
+  // Features within 1e-4 (as for the paper's model below), so angles within 1e-4 radians over
+  // the radius of their (cos, sin) pair.
+  auto layout = motion::feature_layout(a[0].skeleton);
+  for (size_t j = 0; j < 2; ++j) {
+    auto features = motion_features(a[j], layout);
+    for (size_t f = 0; f < a[j].frame_count; ++f)
+      for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
+        const size_t col = layout.rotation_columns[k];
+        const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
+        ASSERT_LE(std::abs(std::remainder(a[j].frame(f)[col] - b[j].frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
+            << "clip " << j << " frame " << f << " channel " << col;
+      }
+  }
+  auto& last = cpu_model->parameters();
+  for (const char* name : {"decoder.fc3.weight", "decoder.fc3.bias"}) {
+    std::map<std::string, std::vector<float>> values = last.read(model::ParameterSet::Slot::Value);
+    std::fill(values[name].begin(), values[name].end(), 0.0f);
+    last.write(model::ParameterSet::Slot::Value, values);
+  }
+  auto unchanged = run::generate(*cpu_model, jobs, {false, 1, skeleton});
+  const motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
+  for (size_t f = 0; f < content.frame_count; ++f)
+    for (size_t col : layout.rotation_columns)  // through float (cos, sin) and atan2: ~1e-5 degrees
+      ASSERT_LE(std::abs(std::remainder(unchanged[0].frame(f)[col] - content.frame(f)[col], 360.0)), 1e-3)
+          << "frame " << f << " channel " << col;
   testing::expect_no_validation_messages();
 }
 

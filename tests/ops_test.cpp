@@ -288,6 +288,10 @@ TEST_F(OpsTest, MseSegmentSumsOnehotAndAdamMatch) {
                      },
                      "segment_sums " + std::to_string(segment), 1e-5f, 1e-5f);
   }
+  auto a = uniform_values(7 * 9, -1, 1, 4), b = uniform_values(7 * 9, -1, 1, 5);
+  compare_backends({{7, 9, a}, {7, 9, b}}, {{7, 9}},
+                   [](nn::Backend& be, std::vector<Tensor>& in, std::vector<Tensor>& out) { be.subtract(in[0], in[1], out[0]); },
+                   "subtract", 0, 0);
   std::vector<float> labels = {0, 4, 2, 2, 1, 3, 0};
   compare_backends({{7, 1, labels}}, {{7, 5}},
                    [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) { b.onehot(in[0], out[0]); },

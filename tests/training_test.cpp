@@ -10,6 +10,7 @@
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
 #include "host/run/trainer.h"
+#include "host/run/weak_pairs.h"
 #include "support/backends.h"
 
 namespace emovae {
@@ -21,6 +22,11 @@ using model::ModelConfig;
 // as (cos, sin) pairs like the data set's features: a VAE finds structure to encode, so its KL
 // terms are of order one (on structureless frames they collapse to ~1e-6, where only rounding
 // noise is left to compare).
+// Clips whose frames come from three latent factors (angle = A z + small noise) that drift
+// smoothly from frame to frame (an AR(1) process), as (cos, sin) pairs like the data set's
+// features: a VAE finds structure to encode, in single frames and in windows of them, so its
+// KL terms are of order one (on structureless frames they collapse to ~1e-6, where only
+// rounding noise is left to compare).
 std::vector<float> random_frames(uint32_t count, uint32_t features, uint32_t seed) {
   std::mt19937 rng(seed);
   std::normal_distribution<float> normal(0.0f, 1.0f);
@@ -29,8 +35,9 @@ std::vector<float> random_frames(uint32_t count, uint32_t features, uint32_t see
   std::mt19937 fixed(99);  // one factor model for every set
   for (auto& v : a) v = loading(fixed);
   std::vector<float> frames;
+  float z[3] = {normal(rng), normal(rng), normal(rng)};
   for (uint32_t f = 0; f < count; ++f) {
-    float z[3] = {normal(rng), normal(rng), normal(rng)};
+    for (float& v : z) v = 0.9f * v + 0.44f * normal(rng);  // stays N(0, 1)
     for (uint32_t k = 0; k < features / 2; ++k) {
       float angle = a[3 * k] * z[0] + a[3 * k + 1] * z[1] + a[3 * k + 2] * z[2] + 0.05f * normal(rng);
       frames.push_back(std::cos(angle));
@@ -56,7 +63,24 @@ run::TrainingData synthetic_data(uint32_t per_emotion, uint32_t features = 132) 
   data.feature_count = features;
   add_clips(data, "normal", per_emotion + 13, 1);
   for (uint32_t e = 1; e < 5; ++e) add_clips(data, model::emotion_names()[e], per_emotion + 7 * e, 10 + e);
+  run::align_weak_pairs(data);  // clips of one content name pair up across styles
   return data;
+}
+
+// The objectives and model kinds beyond the paper's, each of which must train the same on both
+// backends and resume bit for bit.
+std::vector<std::pair<std::string, ModelConfig>> model_variants() {
+  ModelConfig paper, weak, window, residual;
+  weak.objective = model::Objective::WeakPairs;
+  weak.mixed_weight = 0.1f;
+  window.window = 5;
+  window.mixed_weight = 0.3f;
+  residual = weak;
+  residual.residual = true;
+  residual.window = 3;
+  ModelConfig self;
+  self.objective = model::Objective::Self;
+  return {{"paper", paper}, {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual}, {"self", self}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -105,83 +129,155 @@ RunResult train(nn::Backend& backend, const run::TrainingData& data, const Model
   return {trainer.steps(), model.parameters().read(model::ParameterSet::Slot::Value)};
 }
 
-// 50 steps from one seed on lavapipe and on Eigen. The loss terms agree to 1e-4 relative per
-// step (the bar). Parameters: both backends compute the same gradients up to float
-// rounding (~1e-6 relative), which changes Adam's normalised update (about lr per step) by a
-// similar fraction; only where a gradient is ~0 is m/sqrt(v) ill-conditioned, and there one
-// step may move a parameter by up to ~lr on one backend and not the other. So no parameter may
-// differ by more than lr (a single step's full move, out of 50), and the mean difference must
-// stay below 1e-4 lr. A wrong gradient on either side moves parameters apart by ~lr every step.
-TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
-  auto data = synthetic_data(700);
-  run::TrainOptions options;
-  options.batch = 64;
-  options.epochs = 2;
-  options.seed = 3;
-  options.out = temp_path("equivalence.safetensors");
-  ModelConfig config;
-  auto gpu = train(testing::vulkan(), data, config, options, 50);
-  auto cpu = train(testing::cpu(), data, config, options, 50);
-  ASSERT_EQ(gpu.steps.size(), 50u);
-  ASSERT_EQ(cpu.steps.size(), 50u);
-  for (size_t s = 0; s < 50; ++s)
-    for (size_t k = 0; k < cpu.steps[s].terms.size(); ++k) {
-      float a = gpu.steps[s].terms[k], b = cpu.steps[s].terms[k];
-      EXPECT_LE(std::abs(a - b), 1e-4f * std::abs(b)) << "step " << s << " term " << model::loss_names(config)[k];
-    }
-  double max_diff = 0, sum_diff = 0;
+struct ParameterDifference {
+  double max = 0, mean = 0;
+};
+
+ParameterDifference difference(const RunResult& a, const RunResult& b) {
+  ParameterDifference d;
   size_t count = 0;
-  for (const auto& [name, values] : cpu.parameters)
+  for (const auto& [name, values] : a.parameters)
     for (size_t i = 0; i < values.size(); ++i) {
-      double d = std::abs(double(values[i]) - gpu.parameters[name][i]);
-      max_diff = std::max(max_diff, d);
-      sum_diff += d;
+      const double diff = std::abs(double(values[i]) - b.parameters.at(name)[i]);
+      d.max = std::max(d.max, diff);
+      d.mean += diff;
       ++count;
     }
-  const double lr = config.learning_rate;
-  std::printf("parameters after 50 steps: max |vulkan - cpu| = %.3g, mean %.3g (bounds %.3g, %.3g)\n", max_diff,
-              sum_diff / count, lr, 1e-4 * lr);
-  EXPECT_LT(max_diff, lr);
-  EXPECT_LT(sum_diff / count, 1e-4 * lr);
-  EXPECT_LT(cpu.steps[49].terms[0], cpu.steps[0].terms[0]);  // and it learns
-  fs::remove(options.out);
+  d.mean /= double(count);
+  return d;
+}
+
+// 50 steps from one seed on lavapipe and on Eigen, for every objective and model kind.
+// Loss terms: both backends compute the same sums up to float rounding, 1e-4 relative, plus
+// 1e-6 absolute for the KL terms, which cancel terms of order one (1 + log var - mu^2 - var):
+// their rounding is ~4 L u ~ 1e-6 absolute however small the KL itself becomes.
+// Parameters: the same gradients up to rounding (~1e-6 relative) change Adam's normalised
+// update (about lr per step) by a similar fraction; but where a gradient is ~0, or a ReLU unit
+// sits at its kink for some frame, rounding decides the step, and the trajectories part by up
+// to ~lr per such step, growing with the steps. How far rounding alone takes them apart is
+// measured, not guessed: the same 50 steps on Eigen with 1 and with 2 threads (other blocking,
+// other rounding, same math). Vulkan may differ from Eigen by the larger of lr and twice that,
+// at most and on average (1e-4 lr on average where rounding leaves no trace). A wrong gradient
+// moves whole tensors apart by ~lr every step: a mean difference far above either bound.
+TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
+  auto data = synthetic_data(700);
+  nn::CpuBackend one_thread(1);
+  for (const auto& [variant, config] : model_variants()) {
+    run::TrainOptions options;
+    options.batch = 64;
+    options.epochs = 2;
+    options.seed = 3;
+    options.out = temp_path("equivalence.safetensors");
+    auto gpu = train(testing::vulkan(), data, config, options, 50);
+    auto cpu = train(testing::cpu(), data, config, options, 50);
+    auto other_rounding = train(one_thread, data, config, options, 50);
+    ASSERT_EQ(gpu.steps.size(), 50u) << variant;
+    ASSERT_EQ(cpu.steps.size(), 50u) << variant;
+    const auto names = model::loss_names(config);
+    for (size_t s = 0; s < 50; ++s)
+      for (size_t k = 0; k < cpu.steps[s].terms.size(); ++k) {
+        const float a = gpu.steps[s].terms[k], b = cpu.steps[s].terms[k];
+        const float floor = names[k].rfind("kl", 0) == 0 ? 1e-6f : 0.0f;
+        EXPECT_LE(std::abs(a - b), 1e-4f * std::abs(b) + floor) << variant << " step " << s << " term " << names[k];
+      }
+    const double lr = config.learning_rate;
+    const ParameterDifference backends = difference(cpu, gpu), rounding = difference(cpu, other_rounding);
+    std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen 1 vs 2 "
+                "threads) max %.3g, mean %.3g\n",
+                variant.c_str(), backends.max, backends.mean, rounding.max, rounding.mean);
+    EXPECT_LT(backends.max, std::max(lr, 2 * rounding.max)) << variant;
+    EXPECT_LT(backends.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant;
+    EXPECT_LT(model::total_loss(config, cpu.steps[49].terms), model::total_loss(config, cpu.steps[0].terms))
+        << variant;  // and it learns
+    fs::remove(options.out);
+  }
   testing::expect_no_validation_messages();
 }
 
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   auto data = synthetic_data(150);
-  for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
-    run::TrainOptions options;
-    options.batch = 48;
-    options.epochs = 3;
-    options.seed = 11;
-    options.out = temp_path("straight.safetensors");
-    options.log = temp_path("straight.csv");
-    auto straight = train(*backend, data, ModelConfig{}, options);
-    // Stopped mid-epoch (after 17 steps; an epoch here has 16 batches), then resumed.
-    run::TrainOptions first = options;
-    first.out = temp_path("interrupted.safetensors");
-    first.log = temp_path("interrupted.csv");
-    auto part = train(*backend, data, ModelConfig{}, first, 17);
-    ASSERT_EQ(part.steps.size(), 17u);
-    run::TrainOptions second = first;
-    second.resume = first.out;
-    auto rest = train(*backend, data, ModelConfig{}, second);
-    ASSERT_EQ(part.steps.size() + rest.steps.size(), straight.steps.size());
-    for (size_t s = 0; s < rest.steps.size(); ++s)
-      ASSERT_EQ(rest.steps[s].terms, straight.steps[s + 17].terms) << backend->describe() << " step " << s + 17;
-    EXPECT_EQ(rest.parameters, straight.parameters) << backend->describe();
-    // The resumed run's log holds every epoch, as the straight run's does.
-    std::ifstream a(*options.log), b(*first.log);
-    std::string la, lb;
-    size_t lines = 0;
-    while (std::getline(a, la) && std::getline(b, lb)) {
-      EXPECT_EQ(la.substr(0, la.find(",", la.find(",", la.find(",") + 1) + 1)), lb.substr(0, lb.find(",", lb.find(",", lb.find(",") + 1) + 1)));
-      ++lines;
+  const auto variants = model_variants();
+  for (const auto* variant : {&variants[0], &variants[3]})  // the paper's, and weak pairs + window + residual
+    for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
+      const ModelConfig& config = variant->second;
+      const std::string who = variant->first + " on " + backend->describe();
+      run::TrainOptions options;
+      options.batch = 48;
+      options.epochs = 3;
+      options.seed = 11;
+      options.out = temp_path("straight.safetensors");
+      options.log = temp_path("straight.csv");
+      auto straight = train(*backend, data, config, options);
+      // Stopped mid-epoch (after 17 steps; an epoch here has 16 batches), then resumed.
+      run::TrainOptions first = options;
+      first.out = temp_path("interrupted.safetensors");
+      first.log = temp_path("interrupted.csv");
+      auto part = train(*backend, data, config, first, 17);
+      ASSERT_EQ(part.steps.size(), 17u) << who;
+      run::TrainOptions second = first;
+      second.resume = first.out;
+      auto rest = train(*backend, data, config, second);
+      ASSERT_EQ(part.steps.size() + rest.steps.size(), straight.steps.size()) << who;
+      for (size_t s = 0; s < rest.steps.size(); ++s)
+        ASSERT_EQ(rest.steps[s].terms, straight.steps[s + 17].terms) << who << " step " << s + 17;
+      EXPECT_EQ(rest.parameters, straight.parameters) << who;
+      // The resumed run's log holds every epoch, as the straight run's does.
+      std::ifstream a(*options.log), b(*first.log);
+      std::string la, lb;
+      size_t lines = 0;
+      while (std::getline(a, la) && std::getline(b, lb)) {
+        EXPECT_EQ(la.substr(0, la.find(",", la.find(",", la.find(",") + 1) + 1)), lb.substr(0, lb.find(",", lb.find(",", lb.find(",") + 1) + 1)));
+        ++lines;
+      }
+      EXPECT_EQ(lines, 4u) << who;
+      for (const auto& p : {options.out, *options.log, first.out, *first.log}) fs::remove(p);
     }
-    EXPECT_EQ(lines, 4u);
-    for (const auto& p : {options.out, *options.log, first.out, *first.log}) fs::remove(p);
-  }
+}
+
+// Weak pairs: where the batch's emotion has a take of the content frame's content, the mixed
+// term's target is a frame of that take (weight 1), elsewhere the content frame (weight lambda).
+TEST(TrainingTest, WeakPairsTargetAlignedFramesOfTheSameContent) {
+  auto data = synthetic_data(101);
+  data.aligned[3].assign(data.frame_count(), {});  // no sad takes aligned: sad batches keep their content targets
+  ModelConfig config;
+  config.objective = model::Objective::WeakPairs;
+  config.mixed_weight = 0.25f;
+  size_t aligned = 0, kept = 0;
+  for (const auto& b : run::epoch_batches(data, config, 32, 5, 2))
+    for (size_t r = 0; r < b.content_rows.size(); ++r) {
+      const auto& takes = data.aligned[b.emotion][b.content_rows[r]];
+      if (takes.empty()) {
+        EXPECT_EQ(b.mixed_targets[r], b.content_rows[r]);
+        EXPECT_EQ(b.mixed_weights[r], 0.25f);
+        ++kept;
+      } else {
+        EXPECT_NE(std::find(takes.begin(), takes.end(), b.mixed_targets[r]), takes.end());
+        const run::Clip& take = data.clips[data.clip_of[b.mixed_targets[r]]];
+        EXPECT_EQ(take.style, model::emotion_names()[b.emotion]);
+        EXPECT_EQ(take.content, data.clips[data.clip_of[b.content_rows[r]]].content);
+        EXPECT_EQ(b.mixed_weights[r], 1.0f);
+        ++aligned;
+      }
+    }
+  EXPECT_GT(aligned, 100u);
+  EXPECT_GT(kept, 50u);
+}
+
+// The alignment: a take played at another speed is matched frame for frame to the moment it
+// shows; a take over twice as long is matched to its best stretch.
+TEST(TrainingTest, AlignmentFindsTheSameMomentInAStretchedTake) {
+  auto signal = [](double t) { return std::vector<float>{float(std::sin(t)), float(std::cos(1.7 * t)), float(t / 10)}; };
+  std::vector<float> a, b, c;
+  const uint32_t n = 60;
+  for (uint32_t i = 0; i < n; ++i) for (float v : signal(i * 0.1)) a.push_back(v);
+  for (uint32_t j = 0; j < 90; ++j) for (float v : signal(j * 0.1 / 1.5)) b.push_back(v);   // 1.5x slower
+  for (uint32_t j = 0; j < 200; ++j) for (float v : signal(j * 0.1 - 5.0)) c.push_back(v);  // a from frame 50 on
+  auto ab = run::align_clips(a.data(), n, b.data(), 90, 3);
+  for (uint32_t i = 0; i < n; ++i) EXPECT_NEAR(double(ab[i]), 1.5 * i, 2.0) << "frame " << i;
+  EXPECT_EQ(ab.front(), 0u);
+  EXPECT_EQ(ab.back(), 89u);
+  auto ac = run::align_clips(a.data(), n, c.data(), 200, 3);
+  for (uint32_t i = 0; i < n; ++i) EXPECT_NEAR(double(ac[i]), 50.0 + i, 1.0) << "frame " << i;
 }
 
 class CheckpointTest : public ::testing::Test {

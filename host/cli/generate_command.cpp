@@ -124,8 +124,8 @@ void add_bench_generate(CLI::App& bench) {
         std::vector<double> times;
         for (int r = 0; r < 3; ++r) {
           auto start = std::chrono::steady_clock::now();
-          auto zc = generator.encode(content, {frames}, 0, std::vector<uint32_t>(frames, 0));
-          auto zs = generator.encode(style, {300}, 1, std::vector<uint32_t>(300, 2));
+          auto zc = generator.encode({content, {frames}}, 0, std::vector<uint32_t>(frames, 0));
+          auto zs = generator.encode({style, {300}}, 1, std::vector<uint32_t>(300, 2));
           auto mixed = generator.mix(zc, zs, {{0, frames, 0, 300, 0.3f}});
           auto out = generator.decode(mixed, std::vector<uint32_t>(frames, 2));
           times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

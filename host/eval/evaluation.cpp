@@ -20,15 +20,14 @@ std::vector<float> features_of(const motion::Motion& m) { return motion::motion_
 
 // Evaluator latents (means) of several clips in one pass, split back per clip.
 std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vector<const motion::Motion*>& clips) {
-  std::vector<float> all;
-  std::vector<uint32_t> frames;
+  model::Clips all;
   for (const auto* m : clips) {
     auto f = features_of(*m);
-    all.insert(all.end(), f.begin(), f.end());
-    frames.push_back(uint32_t(m->frame_count));
+    all.features.insert(all.features.end(), f.begin(), f.end());
+    all.frames.push_back(uint32_t(m->frame_count));
   }
   model::Generator encoder(evaluator);
-  auto z = encoder.encode(all, frames, 0, std::vector<uint32_t>(all.size() / evaluator.config().features, 0));
+  auto z = encoder.encode(all, 0, std::vector<uint32_t>(all.features.size() / evaluator.config().features, 0));
   std::vector<Gaussian> out;
   size_t row = 0;
   const uint32_t latent = evaluator.config().latent;

@@ -41,7 +41,7 @@ nlohmann::json ModelConfig::to_json() const {
           {"latent", latent},          {"hidden", hidden},     {"beta", beta},
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
-          {"mixed_weight", mixed_weight},   {"window", window}};
+          {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -71,6 +71,7 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     // Fields added later: checkpoints written before them hold the paper's values.
     if (j.contains("mixed_weight")) c.mixed_weight = j.at("mixed_weight").get<float>();
     if (j.contains("window")) c.window = j.at("window").get<uint32_t>();
+    if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
     if (c.window == 0 || c.window % 2 == 0)
       throw std::runtime_error("model config: field 'window' is " + std::to_string(c.window) + ", expected an odd count of frames");
   } catch (const nlohmann::json::exception& e) {
@@ -86,6 +87,7 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   if (latent != o.latent) return "latent (" + std::to_string(latent) + " vs " + std::to_string(o.latent) + ")";
   if (hidden != o.hidden) return "hidden layer sizes (" + nlohmann::json(hidden).dump() + " vs " + nlohmann::json(o.hidden).dump() + ")";
   if (window != o.window) return "window (" + std::to_string(window) + " vs " + std::to_string(o.window) + " frames)";
+  if (residual != o.residual) return std::string("residual decoder (") + (residual ? "yes" : "no") + " vs " + (o.residual ? "yes" : "no") + ")";
   return "";
 }
 

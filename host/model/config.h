@@ -37,9 +37,15 @@ struct ModelConfig {
   // Frames each encoder sees and the decoder reconstructs around a frame: W = 1 is the paper's
   // model of independent frames; W > 1 (odd) gives both a temporal context of W frames.
   uint32_t window = 1;
+  // The decoder outputs a change to the frame it is given (the content frame, for the mixed
+  // term) instead of a frame: generated = content + decoder(z, label, content). What stays the
+  // same is then the default, and the emotion is what the decoder adds.
+  bool residual = false;
 
-  uint32_t encoder_inputs() const { return window * features + labels; }
-  uint32_t decoder_outputs() const { return window * features; }
+  uint32_t window_width() const { return window * features; }  // the features of a window of frames
+  uint32_t encoder_inputs() const { return window_width() + labels; }
+  uint32_t decoder_inputs() const { return latent + labels + (residual ? window_width() : 0); }
+  uint32_t decoder_outputs() const { return window_width(); }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
 
   static ModelConfig evaluator();

@@ -17,7 +17,7 @@ struct Generator::DecodePlan {
   explicit DecodePlan(nn::Backend& b) : memory(b) {}
   std::unique_ptr<Mlp> decoder;
   nn::Allocations memory;
-  nn::Tensor input;
+  nn::Tensor input, frames;
   nn::PlanId plan;
 };
 
@@ -29,8 +29,34 @@ uint32_t Generator::chunk_rows(uint32_t remaining) const {
   return remaining >= max_chunk_ ? max_chunk_ : std::min(max_chunk_, (remaining + 63) / 64 * 64);
 }
 
-Generator::EncodePlan& Generator::encode_plan(const nn::Tensor& table, uint32_t group, uint32_t rows) {
-  auto& plan = encode_plans_[{group, rows}];
+std::unique_ptr<Generator::Table> Generator::upload(const Clips& clips) const {
+  const ModelConfig& c = model_.config();
+  const uint32_t rows = uint32_t(clips.features.size() / c.features);
+  uint64_t total = 0;
+  for (uint32_t n : clips.frames) total += n;
+  if (clips.features.size() != size_t(rows) * c.features || total != rows)
+    throw std::invalid_argument(std::to_string(clips.features.size()) + " values are not rows of " +
+                                std::to_string(c.features) + " features in clips of the given lengths");
+  auto table = std::make_unique<Table>(model_.backend());
+  table->features = table->memory.alloc(std::max(rows, 1u), c.features);
+  if (rows) model_.backend().write(table->features, clips.features);
+  table->references.reserve(size_t(rows) * 3);
+  for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++])
+    for (uint32_t r = first; r < first + clips.frames[k]; ++r)
+      table->references.insert(table->references.end(), {r, first, first + clips.frames[k] - 1});
+  return table;
+}
+
+void Generator::write_references(const nn::Tensor& index, const std::vector<uint32_t>& references, uint32_t first,
+                                 uint32_t count) const {
+  std::vector<uint32_t> chunk(size_t(index.rows) * 3, 0);  // padding rows take row 0 (clip [0, 0])
+  std::copy_n(references.begin() + size_t(first) * 3, size_t(count) * 3, chunk.begin());
+  model_.backend().write_indices(index, chunk);
+}
+
+Generator::EncodePlan& Generator::encode_plan(Plans<EncodePlan>& plans, const nn::Tensor& table, uint32_t group,
+                                              uint32_t rows) {
+  auto& plan = plans[rows];
   if (plan) return *plan;
   nn::Backend& b = model_.backend();
   const ModelConfig& c = model_.config();
@@ -42,16 +68,16 @@ Generator::EncodePlan& Generator::encode_plan(const nn::Tensor& table, uint32_t 
   plan->frames = memory.alloc(rows, 3, nn::HostAccess::Input);
   if (c.labels) plan->labels = memory.alloc(rows, 1, nn::HostAccess::Input);
   plan->control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
-  plan->input = memory.alloc(rows, model_.encoder_inputs());
+  plan->input = memory.alloc(rows, c.encoder_inputs());
   plan->eps = memory.alloc(rows, c.latent);
   plan->z = memory.alloc(rows, c.latent);
   plan->kl = memory.alloc(rows, 1);
   auto record_input = [&] {
     b.upload(plan->frames);
-    b.gather_windows(table, plan->frames, c.window, plan->input.col_range(0, c.decoder_outputs()));
+    b.gather_windows(table, plan->frames, c.window, plan->input.col_range(0, c.window_width()));
     if (c.labels) {
       b.upload(plan->labels);
-      b.onehot(plan->labels, plan->input.col_range(c.decoder_outputs(), c.labels));
+      b.onehot(plan->labels, plan->input.col_range(c.window_width(), c.labels));
     }
     plan->encoder->record_forward(plan->input);
   };
@@ -66,52 +92,46 @@ Generator::EncodePlan& Generator::encode_plan(const nn::Tensor& table, uint32_t 
   return *plan;
 }
 
-Generator::DecodePlan& Generator::decode_plan(uint32_t rows) {
-  auto& plan = decode_plans_[rows];
+Generator::DecodePlan& Generator::decode_plan(Plans<DecodePlan>& plans, const nn::Tensor* table, uint32_t rows) {
+  auto& plan = plans[rows];
   if (plan) return *plan;
   nn::Backend& b = model_.backend();
+  const ModelConfig& c = model_.config();
   plan = std::make_unique<DecodePlan>(b);
   plan->decoder = std::make_unique<Mlp>(b, model_.parameters(), model_.decoder_shape(), rows);
-  plan->input = plan->memory.alloc(rows, model_.decoder_inputs(), nn::HostAccess::Input);
+  plan->input = plan->memory.alloc(rows, c.decoder_inputs(), nn::HostAccess::Input);
+  if (table) plan->frames = plan->memory.alloc(rows, 3, nn::HostAccess::Input);
   b.begin_plan();
   b.upload(plan->input);
+  if (table) {  // the frames a residual decoder changes, beside latent and label
+    b.upload(plan->frames);
+    b.gather_windows(*table, plan->frames, c.window, plan->input.col_range(c.latent + c.labels, c.window_width()));
+  }
   plan->decoder->record_forward(plan->input);
   plan->plan = plan->memory.end_plan();
   return *plan;
 }
 
-std::vector<float> Generator::encode(const std::vector<float>& features, const std::vector<uint32_t>& clip_frames,
-                                     uint32_t group, const std::vector<uint32_t>& labels, bool sample, uint64_t seed) {
+std::vector<float> Generator::encode(const Clips& clips, uint32_t group, const std::vector<uint32_t>& labels, bool sample,
+                                     uint64_t seed) {
   const ModelConfig& c = model_.config();
-  const uint32_t rows = uint32_t(features.size() / c.features);
-  uint64_t clip_total = 0;
-  for (uint32_t n : clip_frames) clip_total += n;
-  if (features.size() != size_t(rows) * c.features || labels.size() != rows || clip_total != rows)
-    throw std::invalid_argument("encode: " + std::to_string(features.size()) + " values are not rows of " +
-                                std::to_string(c.features) + " features with one label each, in clips of the given lengths");
+  const uint32_t rows = uint32_t(clips.features.size() / c.features);
+  if (labels.size() != rows) throw std::invalid_argument("encode: one label per frame is needed");
   if (group >= model_.encoder_groups()) throw std::invalid_argument("encode: the model has no encoder " + std::to_string(group));
   for (uint32_t label : labels)
     if (c.labels && label >= c.labels)
       throw std::invalid_argument("label " + std::to_string(label) + " is outside the model's " + std::to_string(c.labels) +
                                   " emotions");
   nn::Backend& b = model_.backend();
-  nn::Allocations memory(b);  // the table of this call's clips
-  const nn::Tensor table = memory.alloc(rows, c.features);
-  b.write(table, features);
-  std::vector<uint32_t> refs;  // (row, first, last row of its clip)
-  refs.reserve(size_t(rows) * 3);
-  for (uint32_t first = 0, k = 0; k < clip_frames.size(); first += clip_frames[k++])
-    for (uint32_t r = first; r < first + clip_frames[k]; ++r) refs.insert(refs.end(), {r, first, first + clip_frames[k] - 1});
-
+  const auto table = upload(clips);
+  Plans<EncodePlan> plans;
   std::vector<float> latents;
   latents.reserve(size_t(rows) * c.latent);
   uint64_t chunk_index = 0;
   for (uint32_t first = 0; first < rows; ++chunk_index) {
     const uint32_t count = std::min(rows - first, chunk_rows(rows - first));
-    EncodePlan& plan = encode_plan(table, group, chunk_rows(rows - first));
-    std::vector<uint32_t> chunk(size_t(plan.frames.rows) * 3, refs[size_t(first) * 3]);  // padding rows repeat a real one
-    std::copy_n(refs.begin() + size_t(first) * 3, size_t(count) * 3, chunk.begin());
-    b.write_indices(plan.frames, chunk);
+    EncodePlan& plan = encode_plan(plans, table->features, group, chunk_rows(rows - first));
+    write_references(plan.frames, table->references, first, count);
     if (c.labels) {
       std::vector<float> chunk_labels(plan.labels.rows, 0.0f);
       for (uint32_t r = 0; r < count; ++r) chunk_labels[r] = float(labels[first + r]);
@@ -121,17 +141,15 @@ std::vector<float> Generator::encode(const std::vector<float>& features, const s
     if (sample) {
       b.write_control(plan.control, {seed, chunk_index, 0, 1, 1});
       b.run(plan.samples);
-      out = b.read(plan.z);
-      latents.insert(latents.end(), out.begin(), out.begin() + size_t(count) * c.latent);
+      out = b.read(plan.z.row_range(0, count));
+      latents.insert(latents.end(), out.begin(), out.end());
     } else {
       b.run(plan.means);
-      out = b.read(plan.encoder->output());  // [mu | logvar] per row
-      for (uint32_t r = 0; r < count; ++r)
-        latents.insert(latents.end(), out.begin() + size_t(r) * 2 * c.latent, out.begin() + size_t(r) * 2 * c.latent + c.latent);
+      out = b.read(plan.encoder->output().row_range(0, count).col_range(0, c.latent));  // mu of [mu | logvar]
+      latents.insert(latents.end(), out.begin(), out.end());
     }
     first += count;
   }
-  encode_plans_.clear();  // they read this call's table
   return latents;
 }
 
@@ -165,18 +183,26 @@ std::vector<float> Generator::mix(const std::vector<float>& content_latents, con
   return b.read(out);
 }
 
-std::vector<float> Generator::decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels) {
+std::vector<float> Generator::decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
+                                     const Clips* base, const std::vector<uint32_t>* base_rows) {
   const ModelConfig& c = model_.config();
   const uint32_t rows = uint32_t(latents.size() / c.latent);
   if (labels.size() != rows) throw std::invalid_argument("decode: one label per latent row is needed");
+  if (c.residual && (!base || !base_rows || base_rows->size() != rows))
+    throw std::invalid_argument("decode: a residual model needs the frame each latent row changes");
   nn::Backend& b = model_.backend();
+  const auto table = c.residual ? upload(*base) : nullptr;
+  if (table)
+    for (uint32_t row : *base_rows)
+      if (size_t(row) * 3 >= table->references.size()) throw std::invalid_argument("decode: a base row past its clips");
+  Plans<DecodePlan> plans;
   const uint32_t middle = (c.window - 1) / 2 * c.features;  // the frame a window is centred on
   std::vector<float> features;
   features.reserve(size_t(rows) * c.features);
   for (uint32_t first = 0; first < rows;) {
     const uint32_t count = std::min(rows - first, chunk_rows(rows - first));
-    DecodePlan& plan = decode_plan(chunk_rows(rows - first));
-    const uint32_t width = model_.decoder_inputs();
+    DecodePlan& plan = decode_plan(plans, table ? &table->features : nullptr, chunk_rows(rows - first));
+    const uint32_t width = c.decoder_inputs();
     std::vector<float> input(size_t(plan.input.rows) * width, 0.0f);
     for (uint32_t r = 0; r < count; ++r) {
       std::copy_n(latents.data() + size_t(first + r) * c.latent, c.latent, input.data() + size_t(r) * width);
@@ -188,8 +214,20 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
       }
     }
     b.write(plan.input, input);
+    if (table) {
+      std::vector<uint32_t> refs;
+      for (uint32_t r = 0; r < count; ++r) {
+        const uint32_t* ref = table->references.data() + size_t((*base_rows)[first + r]) * 3;
+        refs.insert(refs.end(), ref, ref + 3);
+      }
+      write_references(plan.frames, refs, 0, count);
+    }
     b.run(plan.plan);
     std::vector<float> out = b.read(plan.decoder->output().row_range(0, count).col_range(middle, c.features));
+    if (table)  // the change, added to the frame it changes
+      for (uint32_t r = 0; r < count; ++r)
+        for (uint32_t k = 0; k < c.features; ++k)
+          out[size_t(r) * c.features + k] += base->features[size_t((*base_rows)[first + r]) * c.features + k];
     features.insert(features.end(), out.begin(), out.end());
     first += count;
   }

@@ -3,8 +3,8 @@
 // latent means (or samples), AdaIN over content/style clip pairs, the decoder with an emotion
 // label. The clips of a call go to the device once, as one table its frames are gathered from
 // (with each frame's window); rows then go through recorded plans in chunks (one plan per chunk
-// size, replayed), so a clip of 100 frames and a workload of 100,000 run through the same few
-// plans.
+// size, replayed, recorded anew each call), so a clip of 100 frames and a workload of 100,000
+// run through the same few plans.
 #include <map>
 #include <memory>
 #include <vector>
@@ -21,37 +21,55 @@ struct LatentPair {
   float alpha;
 };
 
+// Clips given back to back as feature rows (frames x features): clip k holds frames[k] rows.
+struct Clips {
+  std::vector<float> features;
+  std::vector<uint32_t> frames;
+};
+
 class Generator {
  public:
   explicit Generator(Model& model, uint32_t max_chunk = 4096);
   ~Generator();
 
-  // Latents (frames x latent) of clips given back to back as feature rows (frames x features;
-  // clip k has clip_frames[k] rows), through encoder `group` (style VAE: 0 content, 1 style;
-  // evaluator: 0), each frame conditioned on labels[frame] (ignored by the evaluator) and seeing
-  // its window inside its own clip. The means, or with `sample` mu + sigma * eps from Philox
-  // (seed, chunk).
-  std::vector<float> encode(const std::vector<float>& features, const std::vector<uint32_t>& clip_frames,
-                            uint32_t group, const std::vector<uint32_t>& labels, bool sample = false, uint64_t seed = 0);
+  // Latents (frames x latent) of every frame of the clips through encoder `group` (style VAE: 0
+  // content, 1 style; evaluator: 0), each frame conditioned on labels[frame] (ignored by the
+  // evaluator) and seeing its window inside its own clip. The means, or with `sample`
+  // mu + sigma * eps from Philox (seed, chunk).
+  std::vector<float> encode(const Clips& clips, uint32_t group, const std::vector<uint32_t>& labels, bool sample = false,
+                            uint64_t seed = 0);
   // Mixed latents of every pair, back to back in pair order.
   std::vector<float> mix(const std::vector<float>& content_latents, const std::vector<float>& style_latents,
                          const std::vector<LatentPair>& pairs);
   // Frames (rows x features) decoded from latent rows, each row conditioned on labels[row]: the
-  // middle frame of the window the decoder reconstructs around it.
-  std::vector<float> decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels);
+  // middle frame of the window the decoder reconstructs around it. A residual model changes
+  // given frames: row r changes frame base_rows[r] of `base` (required there, ignored else).
+  std::vector<float> decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
+                            const Clips* base = nullptr, const std::vector<uint32_t>* base_rows = nullptr);
 
  private:
   struct EncodePlan;
   struct DecodePlan;
-  EncodePlan& encode_plan(const nn::Tensor& table, uint32_t group, uint32_t rows);
-  DecodePlan& decode_plan(uint32_t rows);
+  // The clips on the device, and each frame's (row, first row, last row of its clip).
+  struct Table {
+    explicit Table(nn::Backend& b) : memory(b) {}
+    nn::Allocations memory;
+    nn::Tensor features;
+    std::vector<uint32_t> references;
+  };
+  // A call's plans, by chunk size. Declared after the call's table, they are freed first.
+  template <class Plan>
+  using Plans = std::map<uint32_t, std::unique_ptr<Plan>>;
+  std::unique_ptr<Table> upload(const Clips& clips) const;
+  EncodePlan& encode_plan(Plans<EncodePlan>& plans, const nn::Tensor& table, uint32_t group, uint32_t rows);
+  DecodePlan& decode_plan(Plans<DecodePlan>& plans, const nn::Tensor* table, uint32_t rows);
   uint32_t chunk_rows(uint32_t remaining) const;
+  // Indices rows [first, first + count) of `references` into an index tensor of `rows` rows.
+  void write_references(const nn::Tensor& index, const std::vector<uint32_t>& references, uint32_t first,
+                        uint32_t count) const;
 
   Model& model_;
   uint32_t max_chunk_;
-  // Encode plans read one call's table: they live for that call.
-  std::map<std::pair<uint32_t, uint32_t>, std::unique_ptr<EncodePlan>> encode_plans_;
-  std::map<uint32_t, std::unique_ptr<DecodePlan>> decode_plans_;
 };
 
 }  // namespace emovae::model

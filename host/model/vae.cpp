@@ -19,8 +19,9 @@ MlpShape make_encoder_shape(const ModelConfig& c) {
 }
 
 MlpShape make_decoder_shape(const ModelConfig& c) {
-  MlpShape s{"decoder", 1, {}, nn::Activation::Tanh};
-  s.sizes.push_back(c.latent + c.labels);
+  // A residual decoder outputs a change to a frame, not a frame (its range is not tanh's).
+  MlpShape s{"decoder", 1, {}, c.residual ? nn::Activation::None : nn::Activation::Tanh};
+  s.sizes.push_back(c.decoder_inputs());
   s.sizes.insert(s.sizes.end(), c.hidden.rbegin(), c.hidden.rend());
   s.sizes.push_back(c.decoder_outputs());
   return s;
@@ -62,14 +63,18 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
   }
   encoder_ = std::make_unique<Mlp>(b, model.parameters(), model.encoder_shape(), batch);
   decoder_ = std::make_unique<Mlp>(b, model.parameters(), model.decoder_shape(), decoder_rows_);
-  encoder_input_ = memory_.alloc(groups, batch, model.encoder_inputs());
+  encoder_input_ = memory_.alloc(groups, batch, c.encoder_inputs());
   if (c.has_mixed_term()) mixed_target_ = memory_.alloc(batch, c.decoder_outputs());
+  if (c.residual) {
+    zeros_ = memory_.alloc(1, c.decoder_outputs());  // the own rows' target change: none
+    if (c.has_mixed_term()) residual_target_ = memory_.alloc(batch, c.decoder_outputs());
+  }
   stats_ = encoder_->output();
   d_stats_ = memory_.alloc(groups, batch, 2 * c.latent);
   eps_ = memory_.alloc(groups * batch, c.latent);
   kl_rows_ = memory_.alloc(groups * batch, 1);
-  decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
-  d_decoder_input_ = memory_.alloc(decoder_rows_, model.decoder_inputs());
+  decoder_input_ = memory_.alloc(decoder_rows_, c.decoder_inputs());
+  d_decoder_input_ = memory_.alloc(decoder_rows_, c.decoder_inputs());
   d_output_ = memory_.alloc(decoder_rows_, c.decoder_outputs());
   sq_rows_ = memory_.alloc(decoder_rows_, 1);
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
@@ -97,6 +102,14 @@ void TrainingStep::record(int set) {
     b.onehot(in.decoder_labels, decoder_input_.col_range(L, c.labels));
   }
   if (mixed) b.gather_windows(table_, in.mixed_targets, c.window, mixed_target_);
+  if (c.residual) {  // each decoder row is given the frames it changes: its own, or (mixed) the content's
+    const nn::Tensor given = decoder_input_.col_range(L + c.labels, width);
+    b.gather_windows(table_, in.frames, c.window, given.row_range(0, groups * B));
+    if (mixed) {
+      b.gather_windows(table_, in.frames.row_range(0, B), c.window, given.row_range(groups * B, B));
+      b.subtract(mixed_target_, encoder_frames.row_range(0, B), residual_target_);
+    }
+  }
   encoder_->record_forward(encoder_input_);
   b.reparameterize(stats_.flatten_groups(), in.control, 0, eps_, latents.row_range(0, groups * B), kl_rows_);
   if (mixed)
@@ -106,11 +119,12 @@ void TrainingStep::record(int set) {
   // Each block's MSE is a mean over B x window x features.
   const float mean_scale = 1.0f / float(B * width);
   const uint32_t own = groups * B;  // rows that reconstruct their own encoder input
-  b.mse(decoder_->output().row_range(0, own), encoder_frames, nullptr, mean_scale, true, d_output_.row_range(0, own),
-        sq_rows_.row_range(0, own));
+  const bool tanh = !c.residual;
+  b.mse(decoder_->output().row_range(0, own), c.residual ? zeros_ : encoder_frames, nullptr, mean_scale, tanh,
+        d_output_.row_range(0, own), sq_rows_.row_range(0, own));
   if (mixed)
-    b.mse(decoder_->output().row_range(own, B), mixed_target_, &in.mixed_weights, mean_scale, true,
-          d_output_.row_range(own, B), sq_rows_.row_range(own, B));
+    b.mse(decoder_->output().row_range(own, B), c.residual ? residual_target_ : mixed_target_, &in.mixed_weights,
+          mean_scale, tanh, d_output_.row_range(own, B), sq_rows_.row_range(own, B));
   const uint32_t blocks = decoder_rows_ / B;
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));

@@ -31,8 +31,6 @@ class Model {
   const MlpShape& encoder_shape() const { return encoder_; }
   const MlpShape& decoder_shape() const { return decoder_; }
   uint32_t encoder_groups() const { return encoder_.groups; }
-  uint32_t encoder_inputs() const { return config_.encoder_inputs(); }
-  uint32_t decoder_inputs() const { return config_.latent + config_.labels; }
 
  private:
   nn::Backend& backend_;
@@ -72,7 +70,7 @@ class TrainingStep {
   std::array<nn::PlanId, 2> plans_{};
   std::unique_ptr<Mlp> encoder_, decoder_;
   nn::Allocations memory_;  // after the Mlps: its plans go before their activations
-  nn::Tensor encoder_input_, mixed_target_, stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_,
+  nn::Tensor encoder_input_, mixed_target_, residual_target_, zeros_, stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_,
       d_output_, sq_rows_, losses_;
 };
 

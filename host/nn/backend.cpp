@@ -375,6 +375,19 @@ void Backend::mse(const Tensor& y, const Tensor& target, const Tensor* row_weigh
   record_mse(y, target, row_weights, grad_scale, through_tanh, dy, sq_rows);
 }
 
+void Backend::subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
+  const char* op = "subtract";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"a", &a}, {"b", &b}, {"out", &out}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix");
+  }
+  same_shape(op, "a", a, "b", b);
+  same_shape(op, "out", out, "a", a);
+  begin_op(std::string(op) + " " + out.shape());
+  record_subtract(a, b, out);
+}
+
 void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
   const char* op = "segment_sums";
   EMOVAE_NEEDS_PLAN(op);

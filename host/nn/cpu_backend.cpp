@@ -309,6 +309,14 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor*
   });
 }
 
+void CpuBackend::record_subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
+  recording_.push_back([=, this] {
+    for (uint32_t r = 0; r < a.rows; ++r)
+      for (uint32_t c = 0; c < a.cols; ++c)
+        data(out)[uint64_t(r) * out.ld + c] = data(a)[uint64_t(r) * a.ld + c] - data(b)[uint64_t(r) * b.ld + c];
+  });
+}
+
 void CpuBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
   recording_.push_back([=, this] {
     const float* pv = data(values);

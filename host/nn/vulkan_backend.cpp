@@ -308,6 +308,12 @@ void VulkanBackend::record_mse(const Tensor& y, const Tensor& target, const Tens
            ceil_div(y.rows, 4));  // 4 rows per workgroup
 }
 
+void VulkanBackend::record_subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
+  Dispatcher d(*this, {"subtract", std::vector<Binding>(3, Binding::Storage), 8 * 4, {kElementwiseGroup}, kElementwiseGroup});
+  const uint32_t a_off = d.storage(a, false), b_off = d.storage(b, false), o_off = d.storage(out, true);
+  d.record({a_off, a.ld, b_off, b.ld, o_off, out.ld, a.rows, a.cols}, ceil_div(a.cols, kElementwiseGroup), a.rows);
+}
+
 void VulkanBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {
   Dispatcher d(*this, {"segment_sums", std::vector<Binding>(2, Binding::Storage), 6 * 4, {}, kReduceGroup});
   const uint32_t v_off = d.storage(values, false), o_off = d.storage(out, true);

@@ -76,38 +76,39 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
   model::Generator generator(model);
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
   std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
-  std::vector<float> content_features, style_features;
-  std::vector<uint32_t> content_labels, style_labels, content_clips, style_clips;
+  model::Clips content_clips, style_clips;
+  std::vector<uint32_t> content_labels, style_labels;
   for (size_t j = 0; j < jobs.size(); ++j) {
     if (!content_at.count(content_clip[j])) {
       content_at[content_clip[j]] = uint32_t(content_labels.size());
       const auto& f = clips.features[content_clip[j]];
-      content_features.insert(content_features.end(), f.begin(), f.end());
+      content_clips.features.insert(content_clips.features.end(), f.begin(), f.end());
       content_labels.resize(content_labels.size() + clips.motions[content_clip[j]].frame_count, 0);
-      content_clips.push_back(uint32_t(clips.motions[content_clip[j]].frame_count));
+      content_clips.frames.push_back(uint32_t(clips.motions[content_clip[j]].frame_count));
     }
     auto key = std::make_pair(style_clip[j], jobs[j].emotion);
     if (!style_at.count(key)) {
       style_at[key] = uint32_t(style_labels.size());
       const auto& f = clips.features[style_clip[j]];
-      style_features.insert(style_features.end(), f.begin(), f.end());
+      style_clips.features.insert(style_clips.features.end(), f.begin(), f.end());
       style_labels.resize(style_labels.size() + clips.motions[style_clip[j]].frame_count, jobs[j].emotion);
-      style_clips.push_back(uint32_t(clips.motions[style_clip[j]].frame_count));
+      style_clips.frames.push_back(uint32_t(clips.motions[style_clip[j]].frame_count));
     }
   }
-  auto content_latents = generator.encode(content_features, content_clips, 0, content_labels, settings.sample, settings.seed);
-  auto style_latents = generator.encode(style_features, style_clips, 1, style_labels, settings.sample, settings.seed + 1);
+  auto content_latents = generator.encode(content_clips, 0, content_labels, settings.sample, settings.seed);
+  auto style_latents = generator.encode(style_clips, 1, style_labels, settings.sample, settings.seed + 1);
 
   std::vector<model::LatentPair> pairs;
-  std::vector<uint32_t> decoder_labels;
+  std::vector<uint32_t> decoder_labels, content_rows;  // per output frame: its label, its content frame
   for (size_t j = 0; j < jobs.size(); ++j) {
     const uint32_t content_frames = uint32_t(clips.motions[content_clip[j]].frame_count);
     pairs.push_back({content_at[content_clip[j]], content_frames, style_at[{style_clip[j], jobs[j].emotion}],
                      uint32_t(clips.motions[style_clip[j]].frame_count), jobs[j].alpha});
     decoder_labels.resize(decoder_labels.size() + content_frames, jobs[j].emotion);
+    for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[content_clip[j]] + f);
   }
   auto mixed = generator.mix(content_latents, style_latents, pairs);
-  auto decoded = generator.decode(mixed, decoder_labels);
+  auto decoded = generator.decode(mixed, decoder_labels, &content_clips, &content_rows);
 
   std::vector<motion::Motion> out;
   size_t row = 0;
