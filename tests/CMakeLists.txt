@@ -25,7 +25,7 @@ emovae_test(motion_test emovae_motion)
 
 # The parser fuzz test links its own sanitizer-instrumented copy of the motion sources.
 set(EMOVAE_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
-list(TRANSFORM EMOVAE_MOTION_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/host/ OUTPUT_VARIABLE fuzz_sources)
+list(TRANSFORM EMOVAE_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/host/ OUTPUT_VARIABLE fuzz_sources)
 add_executable(motion_fuzz_test motion_fuzz_test.cpp ${fuzz_sources})
 target_include_directories(motion_fuzz_test PRIVATE ${PROJECT_SOURCE_DIR} ${GLM_DIR})
 target_compile_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE} -O1)

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "host/cli/commands.h"
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 #include "host/run/checkpoint.h"
 #include "host/run/batch_plan.h"
 #include "host/run/workloads.h"
@@ -33,7 +33,7 @@ void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>&
   for (size_t i = 0; i < jobs.size(); ++i)
     csv << jobs[i].content.string() << "," << jobs[i].style.string() << "," << model::emotion_names()[jobs[i].emotion] << ","
         << jobs[i].alpha << "," << motions[i].frame_count << "," << jobs[i].out.filename().string() << "\n";
-  run::write_file_atomically(out_dir / "index.csv", csv.str());
+  io::write_file_atomically(out_dir / "index.csv", csv.str());
 }
 
 // The model of a checkpoint, refusing one that is not a style-transfer model.

@@ -8,7 +8,7 @@
 #include "host/model/generator.h"
 #include "host/motion/features.h"
 #include "host/render/canvas.h"
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 #include "host/run/workloads.h"
 
 namespace emovae::eval {
@@ -107,8 +107,8 @@ void write_outputs(const EvaluationReport& r, const fs::path& dir) {
   for (size_t c = 0; c < r.contents.size(); ++c) fid.row(r.contents[c], r.fid[c], "%.4f", four_digits);
   fid.row("average", r.fid_average, "%.4f", four_digits);
   fid.row("paper (average)", kPaperFidAverages, "%.4f", four_digits);
-  run::write_file_atomically(dir / "fid.csv", fid.csv.str());
-  run::write_file_atomically(dir / "fid.md", fid.md.str());
+  io::write_file_atomically(dir / "fid.csv", fid.csv.str());
+  io::write_file_atomically(dir / "fid.md", fid.md.str());
   write_heat_map(r, dir / "fid.png");
 
   EmotionTable shares("measure", "generated clips");
@@ -123,9 +123,9 @@ void write_outputs(const EvaluationReport& r, const fs::path& dir) {
       << r.emotion_classifier.clips << " clips; content (" << r.content_classifier.folds
       << " folds, leave one style out) " << percent(r.content_classifier.clip_accuracy) << " of "
       << r.content_classifier.clips << " clips. Chance: 20% for emotion.\n";
-  run::write_file_atomically(dir / "recognition.csv", shares.csv.str());
-  run::write_file_atomically(dir / "recognition.md", rmd.str());
-  run::write_file_atomically(dir / "report.md",
+  io::write_file_atomically(dir / "recognition.csv", shares.csv.str());
+  io::write_file_atomically(dir / "recognition.md", rmd.str());
+  io::write_file_atomically(dir / "report.md",
                              "# FID (paper's Table 3)\n\n" + fid.md.str() + "\n# Recognition\n\n" + rmd.str());
 }
 

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 
 namespace emovae::motion {
 
@@ -341,7 +341,7 @@ std::string format_bvh(const Motion& motion) {
 }
 
 void write_bvh(const Motion& motion, const std::filesystem::path& path) {
-  run::write_file_atomically(path, format_bvh(motion));
+  io::write_file_atomically(path, format_bvh(motion));
 }
 
 }  // namespace emovae::motion

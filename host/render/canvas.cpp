@@ -4,7 +4,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 #include "stb_easy_font.h"
 #include "stb_image_write.h"
 
@@ -70,7 +70,7 @@ void Canvas::save_png(const std::filesystem::path& path) const {
   };
   if (!stbi_write_png_to_func(append, &bytes, width_, height_, 3, pixels_.data(), width_ * 3))
     throw std::runtime_error(path.string() + ": PNG encoding failed");
-  run::write_file_atomically(path, bytes);
+  io::write_file_atomically(path, bytes);
 }
 
 Rgb palette(size_t index) {

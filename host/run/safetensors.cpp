@@ -5,7 +5,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 
 static_assert(std::endian::native == std::endian::little, "safetensors data is little-endian");
 
@@ -34,7 +34,7 @@ void write_safetensors(const std::filesystem::path& path, const SafetensorsFile&
   out.reserve(out.size() + offset);
   for (const auto& [name, t] : file.tensors)
     out.append(reinterpret_cast<const char*>(t.values.data()), t.values.size() * sizeof(float));
-  write_file_atomically(path, out);
+  io::write_file_atomically(path, out);
 }
 
 SafetensorsFile read_safetensors(const std::filesystem::path& path) {

@@ -5,7 +5,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "host/run/atomic_file.h"
+#include "host/io/atomic_file.h"
 
 namespace emovae::run {
 namespace {
@@ -224,7 +224,7 @@ void Trainer::save() { save_checkpoint(options_.out, model_, state_); }
 void Trainer::log_epoch(const EpochRecord& record) {
   if (!options_.log) return;
   log_csv_ += csv_row(record);  // each row formatted once; the file is rewritten whole, atomically
-  write_file_atomically(*options_.log, log_csv_);
+  io::write_file_atomically(*options_.log, log_csv_);
 }
 
 }  // namespace emovae::run
