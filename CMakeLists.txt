@@ -30,7 +30,9 @@ find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 find_path(VULKAN_HEADERS_DIR vulkan/vulkan.h REQUIRED)
 find_path(GLM_DIR glm/glm.hpp REQUIRED)
-find_path(STB_DIR stb_image_write.h PATHS /usr/include/stb REQUIRED)
+find_path(STB_DIR stb_image.h PATHS /usr/include/stb REQUIRED)  # the tests read PNG files back
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo cairo-svg)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 include(cmake/EmbedShaders.cmake)

@@ -18,14 +18,14 @@ target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. $
 target_link_libraries(emovae_motion PUBLIC emovae_io nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/vae.cpp
-            model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp)
+            model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
-add_library(emovae_render STATIC render/canvas.cpp render/contact_sheet.cpp render/plot.cpp)
-target_include_directories(emovae_render SYSTEM PUBLIC ${STB_DIR})
-target_link_libraries(emovae_render PUBLIC emovae_motion stb)
+add_library(emovae_render STATIC render/figure.cpp render/contact_sheet.cpp render/plot.cpp)
+target_link_libraries(emovae_render PUBLIC emovae_motion PkgConfig::Cairo)
 
-add_library(emovae_eval STATIC eval/fid.cpp eval/classifier.cpp eval/evaluation.cpp)
+add_library(emovae_eval STATIC eval/fid.cpp eval/classifier.cpp eval/recognizers.cpp eval/scores.cpp eval/real_clips.cpp
+            eval/evaluation.cpp eval/protocol.cpp eval/sweep.cpp)
 target_link_libraries(emovae_eval PUBLIC emovae_model emovae_render)
 
 add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp cli/study_command.cpp)

@@ -11,108 +11,21 @@
 #include <thread>
 
 #include "host/cli/commands.h"
-#include "host/model/vae.h"
-#include "host/nn/allocations.h"
+#include "host/run/step_timing.h"
 
 namespace emovae::cli {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v[v.size() / 2];
-}
-
-// An op label's share of the step: how often it runs per step and its mean time per step.
-struct OpShare {
-  std::string label;
-  int per_step = 0;
-  double ms = 0;
-};
-
-struct StepTiming {
-  double wall_ms, device_ms;
-  size_t dispatches, copies, barriers;
-  uint64_t upload_bytes;     // host to device, per step
-  std::vector<OpShare> ops;  // when profiling
-};
-
-// Adds one replay's op times, merged by label, to `shares` (in order of first appearance).
-void add_profile(const std::vector<nn::OpTime>& replay, int replays, std::vector<OpShare>& shares) {
-  std::map<std::string, size_t> index;
-  for (size_t i = 0; i < shares.size(); ++i) index[shares[i].label] = i;
-  std::map<std::string, int> seen;
-  for (const nn::OpTime& op : replay) {
-    auto [it, fresh] = index.try_emplace(op.label, shares.size());
-    if (fresh) shares.push_back({op.label});
-    OpShare& share = shares[it->second];
-    share.ms += op.ms / replays;
-    share.per_step = std::max(share.per_step, ++seen[op.label]);
-  }
-}
-
-// A training step at batch `batch` on random frames, timed as the trainer runs it: one step
-// queued behind the one running (the median over rounds of 8 steps). With profiling on, also
-// each op's device time in the last replays.
-StepTiming time_step(nn::Backend& backend, uint32_t batch, int repeats) {
-  const model::ModelConfig config;
-  model::Model model(backend, config);
-  model.parameters().initialize(1);
-  nn::Allocations memory(backend);
-  const uint32_t frames = 4096;
-  std::mt19937 rng(1);
-  std::uniform_real_distribution<float> u(-1, 1);
-  std::vector<float> values(size_t(frames) * config.features);
-  for (auto& v : values) v = u(rng);
-  const nn::Tensor table = memory.alloc(frames, config.features);
-  backend.write(table, values);
-  const nn::Tensor ring = memory.alloc(32, uint32_t(model::loss_names(config).size()), nn::HostAccess::Result);
-  model::TrainingStep step(model, batch, table, ring);
-  std::uniform_int_distribution<uint32_t> row(0, frames - 1);
-  auto references = [&](uint32_t count) {
-    std::vector<uint32_t> refs;
-    for (uint32_t r = 0; r < count; ++r) refs.insert(refs.end(), {row(rng), 0, frames - 1});
-    return refs;
-  };
-  for (int set = 0; set < 2; ++set) {
-    auto& in = step.inputs(set);
-    backend.write_indices(in.frames, references(in.frames.rows));
-    backend.write(in.encoder_labels, std::vector<float>(in.encoder_labels.elements(), 1.0f));
-    backend.write(in.decoder_labels, std::vector<float>(in.decoder_labels.elements(), 1.0f));
-    backend.write_indices(in.mixed_targets, references(batch));
-    backend.write(in.mixed_weights, std::vector<float>(batch, 1.0f));
-    backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
-  }
-  for (int i = 0; i < 4; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
-  std::vector<double> per_step, device;
-  std::vector<OpShare> ops;
-  const int in_round = 8;
-  for (int i = 0; i < repeats; ++i) {
-    auto start = Clock::now();
-    for (int k = 0; k < in_round; ++k) {
-      backend.wait(step.plan(k % 2));
-      backend.write_control(step.inputs(k % 2).control, {1, uint64_t(k), 1e-4f, 0.1f, 0.001f, uint32_t(k)});
-      backend.submit(step.plan(k % 2));
-    }
-    backend.wait(step.plan(0));
-    backend.wait(step.plan(1));
-    per_step.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count() / in_round);
-    device.push_back(backend.stats(step.plan(1)).device_ms);
-    add_profile(backend.profile(step.plan(1)), repeats, ops);
-  }
-  auto stats = backend.stats(step.plan(0));
-  return {median(per_step), median(device), stats.dispatches, stats.copies, stats.barriers, stats.upload_bytes, std::move(ops)};
-}
-
-void print_profile(const std::string& kind, uint32_t batch, std::vector<OpShare> ops) {
+void print_profile(const std::string& kind, uint32_t batch, std::vector<run::OpShare> ops) {
   double total = 0;
-  for (const OpShare& op : ops) total += op.ms;
-  std::sort(ops.begin(), ops.end(), [](const OpShare& a, const OpShare& b) { return a.ms > b.ms; });
+  for (const run::OpShare& op : ops) total += op.ms;
+  std::sort(ops.begin(), ops.end(), [](const run::OpShare& a, const run::OpShare& b) { return a.ms > b.ms; });
   std::printf("\nprofile: %s, batch %u, %.2f ms per step in ops\n\n| op (output shape) | per step | ms per step | share |\n"
               "|---|---|---|---|\n", kind.c_str(), batch, total);
   double reductions = 0;
-  for (const OpShare& op : ops) {
+  for (const run::OpShare& op : ops) {
     std::printf("| %s | %d | %.3f | %.1f%% |\n", op.label.c_str(), op.per_step, op.ms, 100 * op.ms / total);
     for (const char* name : {"adain ", "adain_backward ", "mse ", "segment_sums "})
       if (op.label.rfind(name, 0) == 0) reductions += op.ms;
@@ -122,6 +35,11 @@ void print_profile(const std::string& kind, uint32_t batch, std::vector<OpShare>
 }
 
 // Device time of one trivial dispatch inside a command buffer, from a plan of many.
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
 double dispatch_overhead_ms(nn::Backend& backend) {
   nn::Tensor v = backend.alloc(4, 1), o = backend.alloc(1, 1);
   backend.begin_plan();
@@ -176,7 +94,7 @@ void add_bench_command(CLI::App& app) {
   train->add_option("--load", *load, "also time each row with this many busy threads beside it")
       ->check(CLI::Range(0, 64));
   train->callback([options, repeats, kinds, profile, load] {
-    std::vector<std::pair<std::string, std::vector<OpShare>>> profiles;
+    std::vector<std::pair<std::string, std::vector<run::OpShare>>> profiles;
     const std::string loaded = *load ? " | pairs/s, " + std::to_string(*load) + " busy thread(s) beside | kept" : "";
     std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | copies | barriers | host to device "
                 "per step | dispatch cost%s |\n|---|---|---|---|---|---|---|---|---|---|%s\n",
@@ -189,7 +107,7 @@ void add_bench_command(CLI::App& app) {
       backend->set_profiling(*profile);
       const double per_dispatch = kind == "vulkan" ? dispatch_overhead_ms(*backend) : 0.0;
       for (uint32_t batch : {64u, 256u, 1024u}) {
-        StepTiming t = time_step(*backend, batch, *repeats);
+        run::StepTiming t = run::time_training_step(*backend, model::ModelConfig{}, batch, *repeats);
         std::string cost = "-";
         if (kind == "vulkan") {
           char buf[64];
@@ -200,7 +118,7 @@ void add_bench_command(CLI::App& app) {
         std::string under_load;
         if (*load) {
           BusyThreads busy(*load);
-          const double loaded_ms = time_step(*backend, batch, *repeats).wall_ms;
+          const double loaded_ms = run::time_training_step(*backend, model::ModelConfig{}, batch, *repeats).wall_ms;
           char buf[64];
           std::snprintf(buf, sizeof buf, " | %.0f | %.0f%%", batch / loaded_ms * 1e3, 100.0 * t.wall_ms / loaded_ms);
           under_load = buf;

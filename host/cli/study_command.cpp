@@ -1,13 +1,15 @@
-// emovae evaluate: the FID table and recognition shares of a trained model.
-// emovae study: the whole pipeline of the paper in one command.
+// emovae evaluate: the table workload's figures for trained models (one per seed).
+// emovae study: train, generate, evaluate and draw, in one go, over seeds.
+// emovae sweep: variants x seeds on the held-out protocol, and the frontier picture.
 #include <chrono>
-#include <csignal>
 #include <cstdio>
 
 #include "host/cli/commands.h"
 #include "host/eval/evaluation.h"
+#include "host/eval/sweep.h"
 #include "host/motion/dataset.h"
 #include "host/render/contact_sheet.h"
+#include "host/render/figure.h"
 #include "host/render/plot.h"
 #include "host/run/checkpoint.h"
 #include "host/run/trainer.h"
@@ -18,57 +20,43 @@ namespace fs = std::filesystem;
 
 namespace {
 
-void print_report(const eval::EvaluationReport& r, const fs::path& dir) {
-  const auto& paper = eval::kPaperFidAverages;
-  std::printf("FID (average over the 14 contents): angry %.3f, happy %.3f, sad %.3f, tired %.3f "
-              "(paper: %.3f, %.3f, %.3f, %.3f)\n",
-              r.fid_average[0], r.fid_average[1], r.fid_average[2], r.fid_average[3], paper[0], paper[1], paper[2],
-              paper[3]);
-  std::printf("emotion classifier, held out by content: %.1f%% of %zu real clips; content classifier, held out by "
-              "style: %.1f%% of %zu\n",
-              100 * r.emotion_classifier.clip_accuracy, r.emotion_classifier.clips, 100 * r.content_classifier.clip_accuracy,
-              r.content_classifier.clips);
-  std::printf("generated clips recognised as the target emotion: angry %.1f%%, happy %.1f%%, sad %.1f%%, tired %.1f%%\n",
-              100 * r.emotion_recognised[0], 100 * r.emotion_recognised[1], 100 * r.emotion_recognised[2],
-              100 * r.emotion_recognised[3]);
-  std::printf("generated clips recognised as their content: angry %.1f%%, happy %.1f%%, sad %.1f%%, tired %.1f%%\n",
-              100 * r.content_recognised[0], 100 * r.content_recognised[1], 100 * r.content_recognised[2],
-              100 * r.content_recognised[3]);
-  std::printf("tables and heat map in %s (report.md, fid.csv/md/png, recognition.csv/md)\n", dir.c_str());
+// The model `emovae study` trains unless told otherwise: chosen by `emovae sweep` on the
+// held-out protocol (docs/method.md, README).
+constexpr const char* kDefaultVariant = "paper";
+
+void print_summary(const std::string& report) {
+  // The results table of report.md: its first lines after the title.
+  std::printf("%s", report.substr(0, report.find("\n# Recognition")).c_str());
 }
 
-// Trains (or resumes, or keeps) the checkpoint at `out` to `epochs` epochs.
-void train_to(nn::Backend& backend, const run::TrainingData& data, model::ModelConfig config, uint32_t epochs,
-              const fs::path& out, const fs::path& log, uint64_t seed) {
-  run::TrainOptions options;
-  options.epochs = epochs;
-  options.seed = seed;
-  options.out = out;
-  options.log = log;
-  options.checkpoint_every = std::max(1u, epochs / 10);
-  if (fs::exists(out)) options.resume = out;
-  model::Model model(backend, config);
-  run::Trainer trainer(model, data, options);
-  if (trainer.state().epoch >= epochs) {
-    std::fprintf(stderr, "%s already has %u epochs: kept\n", out.c_str(), trainer.state().epoch);
-    return;
+// Evaluates each model on the table workload and writes the reports; the references once.
+std::string evaluate_models(nn::Backend& backend, const motion::DatasetIndex& index,
+                            const std::vector<fs::path>& models, const fs::path& evaluator_path, float alpha,
+                            const fs::path& dir, const fs::path& clip_dir, const std::string& format) {
+  auto evaluator = run::load_model(backend, evaluator_path).model;
+  if (evaluator->config().kind != model::ModelKind::Evaluator)
+    throw std::runtime_error(evaluator_path.string() + ": is a " + model::to_string(evaluator->config().kind) +
+                             " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
+  std::fprintf(stderr, "reading and describing the real clips\n");
+  const eval::RealClips real(index);
+  const eval::Recognizers recognizers = real.recognizers([](size_t) { return true; });
+  std::vector<eval::EvaluationReport> reports;
+  for (const fs::path& path : models) {
+    std::fprintf(stderr, "generating and scoring the table workload of %s\n", path.c_str());
+    auto [model, state] = run::load_model(backend, path);
+    if (model->config().kind != model::ModelKind::StyleVae)
+      throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
+                               " checkpoint; --model takes the style-transfer model");
+    reports.push_back(eval::evaluate(*model, state.skeleton, *evaluator, real, recognizers,
+                                     {alpha, reports.empty() ? clip_dir : fs::path()}));
   }
-  auto start = std::chrono::steady_clock::now();
-  trainer.on_epoch = [&](const run::EpochRecord& r) {
-    if (r.epoch % std::max(1u, epochs / 20) == 0 || r.epoch == epochs)
-      std::fprintf(stderr, "  %s epoch %u/%u  loss %.5f  recon %.5f  %.0f pairs/s\n", model::to_string(config.kind).c_str(),
-                   r.epoch, epochs, r.total, r.terms[0], r.pairs_per_second);
-  };
-  std::signal(SIGINT, [](int) { run::Trainer::request_stop(); });
-  trainer.run();
-  std::signal(SIGINT, SIG_DFL);
-  if (trainer.interrupted()) throw std::runtime_error("interrupted: " + out.string() + " saved; run the study again to resume");
-  std::fprintf(stderr, "  trained %s in %.0f s\n", out.c_str(),
-               std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
-  render::plot_loss_csv(log, fs::path(log).replace_extension(".png"));
+  std::fprintf(stderr, "references: real emotional takes, and the recognizers' held-out accuracy\n");
+  const eval::Figures real_takes = eval::summarize(eval::real_take_scores(real, *evaluator));
+  return eval::write_reports(dir, reports, real_takes, real.cross_validate(), format);
 }
 
-void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index, const fs::path& dir) {
+void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index, const fs::path& dir,
+                 const std::string& format) {
   auto kick = index.select({"normal"}, {"kick"});
   if (kick.empty()) return;
   motion::Motion content = motion::read_bvh(kick[0].bvh);
@@ -80,80 +68,132 @@ void kick_sheets(model::Model& model, const std::string& skeleton, const motion:
     auto generated = run::generate(model, {job}, {false, 1, skeleton});
     render::render_contact_sheet({{kick[0].name() + " (content)", &content},
                                   {"kick + " + styles[0].name() + " (generated)", &generated[0]}},
-                                 {8, 0.5, 0.0, 150}, dir / ("kick_" + std::string(emotion) + ".png"));
+                                 {8, 0.5, 0.0, 150}, dir / ("kick_" + std::string(emotion) + "." + format));
   }
 }
 
 }  // namespace
 
 void add_study_commands(CLI::App& app) {
-  auto* evaluate = app.add_subcommand("evaluate", "The paper's FID table, and emotion/content recognition of generated clips");
+  auto* evaluate = app.add_subcommand("evaluate", "The paper's FID table, emotion and content recognition of generated "
+                                                  "clips, and the references; over several models (seeds)");
   struct EvaluateArgs {
-    std::string model, evaluator, out_dir = "evaluation";
+    std::vector<std::string> models;
+    std::string evaluator, out_dir = "evaluation", format = "png";
     std::optional<std::string> data;
     float alpha = 0.3f;
     bool clips = false;
     nn::BackendOptions backend;
   };
   auto e = std::make_shared<EvaluateArgs>();
-  evaluate->add_option("--model", e->model, "style-transfer checkpoint")->required();
+  evaluate->add_option("--model", e->models, "style-transfer checkpoint (repeat for seeds: figures get their range)")->required();
   evaluate->add_option("--evaluator", e->evaluator, "evaluator checkpoint (emovae train-evaluator)")->required();
   evaluate->add_option("--data", e->data, "data set folder (default: EMOVAE_DATA)");
   evaluate->add_option("--out-dir", e->out_dir, "where the tables go")->capture_default_str();
   evaluate->add_option("--alpha", e->alpha, "AdaIN blend")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
-  evaluate->add_flag("--write-clips", e->clips, "also write the generated BVH files (out-dir/clips)");
+  evaluate->add_option("--format", e->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
+  evaluate->add_flag("--write-clips", e->clips, "also write the first model's generated BVH files (out-dir/clips)");
   add_backend_options(*evaluate, e->backend);
   evaluate->callback([e] {
     auto backend = nn::make_backend(e->backend);
     auto index = motion::scan_dataset(motion::data_root(e->data));
-    auto [model, state] = run::load_model(*backend, e->model);
-    if (model->config().kind != model::ModelKind::StyleVae)
-      throw std::runtime_error(e->model + ": is an " + model::to_string(model->config().kind) + " checkpoint; --model takes the style-transfer model");
-    auto evaluator = run::load_model(*backend, e->evaluator).model;
-    auto report = eval::evaluate(*model, state.skeleton, *evaluator, index, {e->alpha, e->out_dir, e->clips});
-    print_report(report, e->out_dir);
+    std::vector<fs::path> models(e->models.begin(), e->models.end());
+    print_summary(evaluate_models(*backend, index, models, e->evaluator, e->alpha, e->out_dir,
+                                  e->clips ? fs::path(e->out_dir) / "clips" : fs::path(), e->format));
+    std::printf("\ntables and pictures in %s (report.md, results, recognition, fid)\n", e->out_dir.c_str());
   });
 
-  auto* study = app.add_subcommand("study", "The whole study: train the model and the evaluator, generate the table "
-                                            "workload, evaluate, draw the kick sheets");
+  auto* study = app.add_subcommand("study", "The whole study: train the model (over seeds) and the evaluator, generate "
+                                            "the table workload, evaluate, draw the kick sheets");
   struct StudyArgs {
     std::optional<std::string> data;
-    uint32_t epochs = 400, evaluator_epochs = 0;
-    std::string out_dir = "study";
-    uint64_t seed = 1;
+    uint32_t epochs = 400, evaluator_epochs = 0, seeds = 1;
+    std::string out_dir = "study", variant = kDefaultVariant, format = "png";
     nn::BackendOptions backend{"auto"};
   };
   auto s = std::make_shared<StudyArgs>();
   study->add_option("--data", s->data, "data set folder (default: EMOVAE_DATA)");
   study->add_option("--epochs", s->epochs, "epochs of the style-transfer model (the paper: 7000)")->capture_default_str();
   study->add_option("--evaluator-epochs", s->evaluator_epochs, "epochs of the evaluator (default: half of --epochs)");
+  study->add_option("--seeds", s->seeds, "models trained from seeds 1..N: figures are their mean and range")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 100u));
+  study->add_option("--variant", s->variant, "the model and objective (emovae sweep's names, e.g. paper: the paper's)")
+      ->capture_default_str();
   study->add_option("--out-dir", s->out_dir, "output folder; an existing one is resumed")->capture_default_str();
-  study->add_option("--seed", s->seed, "seed")->capture_default_str();
+  study->add_option("--format", s->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
   add_backend_options(*study, s->backend);
   study->callback([s] {
     auto start = std::chrono::steady_clock::now();
     const fs::path dir = s->out_dir;
     fs::create_directories(dir);
+    const eval::Variant variant = eval::parse_variants({s->variant}).front();
     auto backend = nn::make_backend(s->backend);
     auto index = motion::scan_dataset(motion::data_root(s->data));
-    std::fprintf(stderr, "study on %s: %zu motions, output in %s\n", backend->describe().c_str(), index.motions.size(),
-                 dir.c_str());
+    std::fprintf(stderr, "study of '%s' on %s: %zu motions, %u seed(s), output in %s\n", variant.name.c_str(),
+                 backend->describe().c_str(), index.motions.size(), s->seeds, dir.c_str());
     auto data = run::load_training_data(index);
+    auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
     const uint32_t evaluator_epochs = s->evaluator_epochs ? s->evaluator_epochs : std::max(1u, s->epochs / 2);
-    std::fprintf(stderr, "1/4 style-transfer VAE, %u epochs\n", s->epochs);
-    train_to(*backend, data, model::ModelConfig{}, s->epochs, dir / "model.safetensors", dir / "model_loss.csv", s->seed);
+    std::vector<fs::path> models;
+    for (uint32_t seed = 1; seed <= s->seeds; ++seed) {
+      const std::string stem = s->seeds == 1 ? "model" : "model_seed" + std::to_string(seed);
+      models.push_back(dir / (stem + ".safetensors"));
+      std::fprintf(stderr, "1/4 style-transfer VAE '%s', seed %u, %u epochs\n", variant.name.c_str(), seed, s->epochs);
+      if (run::train_or_resume(*backend, data, variant.config, s->epochs, 256, seed, models.back(),
+                               dir / (stem + "_loss.csv"), say))
+        render::plot_loss_csv(dir / (stem + "_loss.csv"), dir / (stem + "_loss." + s->format));
+    }
     std::fprintf(stderr, "2/4 evaluator VAE, %u epochs\n", evaluator_epochs);
-    train_to(*backend, data, model::ModelConfig::evaluator(), evaluator_epochs, dir / "evaluator.safetensors",
-             dir / "evaluator_loss.csv", s->seed + 1);
+    if (run::train_or_resume(*backend, data, model::ModelConfig::evaluator(), evaluator_epochs, 256, 1001,
+                             dir / "evaluator.safetensors", dir / "evaluator_loss.csv", say))
+      render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
-    auto [model, state] = run::load_model(*backend, dir / "model.safetensors");
-    auto evaluator = run::load_model(*backend, dir / "evaluator.safetensors").model;
-    auto report = eval::evaluate(*model, state.skeleton, *evaluator, index, {0.3f, dir, false});
+    const std::string report =
+        evaluate_models(*backend, index, models, dir / "evaluator.safetensors", 0.3f, dir, {}, s->format);
     std::fprintf(stderr, "4/4 kick sheets\n");
-    kick_sheets(*model, state.skeleton, index, dir);
-    print_report(report, dir);
-    std::printf("kick sheets: %s, %s; study took %.0f s\n", (dir / "kick_happy.png").c_str(), (dir / "kick_sad.png").c_str(),
+    auto [model, state] = run::load_model(*backend, models.front());
+    kick_sheets(*model, state.skeleton, index, dir, s->format);
+    print_summary(report);
+    std::printf("\nreport: %s; kick sheets: %s, %s; study took %.0f s\n", (dir / "report.md").c_str(),
+                (dir / ("kick_happy." + s->format)).c_str(), (dir / ("kick_sad." + s->format)).c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+  });
+
+  auto* sweep = app.add_subcommand("sweep", "Model variants x seeds on the held-out protocol and the table workload, and "
+                                            "the frontier of emotion against content; resumes when interrupted");
+  struct SweepArgs {
+    std::optional<std::string> data;
+    std::vector<std::string> variants;
+    eval::SweepOptions options;
+    std::string out_dir = "sweep";
+    bool no_table = false;
+    nn::BackendOptions backend{"auto"};
+  };
+  auto w = std::make_shared<SweepArgs>();
+  std::string names;
+  for (const auto& v : eval::builtin_variants()) names += (names.empty() ? "" : ", ") + v.name;
+  sweep->add_option("--variants", w->variants, "variants: " + names + ", or NAME:KEY=VALUE,... (see docs/method.md)")
+      ->required();
+  sweep->add_option("--data", w->data, "data set folder (default: EMOVAE_DATA)");
+  sweep->add_option("--seeds", w->options.seeds, "seeds per variant")->capture_default_str()->check(CLI::Range(1u, 100u));
+  sweep->add_option("--epochs", w->options.epochs, "epochs of each model")->capture_default_str();
+  sweep->add_option("--evaluator-epochs", w->options.evaluator_epochs, "epochs of the evaluator")->capture_default_str();
+  sweep->add_option("--folds", w->options.folds, "held-out folds of the contents with emotional takes")->capture_default_str();
+  sweep->add_flag("--no-table", w->no_table, "only the held-out protocol (no model trained on all data)");
+  sweep->add_option("--out-dir", w->out_dir, "output folder; an existing one is resumed")->capture_default_str();
+  sweep->add_option("--format", w->options.format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
+  add_backend_options(*sweep, w->backend);
+  sweep->callback([w] {
+    eval::SweepOptions o = w->options;
+    o.variants = eval::parse_variants(w->variants);
+    o.out_dir = w->out_dir;
+    o.table = !w->no_table;
+    auto backend = nn::make_backend(w->backend);
+    auto index = motion::scan_dataset(motion::data_root(w->data));
+    eval::run_sweep(*backend, index, o);
+    std::printf("frontier: %s; report: %s\n", (o.out_dir / ("frontier_angles." + o.format)).c_str(),
+                (o.out_dir / "report.md").c_str());
   });
 }
 

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <set>
 #include <stdexcept>
 
 namespace emovae::eval {
@@ -86,33 +85,6 @@ int ClipClassifier::predict(const Eigen::MatrixXd& clip) const {
   Eigen::Index best;
   probabilities(clip).maxCoeff(&best);
   return int(best);
-}
-
-CrossValidation cross_validate(const std::vector<Eigen::MatrixXd>& clips, const std::vector<int>& labels,
-                               const std::vector<int>& groups, int classes) {
-  CrossValidation result;
-  std::set<int> folds(groups.begin(), groups.end());
-  size_t right = 0;
-  for (int fold : folds) {
-    std::vector<Eigen::MatrixXd> train;
-    std::vector<int> train_labels;
-    for (size_t i = 0; i < clips.size(); ++i)
-      if (groups[i] != fold) {
-        train.push_back(clips[i]);
-        train_labels.push_back(labels[i]);
-      }
-    if (train.empty()) continue;
-    ClipClassifier classifier;
-    classifier.fit(train, train_labels, classes);
-    for (size_t i = 0; i < clips.size(); ++i)
-      if (groups[i] == fold) {
-        right += classifier.predict(clips[i]) == labels[i];
-        ++result.clips;
-      }
-    ++result.folds;
-  }
-  result.clip_accuracy = result.clips ? double(right) / double(result.clips) : 0.0;
-  return result;
 }
 
 }  // namespace emovae::eval

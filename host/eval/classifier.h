@@ -6,6 +6,7 @@
 // inputs, L2 penalty, trained with Adam in Eigen) classifies windows, and a clip's class is the
 // argmax of its windows' mean probabilities.
 #include <Eigen/Core>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,36 @@ struct CrossValidation {
 };
 
 // Held-out accuracy with whole groups held out together (fold k = every clip of group k), so a
-// motion is never split between training and testing.
+// motion is never split between training and testing. Any classifier with fit(clips, labels,
+// classes) and predict(clip).
+template <class Classifier = ClipClassifier>
 CrossValidation cross_validate(const std::vector<Eigen::MatrixXd>& clips, const std::vector<int>& labels,
-                               const std::vector<int>& groups, int classes);
+                               const std::vector<int>& groups, int classes) {
+  CrossValidation result;
+  std::vector<int> folds(groups);
+  std::sort(folds.begin(), folds.end());
+  folds.erase(std::unique(folds.begin(), folds.end()), folds.end());
+  size_t right = 0;
+  for (int fold : folds) {
+    std::vector<Eigen::MatrixXd> train;
+    std::vector<int> train_labels;
+    for (size_t i = 0; i < clips.size(); ++i)
+      if (groups[i] != fold) {
+        train.push_back(clips[i]);
+        train_labels.push_back(labels[i]);
+      }
+    if (train.empty()) continue;
+    Classifier classifier;
+    classifier.fit(train, train_labels, classes);
+    for (size_t i = 0; i < clips.size(); ++i)
+      if (groups[i] == fold) {
+        right += classifier.predict(clips[i]) == labels[i];
+        ++result.clips;
+      }
+    ++result.folds;
+  }
+  result.clip_accuracy = result.clips ? double(right) / double(result.clips) : 0.0;
+  return result;
+}
 
 }  // namespace emovae::eval

@@ -2,13 +2,14 @@
 
 #include <cstdio>
 #include <map>
+#include <set>
 #include <sstream>
 
 #include "host/eval/fid.h"
+#include "host/io/atomic_file.h"
 #include "host/model/generator.h"
 #include "host/motion/features.h"
-#include "host/render/canvas.h"
-#include "host/io/atomic_file.h"
+#include "host/render/figure.h"
 #include "host/run/workloads.h"
 
 namespace emovae::eval {
@@ -16,13 +17,11 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::vector<float> features_of(const motion::Motion& m) { return motion::motion_features(m, motion::feature_layout(m.skeleton)); }
-
-// Evaluator latents (means) of several clips in one pass, split back per clip.
+// Evaluator latents (means) of several clips in one pass, as one Gaussian per clip.
 std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vector<const motion::Motion*>& clips) {
   model::Clips all;
   for (const auto* m : clips) {
-    auto f = features_of(*m);
+    auto f = motion::motion_features(*m, motion::feature_layout(m->skeleton));
     all.features.insert(all.features.end(), f.begin(), f.end());
     all.frames.push_back(uint32_t(m->frame_count));
   }
@@ -38,184 +37,343 @@ std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vecto
   return out;
 }
 
+// What is measured of a clip whatever its target: the recognizers' verdicts, closeness, FID.
+struct Measured {
+  Verdict verdict;
+  double closeness, fid;
+};
+
+std::vector<Measured> measure(const std::vector<const motion::Motion*>& clips,
+                              const std::vector<const motion::Motion*>& contents, const Recognizers& recognizers,
+                              model::Model& evaluator, bool align) {
+  std::vector<const motion::Motion*> both = contents;
+  both.insert(both.end(), clips.begin(), clips.end());
+  const auto gaussians = latent_gaussians(evaluator, both);
+  std::vector<Measured> out;
+  for (size_t i = 0; i < clips.size(); ++i)
+    out.push_back({recognizers.judge(describe(*clips[i])),
+                   align ? aligned_closeness(*contents[i], *clips[i]) : closeness(*contents[i], *clips[i]),
+                   frechet_distance(gaussians[i], gaussians[contents.size() + i])});
+  return out;
+}
+
+ClipScore scored(const Measured& m, uint32_t target, int content_label) {
+  ClipScore s;
+  s.emotion = target;
+  for (int r = 0; r < kRecognizers; ++r) {
+    s.emotion_hit[r] = m.verdict.emotion[r] == int(target);
+    s.content_hit[r] = m.verdict.content[r] == content_label;
+  }
+  s.closeness = m.closeness;
+  s.fid = m.fid;
+  return s;
+}
+
+}  // namespace
+
+std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& clips,
+                                   const std::vector<const motion::Motion*>& contents,
+                                   const std::vector<uint32_t>& targets, const std::vector<int>& content_labels,
+                                   const Recognizers& recognizers, model::Model& evaluator, bool align) {
+  const auto measured = measure(clips, contents, recognizers, evaluator, align);
+  std::vector<ClipScore> out;
+  for (size_t i = 0; i < clips.size(); ++i) out.push_back(scored(measured[i], targets[i], content_labels[i]));
+  return out;
+}
+
+std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
+                                          const RealClips& real, const std::vector<run::GenerationJob>& jobs,
+                                          const Recognizers& recognizers) {
+  const auto generated = run::generate(generator, jobs, {false, 1, skeleton});
+  std::vector<const motion::Motion*> clips, contents;
+  std::vector<uint32_t> targets;
+  std::vector<int> labels;
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const size_t c = real.find(jobs[j].content);
+    clips.push_back(&generated[j]);
+    contents.push_back(&real.motion(c));
+    targets.push_back(jobs[j].emotion);
+    labels.push_back(real.content(c));
+  }
+  return score_clips(clips, contents, targets, labels, recognizers, evaluator);
+}
+
+std::vector<std::string> contents_with_emotional_takes(const motion::DatasetIndex& index) {
+  std::vector<std::string> out;
+  for (const auto& content : index.contents) {
+    bool all = !index.select({"normal"}, {content}).empty();
+    for (const auto& e : motion::paper_emotions()) all = all && !index.select({e}, {content}).empty();
+    if (all) out.push_back(content);
+  }
+  return out;
+}
+
+EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
+                          const RealClips& real, const Recognizers& recognizers, const EvaluationOptions& options) {
+  if (evaluator.config().kind != model::ModelKind::Evaluator)
+    throw std::runtime_error("the evaluator checkpoint is a " + model::to_string(evaluator.config().kind) +
+                             " model; FID needs the evaluator VAE (emovae train-evaluator)");
+  if (!options.clip_dir.empty()) fs::create_directories(options.clip_dir);
+  const auto table = run::table_workload(real.index(), options.clip_dir, options.alpha);
+  std::vector<run::GenerationJob> jobs;
+  for (const auto& t : table) jobs.push_back(t.job);
+  const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers);
+
+  EvaluationReport r;
+  r.generated = summarize(scores);
+  r.fid.contents = run::table_contents();
+  r.fid.cells.assign(r.fid.contents.size(), {0, 0, 0, 0});
+  std::vector<std::array<size_t, 4>> counts(r.fid.contents.size(), {0, 0, 0, 0});
+  for (size_t j = 0; j < table.size(); ++j) {
+    const size_t row = std::find(r.fid.contents.begin(), r.fid.contents.end(), table[j].content.content) - r.fid.contents.begin();
+    r.fid.cells[row][jobs[j].emotion - 1] += scores[j].fid;
+    counts[row][jobs[j].emotion - 1] += 1;
+  }
+  for (size_t c = 0; c < r.fid.contents.size(); ++c)
+    for (size_t e = 0; e < 4; ++e) {
+      r.fid.cells[c][e] /= double(std::max<size_t>(1, counts[c][e]));
+      r.fid.average[e] += r.fid.cells[c][e] / double(r.fid.contents.size());
+    }
+
+  // Doing nothing: each content clip at alpha 0 decoded as normal (one clip per content, the
+  // style does not matter), scored against every target of the workload.
+  std::vector<run::GenerationJob> still;
+  std::map<fs::path, size_t> still_of;
+  for (const auto& job : jobs)
+    if (still_of.emplace(job.content, still.size()).second) still.push_back({job.content, job.style, 0, 0.0f, {}});
+  const auto reconstructed = run::generate(generator, still, {false, 1, skeleton});
+  std::vector<const motion::Motion*> clips, contents;
+  for (size_t i = 0; i < still.size(); ++i) {
+    clips.push_back(&reconstructed[i]);
+    contents.push_back(&real.motion(real.find(still[i].content)));
+  }
+  const auto measured = measure(clips, contents, recognizers, evaluator, false);
+  std::vector<ClipScore> nothing;
+  for (const auto& job : jobs)
+    nothing.push_back(scored(measured[still_of[job.content]], job.emotion, real.content(real.find(job.content))));
+  r.reconstruction = summarize(nothing);
+  return r;
+}
+
+std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& evaluator,
+                                        const std::vector<std::string>& only) {
+  const auto& index = real.index();
+  const std::vector<std::string> contents = only.empty() ? contents_with_emotional_takes(index) : only;
+  // Recognizers that never saw a take's content (for its emotion) or its style (for its content).
+  std::map<int, Recognizers> without_content, without_style;
+  std::vector<const motion::Motion*> takes, normals;
+  std::vector<size_t> take_index;
+  for (const auto& content : contents) {
+    const auto normal = index.select({"normal"}, {content});
+    if (normal.empty()) continue;
+    for (const auto& take : index.select(motion::paper_emotions(), {content})) {
+      take_index.push_back(real.find(take.bvh));
+      takes.push_back(&real.motion(take_index.back()));
+      normals.push_back(&real.motion(real.find(normal.front().bvh)));
+    }
+  }
+  std::vector<ClipScore> out;
+  const auto measured_fid = [&] {
+    // Verdicts below come from their own recognizers; closeness and FID from one pass here.
+    std::vector<double> fid, close;
+    const auto g = latent_gaussians(evaluator, [&] {
+      std::vector<const motion::Motion*> all = normals;
+      all.insert(all.end(), takes.begin(), takes.end());
+      return all;
+    }());
+    for (size_t i = 0; i < takes.size(); ++i) {
+      fid.push_back(frechet_distance(g[i], g[takes.size() + i]));
+      close.push_back(aligned_closeness(*normals[i], *takes[i]));
+    }
+    return std::pair{fid, close};
+  }();
+  for (size_t i = 0; i < takes.size(); ++i) {
+    const size_t t = take_index[i];
+    const int content = real.content(t);
+    const std::string& style = real.entry(t).style;
+    auto emotion_side = without_content.find(content);
+    if (emotion_side == without_content.end())
+      emotion_side = without_content.emplace(content, real.recognizers([&](size_t k) { return real.content(k) != content; })).first;
+    auto content_side = without_style.find(real.emotion(t));
+    if (content_side == without_style.end())
+      content_side = without_style.emplace(real.emotion(t), real.recognizers([&](size_t k) { return real.entry(k).style != style; })).first;
+    const Verdict by_emotion = emotion_side->second.judge(real.descriptors(t));
+    const Verdict by_content = content_side->second.judge(real.descriptors(t));
+    Measured m{{by_emotion.emotion, by_content.content}, measured_fid.second[i], measured_fid.first[i]};
+    out.push_back(scored(m, uint32_t(real.emotion(t)), content));
+  }
+  return out;
+}
+
+namespace {
+
 std::string formatted(const char* format, double v) {
-  char b[32];
+  char b[48];
   std::snprintf(b, sizeof b, format, v);
   return b;
 }
 
-void write_heat_map(const EvaluationReport& r, const fs::path& png) {
-  const int cell_w = 110, cell_h = 28, left = 120, top = 60;
-  const int rows = int(r.contents.size()) + 1;
-  render::Canvas canvas(left + 4 * cell_w + 20, top + rows * cell_h + 40, {255, 255, 255});
-  canvas.text(10, 12, "FID to the content clip (evaluator latent space)", {0, 0, 0}, 2);
+std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
+
+// "mean (low-high)" of a share, or of a number with `format`.
+std::string ranged(const Spread& s, bool share, const char* format = "%.3f") {
+  auto f = [&](double v) { return share ? formatted("%.1f", 100 * v) : formatted(format, v); };
+  if (s.low == s.high) return f(s.mean) + (share ? "%" : "");
+  return f(s.mean) + (share ? "%" : "") + " (" + f(s.low) + "-" + f(s.high) + ")";
+}
+
+void write_heat_map(const FidTable& t, const fs::path& out) {
+  const double cell_w = 110, cell_h = 26, left = 120, top = 70;
+  const size_t rows = t.contents.size() + 1;
+  render::Figure f(left + 4 * cell_w + 20, top + rows * cell_h + 50);
+  f.text(12, 26, "FID to the content clip (evaluator latent space)", 15, {0, 0, 0}, render::Align::Left, true);
   double high = 1e-9;
-  for (const auto& row : r.fid)
+  for (const auto& row : t.cells)
     for (double v : row) high = std::max(high, v);
-  for (int e = 0; e < 4; ++e) {
-    const std::string& name = model::emotion_names()[e + 1];
-    canvas.text(float(left + e * cell_w + cell_w / 2 - render::Canvas::text_width(name, 2) / 2), top - 22, name, {0, 0, 0}, 2);
-  }
-  for (int r_i = 0; r_i < rows; ++r_i) {
-    const bool average = r_i == int(r.contents.size());
-    const std::string label = average ? "average" : r.contents[r_i];
-    canvas.text(10, float(top + r_i * cell_h + 8), label, {0, 0, 0}, 2);
+  for (int e = 0; e < 4; ++e)
+    f.text(left + e * cell_w + cell_w / 2, top - 10, model::emotion_names()[e + 1], 12, {0, 0, 0}, render::Align::Centre, true);
+  for (size_t r = 0; r < rows; ++r) {
+    const bool average = r == t.contents.size();
+    const double y = top + r * cell_h + (average ? 6 : 0);
+    f.text(12, y + 17, average ? "average" : t.contents[r], 12, {0, 0, 0}, render::Align::Left, average);
     for (int e = 0; e < 4; ++e) {
-      double v = average ? r.fid_average[e] : r.fid[r_i][e];
-      double t = std::min(1.0, v / high);
-      render::Rgb color{255, uint8_t(255 - 200 * t), uint8_t(255 - 220 * t)};
-      canvas.fill_rect(left + e * cell_w, top + r_i * cell_h + (average ? 6 : 0), cell_w - 2, cell_h - 2, color);
-      char text[32];
-      std::snprintf(text, sizeof text, "%.3f", v);
-      canvas.text(float(left + e * cell_w + 30), float(top + r_i * cell_h + 8 + (average ? 6 : 0)), text, {0, 0, 0}, 2);
+      const double v = average ? t.average[e] : t.cells[r][e];
+      const double k = std::min(1.0, v / high);
+      f.rect(left + e * cell_w, y, cell_w - 2, cell_h - 2, {255, uint8_t(255 - 200 * k), uint8_t(255 - 220 * k)});
+      f.text(left + e * cell_w + cell_w / 2, y + 17, formatted("%.3f", v), 12, {0, 0, 0}, render::Align::Centre);
     }
   }
   std::string paper = "paper's averages:";
   for (int e = 0; e < 4; ++e)
     paper += (e ? ", " : " ") + model::emotion_names()[e + 1] + " " + formatted("%.3f", kPaperFidAverages[e]);
-  canvas.text(10, float(top + rows * cell_h + 16), paper, {80, 80, 80}, 1);
-  canvas.save_png(png);
-}
-
-std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
-
-// A table with one value per emotion column, as CSV and as Markdown at once.
-struct EmotionTable {
-  std::ostringstream csv, md;
-  EmotionTable(const std::string& first_column, const std::string& markdown_title) {
-    csv << first_column << ",angry,happy,sad,tired\n";
-    md << "| " << markdown_title << " | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
-  }
-  void row(const std::string& name, const std::array<double, 4>& values, const char* csv_format,
-           std::string (*markdown)(double)) {
-    csv << name;
-    md << "| " << name;
-    for (double x : values) {
-      csv << "," << formatted(csv_format, x);
-      md << " | " << markdown(x);
-    }
-    csv << "\n";
-    md << " |\n";
-  }
-};
-
-std::string four_digits(double v) { return formatted("%.4f", v); }
-
-void write_outputs(const EvaluationReport& r, const fs::path& dir) {
-  fs::create_directories(dir);
-  EmotionTable fid("content", "content");
-  for (size_t c = 0; c < r.contents.size(); ++c) fid.row(r.contents[c], r.fid[c], "%.4f", four_digits);
-  fid.row("average", r.fid_average, "%.4f", four_digits);
-  fid.row("paper (average)", kPaperFidAverages, "%.4f", four_digits);
-  io::write_file_atomically(dir / "fid.csv", fid.csv.str());
-  io::write_file_atomically(dir / "fid.md", fid.md.str());
-  write_heat_map(r, dir / "fid.png");
-
-  EmotionTable shares("measure", "generated clips");
-  auto share_row = [&](const std::string& name, const std::array<double, 4>& v) { shares.row(name, v, "%.4f", percent); };
-  share_row("recognised as the target emotion", r.emotion_recognised);
-  share_row("recognised as normal", r.classified_normal);
-  share_row("recognised as their content", r.content_recognised);
-  std::ostringstream& rmd = shares.md;
-  rmd << "\nClassifiers on real clips, held out by motion: emotion (normal/angry/happy/sad/tired, leave one content "
-         "out, "
-      << r.emotion_classifier.folds << " folds) " << percent(r.emotion_classifier.clip_accuracy) << " of "
-      << r.emotion_classifier.clips << " clips; content (" << r.content_classifier.folds
-      << " folds, leave one style out) " << percent(r.content_classifier.clip_accuracy) << " of "
-      << r.content_classifier.clips << " clips. Chance: 20% for emotion.\n";
-  io::write_file_atomically(dir / "recognition.csv", shares.csv.str());
-  io::write_file_atomically(dir / "recognition.md", rmd.str());
-  io::write_file_atomically(dir / "report.md",
-                             "# FID (paper's Table 3)\n\n" + fid.md.str() + "\n# Recognition\n\n" + rmd.str());
+  f.text(12, top + rows * cell_h + 34, paper, 11, {80, 80, 80});
+  f.save(out);
 }
 
 }  // namespace
 
-EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
-                          const motion::DatasetIndex& index, const EvaluationOptions& options) {
-  if (evaluator.config().kind != model::ModelKind::Evaluator)
-    throw std::runtime_error("the evaluator checkpoint is a " + model::to_string(evaluator.config().kind) +
-                             " model; FID needs the evaluator VAE (emovae train-evaluator)");
-  EvaluationReport r;
-  r.contents = run::table_contents();
-  const fs::path clip_dir = options.write_clips ? options.out_dir / "clips" : fs::path();
-  if (!clip_dir.empty()) fs::create_directories(clip_dir);
-  auto table = run::table_workload(index, clip_dir, options.alpha);
-  std::vector<run::GenerationJob> jobs;
-  for (const auto& t : table) jobs.push_back(t.job);
-  auto generated = run::generate(generator, jobs, {false, 1, skeleton});
-
-  // Every real clip, read once: the content clips of the table and the classifiers' data.
-  auto motions = motion::load_motions(index.motions);
-  std::map<fs::path, const motion::Motion*> by_path;
-  for (size_t i = 0; i < motions.size(); ++i) by_path[index.motions[i].bvh] = &motions[i];
-
-  // FID of each generated clip to its content clip.
-  std::map<fs::path, size_t> content_slot;
-  std::vector<const motion::Motion*> clips;  // the content clips, then the generated ones
-  for (const auto& t : table)
-    if (!content_slot.count(t.content.bvh)) {
-      content_slot[t.content.bvh] = clips.size();
-      clips.push_back(by_path.at(t.content.bvh));
-    }
-  const size_t content_count = clips.size();
-  for (const auto& m : generated) clips.push_back(&m);
-  auto gaussians = latent_gaussians(evaluator, clips);
-  r.fid.assign(r.contents.size(), {0, 0, 0, 0});
-  std::vector<std::array<size_t, 4>> counts(r.contents.size(), {0, 0, 0, 0});
-  for (size_t j = 0; j < table.size(); ++j) {
-    size_t row = std::find(r.contents.begin(), r.contents.end(), table[j].content.content) - r.contents.begin();
-    size_t e = jobs[j].emotion - 1;
-    r.fid[row][e] += frechet_distance(gaussians[content_slot[table[j].content.bvh]], gaussians[content_count + j]);
-    counts[row][e] += 1;
-  }
-  for (size_t c = 0; c < r.contents.size(); ++c)
+std::string write_reports(const fs::path& dir, const std::vector<EvaluationReport>& seeds, const Figures& real_takes,
+                          const RealClips::Accuracy& accuracy, const std::string& format) {
+  if (seeds.empty()) throw std::invalid_argument("write_reports: no evaluated model");
+  fs::create_directories(dir);
+  const size_t n = seeds.size();
+  // The paper's table, means over seeds.
+  FidTable fid = seeds[0].fid;
+  for (size_t c = 0; c < fid.contents.size(); ++c)
     for (size_t e = 0; e < 4; ++e) {
-      r.fid[c][e] /= double(std::max<size_t>(1, counts[c][e]));
-      r.fid_average[e] += r.fid[c][e] / double(r.contents.size());
+      fid.cells[c][e] = 0;
+      for (const auto& s : seeds) fid.cells[c][e] += s.fid.cells[c][e] / double(n);
     }
-
-  // Classifiers trained on the real clips.
-  const uint32_t features = generator.config().features;
-  std::vector<Eigen::MatrixXd> descriptors;
-  for (const auto& m : motions) descriptors.push_back(window_descriptors(features_of(m), m.frame_count, features));
-  auto position = [](const std::vector<std::string>& list, const std::string& name) {
-    return int(std::find(list.begin(), list.end(), name) - list.begin());
-  };
-  const auto& emotions = model::emotion_names();
-  std::vector<Eigen::MatrixXd> emotion_clips;
-  std::vector<int> emotion_labels, emotion_groups, content_labels, content_groups;
-  for (size_t i = 0; i < motions.size(); ++i) {
-    int e = position(emotions, index.motions[i].style);
-    if (e < int(emotions.size())) {
-      emotion_clips.push_back(descriptors[i]);
-      emotion_labels.push_back(e);
-      emotion_groups.push_back(position(index.contents, index.motions[i].content));
-    }
-    content_labels.push_back(position(index.contents, index.motions[i].content));
-    content_groups.push_back(position(index.styles, index.motions[i].style));
-  }
-  r.emotion_classifier = cross_validate(emotion_clips, emotion_labels, emotion_groups, int(emotions.size()));
-  r.content_classifier = cross_validate(descriptors, content_labels, content_groups, int(index.contents.size()));
-  ClipClassifier emotion_classifier, content_classifier;
-  emotion_classifier.fit(emotion_clips, emotion_labels, int(emotions.size()));
-  content_classifier.fit(descriptors, content_labels, int(index.contents.size()));
-  for (size_t j = 0; j < table.size(); ++j) {
-    const size_t e = jobs[j].emotion - 1;
-    auto d = window_descriptors(features_of(generated[j]), generated[j].frame_count, features);
-    const int predicted = emotion_classifier.predict(d);
-    r.emotion_recognised[e] += predicted == int(jobs[j].emotion);
-    r.classified_normal[e] += predicted == 0;
-    r.content_recognised[e] += content_classifier.predict(d) == position(index.contents, table[j].content.content);
-    r.clips[e] += 1;
-  }
   for (size_t e = 0; e < 4; ++e) {
-    r.emotion_recognised[e] /= double(std::max<size_t>(1, r.clips[e]));
-    r.classified_normal[e] /= double(std::max<size_t>(1, r.clips[e]));
-    r.content_recognised[e] /= double(std::max<size_t>(1, r.clips[e]));
+    fid.average[e] = 0;
+    for (const auto& s : seeds) fid.average[e] += s.fid.average[e] / double(n);
   }
-  if (!options.out_dir.empty()) write_outputs(r, options.out_dir);
-  return r;
+  std::ostringstream fid_csv, fid_md;
+  fid_csv << "content,angry,happy,sad,tired\n";
+  fid_md << "| content | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
+  auto fid_row = [&](const std::string& name, const std::array<double, 4>& v, const std::array<Spread, 4>* range) {
+    fid_csv << name;
+    fid_md << "| " << name;
+    for (size_t e = 0; e < 4; ++e) {
+      fid_csv << "," << formatted("%.4f", v[e]);
+      fid_md << " | " << (range ? ranged((*range)[e], false, "%.3f") : formatted("%.3f", v[e]));
+    }
+    fid_csv << "\n";
+    fid_md << " |\n";
+  };
+  for (size_t c = 0; c < fid.contents.size(); ++c) fid_row(fid.contents[c], fid.cells[c], nullptr);
+  std::array<Spread, 4> average_range;
+  for (size_t e = 0; e < 4; ++e) {
+    std::vector<double> v;
+    for (const auto& s : seeds) v.push_back(s.fid.average[e]);
+    average_range[e] = spread(v);
+  }
+  fid_row("average", fid.average, &average_range);
+  fid_row("paper (average)", kPaperFidAverages, nullptr);
+  io::write_file_atomically(dir / "fid.csv", fid_csv.str());
+  io::write_file_atomically(dir / "fid.md", fid_md.str());
+  write_heat_map(fid, dir / ("fid." + render::checked_format(format)));
+
+  // The results table: the model and the references, each figure's mean and range over seeds.
+  const auto names = figure_names();
+  std::ostringstream csv, md;
+  csv << "row,seeds";
+  md << "| | seeds";
+  for (const auto& name : names) {
+    csv << "," << name << " mean," << name << " low," << name << " high";
+    md << " | " << name;
+  }
+  csv << "\n";
+  md << " |\n|---|---|";
+  for (size_t i = 0; i < names.size(); ++i) md << "---|";
+  md << "\n";
+  auto result_row = [&](const std::string& name, const std::vector<std::vector<double>>& per_seed) {
+    csv << name << "," << per_seed.size();
+    md << "| " << name << " | " << per_seed.size();
+    for (size_t k = 0; k < names.size(); ++k) {
+      std::vector<double> v;
+      for (const auto& s : per_seed) v.push_back(s[k]);
+      const Spread sp = spread(v);
+      const bool share = k < names.size() - 2;
+      csv << "," << formatted("%.4f", sp.mean) << "," << formatted("%.4f", sp.low) << "," << formatted("%.4f", sp.high);
+      md << " | " << ranged(sp, share, k == names.size() - 2 ? "%.1f" : "%.3f");
+    }
+    csv << "\n";
+    md << " |\n";
+  };
+  std::vector<std::vector<double>> generated, nothing;
+  for (const auto& s : seeds) {
+    generated.push_back(figure_values(s.generated));
+    nothing.push_back(figure_values(s.reconstruction));
+  }
+  result_row("generated", generated);
+  result_row("reference: real emotional takes", {figure_values(real_takes)});
+  result_row("reference: alpha 0, decoded as normal", nothing);
+  io::write_file_atomically(dir / "results.csv", csv.str());
+  io::write_file_atomically(dir / "results.md", md.str());
+
+  // Per target emotion, means over seeds.
+  std::ostringstream rcsv, rmd;
+  rcsv << "measure,angry,happy,sad,tired\n";
+  rmd << "| generated clips (mean over " << n << " seed" << (n > 1 ? "s" : "") << ") | angry | happy | sad | tired |\n"
+      << "|---|---|---|---|---|\n";
+  auto per_emotion = [&](const std::string& name, auto get) {
+    rcsv << name;
+    rmd << "| " << name;
+    for (size_t e = 0; e < 4; ++e) {
+      double v = 0;
+      for (const auto& s : seeds) v += get(s.generated)[e] / double(n);
+      rcsv << "," << formatted("%.4f", v);
+      rmd << " | " << percent(v);
+    }
+    rcsv << "\n";
+    rmd << " |\n";
+  };
+  for (int r = 0; r < kRecognizers; ++r) {
+    const std::string who = std::string(" (") + recognizer_name(r) + ")";
+    per_emotion("target emotion recognised" + who, [r](const Figures& f) { return f.emotion[r]; });
+    per_emotion("content recognised" + who, [r](const Figures& f) { return f.content[r]; });
+    per_emotion("both" + who, [r](const Figures& f) { return f.both[r]; });
+  }
+  std::ostringstream acc;
+  acc << "Recognizers on real clips they were not trained on (chance: 20% for emotion, 6% for content):\n\n"
+      << "| recognizer | emotion, one content left out at a time | content, one style left out at a time |\n"
+      << "|---|---|---|\n";
+  for (int r = 0; r < kRecognizers; ++r)
+    acc << "| " << recognizer_name(r) << " | " << percent(accuracy.emotion[r].clip_accuracy) << " of "
+        << accuracy.emotion[r].clips << " clips | " << percent(accuracy.content[r].clip_accuracy) << " of "
+        << accuracy.content[r].clips << " clips |\n";
+  io::write_file_atomically(dir / "recognition.csv", rcsv.str());
+  io::write_file_atomically(dir / "recognition.md", rmd.str() + "\n" + acc.str());
+  const std::string report = "# Results (" + std::to_string(n) + " seed" + (n > 1 ? "s" : "") +
+                             ": mean, and the range over seeds in brackets)\n\n" + md.str() +
+                             "\nemotion, content: shares of clips in which the recognizer finds the target emotion, "
+                             "the content; both: the two in the same clip; closeness: mean absolute joint-angle "
+                             "difference to the content clip; FID: to the content clip, in the evaluator's latent "
+                             "space (means over the four emotions).\n\n# Recognition per target emotion\n\n" +
+                             rmd.str() + "\n" + acc.str() + "\n# FID (the paper's Table 3)\n\n" + fid_md.str();
+  io::write_file_atomically(dir / "report.md", report);
+  return report;
 }
 
 }  // namespace emovae::eval

@@ -1,42 +1,73 @@
 #pragma once
-// The paper's Table 3 and what goes beyond it: for every content label's normal clip and every
-// style motion of the four emotions, the generated clip's FID to the content clip in the
-// evaluator's latent space, averaged per emotion; and how often emotion and content
-// classifiers, trained on real clips, recognise the target emotion and the content in the
-// generated clips.
+// The paper's Table 3 and what goes beyond it. For every content label's normal clip and every
+// style motion of the four emotions (run::table_workload): the generated clip's FID to the
+// content clip in the evaluator's latent space, averaged per emotion (the paper's table); and
+// for each clip whether each recognizer (recognizers.h) finds the target emotion, the content,
+// and both, and how close it stays to its content clip (scores.h). Beside the model, two
+// references scored the same way: real emotional takes against their content's normal take
+// (what a perfect transfer scores) and the model's own reconstruction at alpha 0 decoded as
+// normal (what doing nothing scores).
 #include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
 
-#include "host/eval/classifier.h"
+#include "host/eval/real_clips.h"
+#include "host/eval/scores.h"
 #include "host/model/vae.h"
-#include "host/motion/dataset.h"
+#include "host/run/generation.h"
 
 namespace emovae::eval {
 
 // The paper's Table 3 averages (angry, happy, sad, tired), printed beside ours.
 constexpr std::array<double, 4> kPaperFidAverages = {0.162, 0.270, 0.172, 0.156};
 
+struct FidTable {
+  std::vector<std::string> contents;             // rows: the 14 content labels
+  std::vector<std::array<double, 4>> cells;      // [content][emotion]: mean over that emotion's style motions
+  std::array<double, 4> average{};               // mean of the rows
+};
+
 struct EvaluationReport {
-  std::vector<std::string> contents;        // table rows (the 14 content labels)
-  std::vector<std::array<double, 4>> fid;   // [content][emotion]: mean over that emotion's style motions
-  std::array<double, 4> fid_average{};      // mean of the rows
-  CrossValidation emotion_classifier;       // held out by content: normal/angry/happy/sad/tired
-  CrossValidation content_classifier;       // held out by style: the content labels
-  std::array<double, 4> emotion_recognised{};  // share of generated clips classified as their target emotion
-  std::array<double, 4> classified_normal{};   // share classified as normal
-  std::array<double, 4> content_recognised{};  // share still classified as their content label
-  std::array<size_t, 4> clips{};               // generated clips per emotion
+  FidTable fid;
+  Figures generated;       // the model on the table workload
+  Figures reconstruction;  // alpha 0, decoded as normal
 };
 
 struct EvaluationOptions {
   float alpha = 0.3f;
-  std::filesystem::path out_dir;  // fid.csv, fid.md, fid.png, recognition.csv, recognition.md, report.md
-  bool write_clips = false;       // also the 616 generated BVH files, under out_dir/clips
+  std::filesystem::path clip_dir;  // where to write the generated BVH files (none when empty)
 };
 
+// Scores clips against their content clips: target emotion, content label, closeness (aligned
+// in time when `align`), FID in the evaluator's latent space.
+std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& clips,
+                                   const std::vector<const motion::Motion*>& contents,
+                                   const std::vector<uint32_t>& targets, const std::vector<int>& content_labels,
+                                   const Recognizers& recognizers, model::Model& evaluator, bool align = false);
+
+// Generates the jobs' clips and scores them (recognizers as given).
+std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
+                                          const RealClips& real, const std::vector<run::GenerationJob>& jobs,
+                                          const Recognizers& recognizers);
+
+// The model on the table workload, recognised by recognizers trained on every real clip.
 EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
-                          const motion::DatasetIndex& index, const EvaluationOptions& options);
+                          const RealClips& real, const Recognizers& recognizers, const EvaluationOptions& options);
+
+// Real emotional takes of `contents` (every content with takes when empty) against the first
+// normal take of their content, recognised by recognizers that saw neither the take's content
+// (emotion) nor its style (content); closeness after alignment in time.
+std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& evaluator,
+                                        const std::vector<std::string>& contents = {});
+
+// The contents that have takes in normal and in all four emotions.
+std::vector<std::string> contents_with_emotional_takes(const motion::DatasetIndex& index);
+
+// Writes the study's tables into `dir`: fid.csv/.md and the heat map fid.<format> (means over
+// seeds), results.csv/.md (the model, the references; mean and range over seeds),
+// recognition.csv/.md (per target emotion), report.md (all of it). Returns report.md's text.
+std::string write_reports(const std::filesystem::path& dir, const std::vector<EvaluationReport>& seeds,
+                          const Figures& real_takes, const RealClips::Accuracy& accuracy, const std::string& format);
 
 }  // namespace emovae::eval

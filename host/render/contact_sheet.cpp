@@ -6,11 +6,11 @@
 #include <stdexcept>
 
 #include "host/motion/kinematics.h"
-#include "host/render/canvas.h"
+#include "host/render/figure.h"
 
 namespace emovae::render {
 
-void render_contact_sheet(const std::vector<SheetClip>& clips, const SheetOptions& o, const std::filesystem::path& png) {
+void render_contact_sheet(const std::vector<SheetClip>& clips, const SheetOptions& o, const std::filesystem::path& out) {
   if (clips.empty()) throw std::invalid_argument("a contact sheet needs at least one clip");
   if (o.frames < 1 || o.frames > 64) throw std::invalid_argument("--frames must lie in 1..64");
   if (!(o.every >= 0)) throw std::invalid_argument("--every must not be negative");
@@ -43,27 +43,27 @@ void render_contact_sheet(const std::vector<SheetClip>& clips, const SheetOption
   }
   const double span = std::max(2 * extent, top - bottom) * 1.1;
   const int label_h = 22, cell_w = 2 * o.panel + 10, row_h = o.panel + 2 * label_h;
-  Canvas canvas(cell_w * o.frames + 20, int(clips.size()) * row_h + 10, {255, 255, 255});
+  Figure canvas(cell_w * o.frames + 20, int(clips.size()) * row_h + 10);
   for (size_t c = 0; c < clips.size(); ++c) {
     const int y0 = 5 + int(c) * row_h;
-    canvas.text(10, y0 + 4, clips[c].label, {0, 0, 0}, 2);
+    canvas.text(10, y0 + 16, clips[c].label, 13, {0, 0, 0}, Align::Left, true);
     const motion::Skeleton& s = clips[c].motion->skeleton;
     for (int k = 0; k < o.frames; ++k) {
       const int x0 = 10 + k * cell_w, py = y0 + label_h;
       char caption[64];
       std::snprintf(caption, sizeof caption, "t=%.2fs  side | front", drawn[c].times[k]);
-      canvas.text(x0 + 4, py + o.panel + 4, caption, {90, 90, 90}, 1);
+      canvas.text(x0 + 4, py + o.panel + 14, caption, 10, {90, 90, 90});
       for (int view = 0; view < 2; ++view) {
         const int px = x0 + view * (o.panel + 4);
-        canvas.fill_rect(px, py, o.panel, o.panel, {244, 244, 248});
-        auto to_screen = [&](const glm::dvec3& p, float& sx, float& sy) {
+        canvas.rect(px, py, o.panel, o.panel, {244, 244, 248});
+        auto to_screen = [&](const glm::dvec3& p, double& sx, double& sy) {
           double h = view == 0 ? p.z : p.x;
-          sx = float(px + o.panel / 2.0 + h / span * o.panel);
-          sy = float(py + o.panel * 0.95 - (p.y - bottom) / span * o.panel);
+          sx = px + o.panel / 2.0 + h / span * o.panel;
+          sy = py + o.panel * 0.95 - (p.y - bottom) / span * o.panel;
         };
         const motion::Pose& pose = drawn[c].poses[k];
         for (size_t j = 0; j < s.joints.size(); ++j) {
-          float ax, ay, bx, by;
+          double ax, ay, bx, by;
           const Rgb bone = s.joints[j].name.find("_L") != std::string::npos   ? Rgb{31, 119, 180}
                            : s.joints[j].name.find("_R") != std::string::npos ? Rgb{214, 39, 40}
                                                                               : Rgb{40, 40, 40};
@@ -78,12 +78,12 @@ void render_contact_sheet(const std::vector<SheetClip>& clips, const SheetOption
             canvas.line(ax, ay, bx, by, bone, 2.5f);
           }
           to_screen(pose.joints[j], ax, ay);
-          canvas.dot(ax, ay, 2.0f, {0, 0, 0});
+          canvas.circle(ax, ay, 2.0, {0, 0, 0});
         }
       }
     }
   }
-  canvas.save_png(png);
+  canvas.save(out);
 }
 
 }  // namespace emovae::render

@@ -23,7 +23,8 @@ struct SheetOptions {
   int panel = 150;      // pixels per view
 };
 
+// Written as PNG or SVG by `out`'s extension.
 void render_contact_sheet(const std::vector<SheetClip>& clips, const SheetOptions& options,
-                          const std::filesystem::path& png);
+                          const std::filesystem::path& out);
 
 }  // namespace emovae::render

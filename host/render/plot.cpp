@@ -2,72 +2,94 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
 
-#include "host/render/canvas.h"
+#include "host/render/figure.h"
 
 namespace emovae::render {
+namespace {
+
+const Rgb kBlack{0, 0, 0}, kGrid{225, 225, 225}, kGrey{90, 90, 90};
+
+// The plot area of a chart, and its mapping from data to points.
+struct Frame {
+  double left, top, width, height, x0, x1, y0, y1;
+  bool log_y = false;
+  double sx(double x) const { return left + (x - x0) / (x1 - x0) * width; }
+  double sy(double y) const { return top + height - ((log_y ? std::log10(y) : y) - y0) / (y1 - y0) * height; }
+};
+
+// Grid lines, tick labels, axes and their titles.
+void draw_axes(Figure& f, const Frame& a, const std::string& x_label, const std::string& y_label) {
+  const auto xt = nice_ticks(a.x0, a.x1, 6);
+  const double xstep = xt.size() > 1 ? xt[1] - xt[0] : 1;
+  for (double t : xt) {
+    f.line(a.sx(t), a.top, a.sx(t), a.top + a.height, kGrid);
+    f.text(a.sx(t), a.top + a.height + 16, tick_label(t, xstep), 11, kBlack, Align::Centre);
+  }
+  if (a.log_y) {
+    for (double p = a.y0; p <= a.y1 + 1e-9; ++p) {
+      const double y = a.top + a.height - (p - a.y0) / (a.y1 - a.y0) * a.height;
+      f.line(a.left, y, a.left + a.width, y, kGrid);
+      char label[16];
+      std::snprintf(label, sizeof label, "1e%+.0f", p);
+      f.text(a.left - 6, y + 4, label, 11, kBlack, Align::Right);
+    }
+  } else {
+    const auto yt = nice_ticks(a.y0, a.y1, 6);
+    const double ystep = yt.size() > 1 ? yt[1] - yt[0] : 1;
+    for (double t : yt) {
+      f.line(a.left, a.sy(t), a.left + a.width, a.sy(t), kGrid);
+      f.text(a.left - 6, a.sy(t) + 4, tick_label(t, ystep), 11, kBlack, Align::Right);
+    }
+  }
+  f.line(a.left, a.top, a.left, a.top + a.height, kBlack);
+  f.line(a.left, a.top + a.height, a.left + a.width, a.top + a.height, kBlack);
+  f.text(a.left + a.width / 2, a.top + a.height + 38, x_label, 13, kBlack, Align::Centre);
+  if (!y_label.empty()) f.text(a.left - 46, a.top + a.height / 2, y_label, 13, kBlack, Align::Centre, false, 90);
+}
+
+}  // namespace
 
 void render_plot(const std::vector<Series>& series, const std::string& title, const std::string& x_label, bool log_y,
-                 const std::filesystem::path& png) {
-  const int W = 900, H = 560, left = 80, right = 220, top = 50, bottom = 60;
-  Canvas canvas(W, H, {255, 255, 255});
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
-  auto ty = [&](double y) { return log_y ? std::log10(y) : y; };
+                 const std::filesystem::path& out) {
+  Figure f(900, 560);
+  Frame a{80, 50, 900 - 80 - 220, 560 - 50 - 60, 1e300, -1e300, 1e300, -1e300, log_y};
   for (const auto& s : series)
     for (size_t i = 0; i < s.x.size(); ++i) {
       if (log_y && !(s.y[i] > 0)) continue;
-      x0 = std::min(x0, s.x[i]);
-      x1 = std::max(x1, s.x[i]);
-      y0 = std::min(y0, ty(s.y[i]));
-      y1 = std::max(y1, ty(s.y[i]));
+      a.x0 = std::min(a.x0, s.x[i]);
+      a.x1 = std::max(a.x1, s.x[i]);
+      const double y = log_y ? std::log10(s.y[i]) : s.y[i];
+      a.y0 = std::min(a.y0, y);
+      a.y1 = std::max(a.y1, y);
     }
-  if (x0 > x1) throw std::invalid_argument("nothing to plot in " + png.string());
-  if (x1 == x0) x1 = x0 + 1;
+  if (a.x0 > a.x1) throw std::invalid_argument("nothing to plot in " + out.string());
+  if (a.x1 == a.x0) a.x1 = a.x0 + 1;
   if (log_y) {
-    y0 = std::floor(y0);
-    y1 = std::ceil(y1);
+    a.y0 = std::floor(a.y0);
+    a.y1 = std::ceil(a.y1);
   }
-  if (y1 == y0) y1 = y0 + 1;
-  const int pw = W - left - right, ph = H - top - bottom;
-  auto sx = [&](double x) { return float(left + (x - x0) / (x1 - x0) * pw); };
-  auto sy = [&](double y) { return float(top + ph - (ty(y) - y0) / (y1 - y0) * ph); };
-  canvas.text(left, 15, title, {0, 0, 0}, 2);
-  canvas.line(float(left), float(top), float(left), float(top + ph), {0, 0, 0});
-  canvas.line(float(left), float(top + ph), float(left + pw), float(top + ph), {0, 0, 0});
-  const int ticks = log_y ? int(y1 - y0) : 5;
-  for (int t = 0; t <= ticks; ++t) {
-    double v = y0 + (y1 - y0) * t / ticks;
-    float y = float(top + ph - double(t) / ticks * ph);
-    canvas.line(float(left - 4), y, float(left + pw), y, {225, 225, 225});
-    char label[32];
-    std::snprintf(label, sizeof label, log_y ? "1e%+.0f" : "%.3g", v);
-    canvas.text(float(left - 8 - Canvas::text_width(label, 1)), y - 3, label, {0, 0, 0}, 1);
-  }
-  for (int t = 0; t <= 5; ++t) {
-    double v = x0 + (x1 - x0) * t / 5;
-    char label[32];
-    std::snprintf(label, sizeof label, "%.4g", v);
-    canvas.text(sx(v) - Canvas::text_width(label, 1) / 2.0f, float(top + ph + 8), label, {0, 0, 0}, 1);
-  }
-  canvas.text(float(left + pw / 2 - Canvas::text_width(x_label, 2) / 2), float(H - 28), x_label, {0, 0, 0}, 2);
+  if (a.y1 == a.y0) a.y1 = a.y0 + 1;
+  f.text(a.left, 28, title, 16, kBlack, Align::Left, true);
+  draw_axes(f, a, x_label, "");
   for (size_t k = 0; k < series.size(); ++k) {
     const Series& s = series[k];
-    Rgb color = palette(k);
-    for (size_t i = 1; i < s.x.size(); ++i)
-      if (!log_y || (s.y[i - 1] > 0 && s.y[i] > 0)) canvas.line(sx(s.x[i - 1]), sy(s.y[i - 1]), sx(s.x[i]), sy(s.y[i]), color, 2);
-    if (s.x.size() == 1) canvas.dot(sx(s.x[0]), sy(s.y[0]), 3, color);
-    const float ly = float(top + 10 + 22 * k);
-    canvas.line(float(W - right + 15), ly + 4, float(W - right + 40), ly + 4, color, 3);
-    canvas.text(float(W - right + 48), ly, s.name, {0, 0, 0}, 2);
+    std::vector<std::pair<double, double>> points;
+    for (size_t i = 0; i < s.x.size(); ++i)
+      if (!log_y || s.y[i] > 0) points.emplace_back(a.sx(s.x[i]), a.sy(s.y[i]));
+    f.polyline(points, palette(k), 2);
+    if (points.size() == 1) f.circle(points[0].first, points[0].second, 3, palette(k));
+    const double ly = a.top + 10 + 22 * k;
+    f.line(a.left + a.width + 15, ly, a.left + a.width + 40, ly, palette(k), 3);
+    f.text(a.left + a.width + 48, ly + 4, s.name, 12, kBlack);
   }
-  canvas.save_png(png);
+  f.save(out);
 }
 
-void plot_loss_csv(const std::filesystem::path& csv, const std::filesystem::path& png) {
+void plot_loss_csv(const std::filesystem::path& csv, const std::filesystem::path& out) {
   std::ifstream in(csv);
   if (!in) throw std::runtime_error(csv.string() + ": cannot open the loss CSV");
   std::string line;
@@ -104,7 +126,39 @@ void plot_loss_csv(const std::filesystem::path& csv, const std::filesystem::path
     }
   }
   if (series[0].x.empty()) throw std::runtime_error(csv.string() + ": no epochs to plot");
-  render_plot(series, "training loss (" + csv.filename().string() + ")", "epoch", true, png);
+  render_plot(series, "training loss (" + csv.filename().string() + ")", "epoch", true, out);
+}
+
+void render_frontier(const std::vector<RangePoint>& points, const std::string& title, const std::string& x_label,
+                     const std::string& y_label, const std::filesystem::path& out) {
+  Figure f(820, 640);
+  const Frame a{90, 60, 520, 500, 0, 100, 0, 100};
+  f.text(a.left, 32, title, 16, kBlack, Align::Left, true);
+  draw_axes(f, a, x_label, y_label);
+  size_t model_index = 0;
+  for (size_t k = 0; k < points.size(); ++k) {
+    const RangePoint& p = points[k];
+    const Rgb color = p.reference ? kGrey : palette(model_index++);
+    const double x = a.sx(p.x), y = a.sy(p.y);
+    f.line(a.sx(p.x_low), y, a.sx(p.x_high), y, color, 1.5);
+    f.line(x, a.sy(p.y_low), x, a.sy(p.y_high), color, 1.5);
+    if (p.reference) {
+      f.line(x - 6, y, x, y - 6, color, 2);
+      f.line(x, y - 6, x + 6, y, color, 2);
+      f.line(x + 6, y, x, y + 6, color, 2);
+      f.line(x, y + 6, x - 6, y, color, 2);
+    } else {
+      f.circle(x, y, 5, color);
+    }
+    // The legend names each point; the chart marks it with its number.
+    const std::string number = std::to_string(k + 1);
+    f.text(x + 7, y - 7, number, 11, color, Align::Left, true);
+    const double ly = a.top + 14 + 20 * k;
+    f.text(a.left + a.width + 20, ly, number + "  " + p.label, 11, color, Align::Left, !p.reference);
+  }
+  f.text(a.left + a.width + 20, a.top + 14 + 20 * points.size() + 10, "dots: models (bars: range over seeds)", 10, kGrey);
+  f.text(a.left + a.width + 20, a.top + 14 + 20 * points.size() + 26, "diamonds: references", 10, kGrey);
+  f.save(out);
 }
 
 }  // namespace emovae::render

@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <csignal>
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -225,6 +227,35 @@ void Trainer::log_epoch(const EpochRecord& record) {
   if (!options_.log) return;
   log_csv_ += csv_row(record);  // each row formatted once; the file is rewritten whole, atomically
   io::write_file_atomically(*options_.log, log_csv_);
+}
+
+bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
+                     uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
+                     const std::function<void(const std::string&)>& report) {
+  TrainOptions options;
+  options.epochs = epochs;
+  options.batch = batch;
+  options.seed = seed;
+  options.out = out;
+  options.log = log;
+  options.checkpoint_every = std::max(1u, epochs / 10);
+  if (std::filesystem::exists(out)) options.resume = out;
+  model::Model model(backend, config);
+  Trainer trainer(model, data, options);
+  if (trainer.state().epoch >= epochs) return false;
+  trainer.on_epoch = [&](const EpochRecord& r) {
+    if (r.epoch % std::max(1u, epochs / 20) != 0 && r.epoch != epochs) return;
+    char line[160];
+    std::snprintf(line, sizeof line, "%s epoch %u/%u  loss %.5f  recon %.5f  %.0f pairs/s", model::to_string(config.kind).c_str(),
+                  r.epoch, epochs, r.total, r.terms[0], r.pairs_per_second);
+    report(line);
+  };
+  std::signal(SIGINT, [](int) { Trainer::request_stop(); });
+  trainer.run();
+  std::signal(SIGINT, SIG_DFL);
+  if (trainer.interrupted())
+    throw std::runtime_error("interrupted: " + out.string() + " saved; run the same command again to resume");
+  return true;
 }
 
 }  // namespace emovae::run

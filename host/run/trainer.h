@@ -108,4 +108,12 @@ class Trainer {
   size_t epoch_batches_ = 0;
 };
 
+// Trains a model of `config` to `epochs` epochs into the checkpoint `out` (with its loss log):
+// from scratch, or resumed where `out` already exists, or kept where it already has them.
+// Ctrl-C saves and throws, naming the checkpoint to resume. `report` gets one line per few
+// epochs. Returns whether any training was done.
+bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
+                     uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
+                     const std::function<void(const std::string&)>& report);
+
 }  // namespace emovae::run

@@ -1,0 +1,106 @@
+#include "host/eval/scores.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+#include "host/motion/features.h"
+#include "host/run/weak_pairs.h"
+
+namespace emovae::eval {
+
+Figures summarize(const std::vector<ClipScore>& clips) {
+  Figures f;
+  std::array<size_t, kEmotions> with_fid{};
+  for (const ClipScore& c : clips) {
+    if (c.emotion < 1 || c.emotion > kEmotions) throw std::invalid_argument("a scored clip's target must be one of the four emotions");
+    const size_t e = c.emotion - 1;
+    for (int r = 0; r < kRecognizers; ++r) {
+      f.emotion[r][e] += c.emotion_hit[r];
+      f.content[r][e] += c.content_hit[r];
+      f.both[r][e] += c.emotion_hit[r] && c.content_hit[r];
+    }
+    f.closeness[e] += c.closeness;
+    if (std::isfinite(c.fid)) {
+      f.fid[e] += c.fid;
+      ++with_fid[e];
+    }
+    ++f.clips[e];
+  }
+  for (size_t e = 0; e < kEmotions; ++e) {
+    const double n = double(std::max<size_t>(1, f.clips[e]));
+    for (int r = 0; r < kRecognizers; ++r) {
+      f.emotion[r][e] /= n;
+      f.content[r][e] /= n;
+      f.both[r][e] /= n;
+    }
+    f.closeness[e] /= n;
+    f.fid[e] = with_fid[e] ? f.fid[e] / double(with_fid[e]) : NAN;
+  }
+  return f;
+}
+
+double mean_of(const std::array<double, kEmotions>& v) {
+  double s = 0;
+  for (double x : v) s += x;
+  return s / kEmotions;
+}
+
+namespace {
+double rotation_difference(const motion::Motion& a, size_t fa, const motion::Motion& b, size_t fb,
+                           const std::vector<size_t>& columns) {
+  double sum = 0;
+  for (size_t c : columns) sum += std::abs(std::remainder(a.frame(fa)[c] - b.frame(fb)[c], 360.0));
+  return sum;
+}
+}  // namespace
+
+double closeness(const motion::Motion& a, const motion::Motion& b) {
+  if (a.frame_count != b.frame_count || !a.skeleton.same_layout(b.skeleton))
+    throw std::invalid_argument("closeness compares clips of one skeleton and length");
+  const auto columns = motion::feature_layout(a.skeleton).rotation_columns;
+  double sum = 0;
+  for (size_t f = 0; f < a.frame_count; ++f) sum += rotation_difference(a, f, b, f, columns);
+  return sum / double(a.frame_count * columns.size());
+}
+
+double aligned_closeness(const motion::Motion& a, const motion::Motion& b) {
+  if (!a.skeleton.same_layout(b.skeleton)) throw std::invalid_argument("closeness compares clips of one skeleton");
+  const auto layout = motion::feature_layout(a.skeleton);
+  const auto fa = motion::motion_features(a, layout), fb = motion::motion_features(b, layout);
+  const auto path = run::align_clips(fa.data(), uint32_t(a.frame_count), fb.data(), uint32_t(b.frame_count),
+                                     uint32_t(layout.feature_count()));
+  double sum = 0;
+  for (size_t f = 0; f < a.frame_count; ++f) sum += rotation_difference(a, f, b, path[f], layout.rotation_columns);
+  return sum / double(a.frame_count * layout.rotation_columns.size());
+}
+
+Spread spread(const std::vector<double>& values) {
+  if (values.empty()) return {NAN, NAN, NAN};
+  Spread s{0, values[0], values[0]};
+  for (double v : values) {
+    s.mean += v / double(values.size());
+    s.low = std::min(s.low, v);
+    s.high = std::max(s.high, v);
+  }
+  return s;
+}
+
+std::vector<std::string> figure_names() {
+  std::vector<std::string> names;
+  for (int r = 0; r < kRecognizers; ++r)
+    for (const char* what : {"emotion", "content", "both"}) names.push_back(std::string(what) + " (" + recognizer_name(r) + ")");
+  names.push_back("closeness (degrees)");
+  names.push_back("FID");
+  return names;
+}
+
+std::vector<double> figure_values(const Figures& f) {
+  std::vector<double> v;
+  for (int r = 0; r < kRecognizers; ++r)
+    for (const auto* share : {&f.emotion[r], &f.content[r], &f.both[r]}) v.push_back(mean_of(*share));
+  v.push_back(mean_of(f.closeness));
+  v.push_back(mean_of(f.fid));
+  return v;
+}
+
+}  // namespace emovae::eval

@@ -1,0 +1,53 @@
+#pragma once
+// What is measured of each generated clip, and the figures of a set of them: how often the
+// target emotion, the content, and both at once are recognised (by each recognizer), how close
+// the clip stays to its content clip (mean absolute joint-angle difference, degrees), and its
+// FID to the content clip in the evaluator's latent space. Figures per target emotion, their
+// mean, and their mean and range over seeds.
+#include <array>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "host/eval/recognizers.h"
+#include "host/motion/bvh.h"
+
+namespace emovae::eval {
+
+constexpr int kEmotions = 4;  // angry, happy, sad, tired: model::emotion_names()[1..4]
+
+struct ClipScore {
+  uint32_t emotion = 1;  // the target emotion, an index of model::emotion_names (1..4)
+  std::array<bool, kRecognizers> emotion_hit{}, content_hit{};
+  double closeness = 0;  // degrees
+  double fid = NAN;
+};
+
+// Per target emotion (angry, happy, sad, tired); shares in [0, 1].
+struct Figures {
+  std::array<std::array<double, kEmotions>, kRecognizers> emotion{}, content{}, both{};
+  std::array<double, kEmotions> closeness{}, fid{};
+  std::array<size_t, kEmotions> clips{};
+};
+Figures summarize(const std::vector<ClipScore>& clips);
+double mean_of(const std::array<double, kEmotions>& per_emotion);
+
+// Mean absolute difference of the rotation channels, frame by frame (equal frame counts), the
+// difference of two angles taken on the circle.
+double closeness(const motion::Motion& a, const motion::Motion& b);
+// The same after aligning b to a in time (run::align_clips on their features): for real takes
+// of one content at different speeds.
+double aligned_closeness(const motion::Motion& a, const motion::Motion& b);
+
+// A figure over repetitions (seeds): its mean and range.
+struct Spread {
+  double mean = 0, low = 0, high = 0;
+};
+Spread spread(const std::vector<double>& values);
+
+// The named figures of one row of a results table, in a fixed order, for CSV and Markdown:
+// each recognizer's emotion, content and both (mean over the emotions), closeness and FID.
+std::vector<std::string> figure_names();
+std::vector<double> figure_values(const Figures& f);
+
+}  // namespace emovae::eval

@@ -1,0 +1,378 @@
+#include "host/eval/sweep.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "host/eval/evaluation.h"
+#include "host/eval/protocol.h"
+#include "host/io/atomic_file.h"
+#include "host/render/figure.h"
+#include "host/render/plot.h"
+#include "host/run/checkpoint.h"
+#include "host/run/safetensors.h"
+#include "host/run/step_timing.h"
+#include "host/run/trainer.h"
+#include "host/run/workloads.h"
+
+namespace emovae::eval {
+namespace fs = std::filesystem;
+
+const std::vector<Variant>& builtin_variants() {
+  static const std::vector<Variant> variants = [] {
+    using model::Objective;
+    auto make = [](std::string name, Objective objective, float weight, uint32_t window, bool residual) {
+      model::ModelConfig c;
+      c.objective = objective;
+      c.mixed_weight = weight;
+      c.window = window;
+      c.residual = residual;
+      return Variant{std::move(name), c};
+    };
+    return std::vector<Variant>{
+        make("paper", Objective::Paper, 1.0f, 1, false),
+        make("paper-0.1", Objective::Paper, 0.1f, 1, false),
+        make("self", Objective::Self, 1.0f, 1, false),
+        make("weak-0.1", Objective::WeakPairs, 0.1f, 1, false),
+        make("weak-0.3", Objective::WeakPairs, 0.3f, 1, false),
+        make("weak-1", Objective::WeakPairs, 1.0f, 1, false),
+        make("weak-0.3-w9", Objective::WeakPairs, 0.3f, 9, false),
+        make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true),
+        make("residual-weak-0.1", Objective::WeakPairs, 0.1f, 1, true),
+        make("residual-weak-0.3", Objective::WeakPairs, 0.3f, 1, true),
+        make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
+        make("residual-weak-0.3-w9", Objective::WeakPairs, 0.3f, 9, true),
+    };
+  }();
+  return variants;
+}
+
+std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
+  std::vector<Variant> out;
+  for (const std::string& spec : specs) {
+    const auto colon = spec.find(':');
+    if (colon == std::string::npos) {
+      const auto& known = builtin_variants();
+      auto it = std::find_if(known.begin(), known.end(), [&](const Variant& v) { return v.name == spec; });
+      if (it == known.end()) {
+        std::string names;
+        for (const auto& v : known) names += (names.empty() ? "" : ", ") + v.name;
+        throw std::invalid_argument("unknown variant '" + spec + "': expected one of " + names +
+                                    ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha)");
+      }
+      out.push_back(*it);
+      continue;
+    }
+    Variant v{spec.substr(0, colon), {}};
+    if (v.name.empty() || v.name.find_first_of("/\\ ") != std::string::npos)
+      throw std::invalid_argument("variant '" + spec + "': the name must be a non-empty word (it names a folder)");
+    std::stringstream fields(spec.substr(colon + 1));
+    std::string field;
+    while (std::getline(fields, field, ',')) {
+      const auto eq = field.find('=');
+      const std::string key = field.substr(0, eq), value = eq == std::string::npos ? "" : field.substr(eq + 1);
+      try {
+        if (key == "objective") v.config.objective = model::objective_from_string(value);
+        else if (key == "mixed_weight") v.config.mixed_weight = std::stof(value);
+        else if (key == "window") v.config.window = uint32_t(std::stoul(value));
+        else if (key == "residual") v.config.residual = value == "1" || value == "true";
+        else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
+        else if (key == "alpha") v.config.alpha = std::stof(value);
+        else throw std::invalid_argument("unknown key");
+      } catch (const std::exception& e) {
+        throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
+                                    " (keys: objective, mixed_weight, window, residual, latent, alpha)");
+      }
+    }
+    if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
+    out.push_back(v);
+  }
+  return out;
+}
+
+namespace {
+
+nlohmann::json to_json(const std::vector<ClipScore>& clips) {
+  nlohmann::json rows = nlohmann::json::array();
+  for (const ClipScore& c : clips)
+    rows.push_back({c.emotion, c.emotion_hit[0], c.emotion_hit[1], c.content_hit[0], c.content_hit[1], c.closeness,
+                    std::isfinite(c.fid) ? nlohmann::json(c.fid) : nlohmann::json()});
+  return {{"clips", rows}};
+}
+
+std::vector<ClipScore> scores_from(const fs::path& path) {
+  std::ifstream in(path);
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(in);
+    std::vector<ClipScore> out;
+    for (const auto& row : j.at("clips")) {
+      ClipScore c;
+      c.emotion = row.at(0).get<uint32_t>();
+      c.emotion_hit = {row.at(1).get<bool>(), row.at(2).get<bool>()};
+      c.content_hit = {row.at(3).get<bool>(), row.at(4).get<bool>()};
+      c.closeness = row.at(5).get<double>();
+      c.fid = row.at(6).is_null() ? NAN : row.at(6).get<double>();
+      out.push_back(c);
+    }
+    return out;
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path.string() + ": not a sweep score file (" + e.what() + "); delete it to score again");
+  }
+}
+
+void save_scores(const fs::path& path, const std::vector<ClipScore>& clips) {
+  io::write_file_atomically(path, to_json(clips).dump() + "\n");
+}
+
+std::string duration(double seconds) {
+  char b[32];
+  if (seconds >= 3600) std::snprintf(b, sizeof b, "%d h %02d min", int(seconds / 3600), int(seconds / 60) % 60);
+  else std::snprintf(b, sizeof b, "%d min", int(std::ceil(seconds / 60)));
+  return b;
+}
+
+// Epochs a checkpoint already holds (0 where there is none).
+uint32_t epochs_done(const fs::path& checkpoint) {
+  if (!fs::exists(checkpoint)) return 0;
+  auto file = run::read_safetensors(checkpoint);
+  return nlohmann::json::parse(file.metadata.at("training")).at("epoch").get<uint32_t>();
+}
+
+// One model to train and score: a variant and seed, on a fold (held out) or on all data (table).
+struct Job {
+  size_t variant;
+  uint32_t seed;
+  int fold;  // -1: the table workload, trained on all data
+  fs::path checkpoint, log, scores;
+};
+
+std::string spread_text(const Spread& s, bool share) {
+  char b[64];
+  if (share) std::snprintf(b, sizeof b, s.low == s.high ? "%.1f%%" : "%.1f%% (%.1f-%.1f)", 100 * s.mean, 100 * s.low, 100 * s.high);
+  else std::snprintf(b, sizeof b, s.low == s.high ? "%.3f" : "%.3f (%.3f-%.3f)", s.mean, s.low, s.high);
+  return b;
+}
+
+std::vector<Spread> spreads(const std::vector<Figures>& seeds) {
+  const size_t n = figure_names().size();
+  std::vector<Spread> out;
+  for (size_t k = 0; k < n; ++k) {
+    std::vector<double> v;
+    for (const auto& f : seeds) v.push_back(figure_values(f)[k]);
+    out.push_back(spread(v));
+  }
+  return out;
+}
+
+}  // namespace
+
+SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, const SweepOptions& o) {
+  if (o.variants.empty()) throw std::invalid_argument("sweep: no variants");
+  fs::create_directories(o.out_dir);
+  const auto folds = held_out_folds(index, o.folds);
+  const run::TrainingData all = run::load_training_data(index);
+
+  // A variant's name stands for its configuration: a changed configuration under an old name
+  // is refused rather than mixed with the old runs.
+  for (const Variant& v : o.variants) {
+    fs::create_directories(o.out_dir / v.name);
+    const fs::path config = o.out_dir / v.name / "config.json";
+    const std::string text = v.config.to_json().dump();
+    if (fs::exists(config)) {
+      std::ifstream in(config);
+      std::string stored((std::istreambuf_iterator<char>(in)), {});
+      if (stored != text)
+        throw std::runtime_error(config.string() + ": variant '" + v.name + "' was run with another configuration (" +
+                                 stored + "); give the new one another name, or delete that folder");
+    } else {
+      io::write_file_atomically(config, text);
+    }
+  }
+
+  std::vector<Job> jobs;
+  for (size_t v = 0; v < o.variants.size(); ++v)
+    for (uint32_t s = 1; s <= o.seeds; ++s) {
+      const fs::path dir = o.out_dir / o.variants[v].name / ("seed" + std::to_string(s));
+      fs::create_directories(dir);
+      if (o.table) jobs.push_back({v, s, -1, dir / "full.safetensors", dir / "full_loss.csv", dir / "table.json"});
+      for (const Fold& f : folds) {
+        const std::string k = "fold" + std::to_string(f.number);
+        jobs.push_back({v, s, int(f.number), dir / (k + ".safetensors"), dir / (k + "_loss.csv"), dir / (k + ".json")});
+      }
+    }
+
+  // How long the rest takes: each variant's step speed, measured now, times the pairs left.
+  auto pairs_of_fold = [&](int fold) {
+    uint64_t pairs = 0;
+    for (const run::Clip& clip : all.clips) {
+      const bool emotional = std::count(motion::paper_emotions().begin(), motion::paper_emotions().end(), clip.style);
+      const bool held = fold >= 0 && std::count(folds[fold].contents.begin(), folds[fold].contents.end(), clip.content);
+      if (emotional && !held) pairs += clip.count;
+    }
+    return pairs;
+  };
+  std::map<size_t, double> pairs_per_second;
+  double seconds = 0;
+  size_t left = 0;
+  for (const Job& j : jobs) {
+    if (fs::exists(j.scores)) continue;
+    ++left;
+    if (!pairs_per_second.count(j.variant))
+      pairs_per_second[j.variant] =
+          o.batch * 1e3 / run::time_training_step(backend, o.variants[j.variant].config, o.batch, 3).wall_ms;
+    const uint32_t done = std::min(o.epochs, epochs_done(j.checkpoint));
+    seconds += double(o.epochs - done) * double(pairs_of_fold(j.fold)) / pairs_per_second[j.variant] + 15.0;
+  }
+  if (epochs_done(o.out_dir / "evaluator.safetensors") < o.evaluator_epochs)
+    seconds += double(o.evaluator_epochs) * double(all.frame_count()) /
+               (o.batch * 1e3 / run::time_training_step(backend, model::ModelConfig::evaluator(), o.batch, 3).wall_ms);
+  std::fprintf(stderr,
+               "sweep: %zu variants x %u seeds x (%zu held-out folds%s), %u epochs each: %zu of %zu models left, about %s on %s\n",
+               o.variants.size(), o.seeds, folds.size(), o.table ? " + the table workload" : "", o.epochs, left, jobs.size(),
+               duration(seconds).c_str(), backend.describe().c_str());
+  const auto start = std::chrono::steady_clock::now();
+  auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
+
+  run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, 1,
+                       o.out_dir / "evaluator.safetensors", o.out_dir / "evaluator_loss.csv", say);
+  auto evaluator = run::load_model(backend, o.out_dir / "evaluator.safetensors").model;
+  std::fprintf(stderr, "reading and describing the real clips\n");
+  const RealClips real(index);
+  SweepResult result;
+  const fs::path references = o.out_dir / "references.json";
+  if (!fs::exists(references)) save_scores(references, real_take_scores(real, *evaluator));
+  result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references));
+
+  std::map<int, std::unique_ptr<Recognizers>> recognizers;  // by fold (-1: every clip)
+  std::map<int, std::unique_ptr<run::TrainingData>> data;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    const Job& j = jobs[i];
+    if (fs::exists(j.scores)) continue;
+    const Variant& v = o.variants[j.variant];
+    std::fprintf(stderr, "[%zu/%zu] %s seed %u, %s\n", i + 1, jobs.size(), v.name.c_str(), j.seed,
+                 j.fold < 0 ? "all data (table workload)" : ("fold " + std::to_string(j.fold)).c_str());
+    if (!data[j.fold])
+      data[j.fold] = std::make_unique<run::TrainingData>(
+          j.fold < 0 ? all : run::load_training_data(index, {folds[j.fold].contents}));
+    run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, o.batch, j.seed, j.checkpoint, j.log, say);
+    auto [model, state] = run::load_model(backend, j.checkpoint);
+    if (!recognizers[j.fold])
+      recognizers[j.fold] = std::make_unique<Recognizers>(
+          j.fold < 0 ? real.recognizers([](size_t) { return true; })
+                     : real.recognizers([&](size_t k) { return !withheld(real, k, folds[j.fold]); }));
+    std::vector<run::GenerationJob> work;
+    if (j.fold < 0)
+      for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
+    else
+      work = held_out_jobs(index, folds[j.fold], o.alpha);
+    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold]));
+  }
+  if (left)
+    std::fprintf(stderr, "sweep: %zu models in %s\n", left,
+                 duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()).c_str());
+
+  // Figures per variant and seed: the held-out folds' clips together, and the table's.
+  for (size_t v = 0; v < o.variants.size(); ++v) {
+    VariantResult r{o.variants[v].name, {}, {}};
+    for (uint32_t s = 1; s <= o.seeds; ++s) {
+      std::vector<ClipScore> held, table;
+      for (const Job& j : jobs)
+        if (j.variant == v && j.seed == s) {
+          auto scores = scores_from(j.scores);
+          (j.fold < 0 ? table : held).insert((j.fold < 0 ? table : held).end(), scores.begin(), scores.end());
+        }
+      r.held_out.push_back(summarize(held));
+      if (o.table) r.table.push_back(summarize(table));
+    }
+    result.variants.push_back(std::move(r));
+  }
+
+  // frontier.csv, the frontier pictures, report.md.
+  const auto names = figure_names();
+  std::ostringstream csv, md;
+  csv << "variant,workload,seeds";
+  for (const auto& n : names) csv << "," << n << " mean," << n << " low," << n << " high";
+  csv << "\n";
+  auto csv_row = [&](const std::string& name, const std::string& workload, const std::vector<Figures>& seeds) {
+    csv << name << "," << workload << "," << seeds.size();
+    for (const Spread& s : spreads(seeds)) csv << "," << s.mean << "," << s.low << "," << s.high;
+    csv << "\n";
+  };
+  auto md_table = [&](const std::string& title, bool held_out) {
+    md << "\n## " << title << "\n\n| variant | seeds";
+    for (const auto& n : names) md << " | " << n;
+    md << " |\n|---|---|";
+    for (size_t k = 0; k < names.size(); ++k) md << "---|";
+    md << "\n";
+    auto row = [&](const std::string& name, const std::vector<Figures>& seeds) {
+      md << "| " << name << " | " << seeds.size();
+      const auto sp = spreads(seeds);
+      for (size_t k = 0; k < sp.size(); ++k) md << " | " << spread_text(sp[k], k + 2 < sp.size());
+      md << " |\n";
+    };
+    for (const auto& r : result.variants)
+      if (!(held_out ? r.held_out : r.table).empty()) row(r.name, held_out ? r.held_out : r.table);
+    row("reference: real emotional takes", {held_out ? result.real_takes_held_out : result.real_takes_table});
+  };
+  for (const auto& r : result.variants) {
+    csv_row(r.name, "held-out", r.held_out);
+    if (o.table) csv_row(r.name, "table", r.table);
+  }
+  csv_row("reference: real emotional takes", "held-out", {result.real_takes_held_out});
+  io::write_file_atomically(o.out_dir / "frontier.csv", csv.str());
+
+  const std::string format = render::checked_format(o.format);
+  for (int rec = 0; rec < kRecognizers; ++rec) {
+    std::vector<render::RangePoint> points;
+    for (const auto& r : result.variants) {
+      std::vector<double> e, c;
+      for (const auto& f : r.held_out) {
+        e.push_back(100 * mean_of(f.emotion[rec]));
+        c.push_back(100 * mean_of(f.content[rec]));
+      }
+      const Spread se = spread(e), sc = spread(c);
+      points.push_back({r.name, sc.mean, se.mean, sc.low, sc.high, se.low, se.high, false});
+    }
+    const Figures& t = result.real_takes_held_out;
+    points.push_back({"real emotional takes", 100 * mean_of(t.content[rec]), 100 * mean_of(t.emotion[rec]),
+                      100 * mean_of(t.content[rec]), 100 * mean_of(t.content[rec]), 100 * mean_of(t.emotion[rec]),
+                      100 * mean_of(t.emotion[rec]), true});
+    render::render_frontier(points,
+                            std::string("held-out contents: emotion against content (") + recognizer_name(rec) + " recognizer)",
+                            "content recognised (%)", "target emotion recognised (%)",
+                            o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format));
+  }
+  md << "# Sweep: " << o.variants.size() << " variants, " << o.seeds << " seeds, " << o.epochs << " epochs, "
+     << folds.size() << " held-out folds\n\nFolds (contents whose emotional takes each model never saw):";
+  for (const Fold& f : folds) {
+    md << " {";
+    for (size_t k = 0; k < f.contents.size(); ++k) md << (k ? ", " : "") << f.contents[k];
+    md << "}";
+  }
+  md << ".\nEach figure: mean over seeds, range in brackets; shares are means over the four target emotions.\n";
+  md_table("Held-out contents (the figures that choose a model)", true);
+  if (o.table) md_table("The paper's table workload (in-sample for the 10 contents with emotional takes)", false);
+  // The choice: the most held-out "both" (mean of the two recognizers) among the variants whose
+  // held-out FID stays below the real takes'.
+  const double fid_bar = figure_values(result.real_takes_held_out).back();
+  std::string best;
+  double best_both = -1;
+  for (const auto& r : result.variants) {
+    const auto sp = spreads(r.held_out);
+    const double both = (sp[2].mean + sp[5].mean) / 2, fid = sp.back().mean;
+    if (fid < fid_bar && both > best_both) {
+      best_both = both;
+      best = r.name;
+    }
+  }
+  md << "\nChosen by the rule (most held-out 'both', mean of the two recognizers, with FID below the real takes' "
+     << fid_bar << "): " << (best.empty() ? "none qualifies" : best + " (" + std::to_string(100 * best_both) + "%)") << "\n";
+  io::write_file_atomically(o.out_dir / "report.md", md.str());
+  return result;
+}
+
+}  // namespace emovae::eval

@@ -1,0 +1,52 @@
+#pragma once
+// emovae sweep: model variants x seeds, each scored on the held-out protocol (protocol.h) and
+// on the paper's table workload, drawn as the frontier of emotion against content
+// recognition. Everything it trains and scores is kept in its folder, so an interrupted sweep
+// resumes where it stopped; before it starts it says how long the rest will take.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "host/eval/scores.h"
+#include "host/model/config.h"
+#include "host/motion/dataset.h"
+#include "host/nn/backend.h"
+
+namespace emovae::eval {
+
+struct Variant {
+  std::string name;
+  model::ModelConfig config;
+};
+
+// The variants `emovae sweep` knows by name (docs/method.md describes each).
+const std::vector<Variant>& builtin_variants();
+// Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
+// window, residual, latent, alpha: a variant of the paper's configuration.
+std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
+
+struct SweepOptions {
+  std::vector<Variant> variants;
+  uint32_t seeds = 3, epochs = 300, evaluator_epochs = 200, folds = 5, batch = 256;
+  float alpha = 0.3f;
+  bool table = true;  // also train each variant on all data and score the paper's table workload
+  std::filesystem::path out_dir = "sweep";
+  std::string format = "png";
+};
+
+// One variant's figures over seeds: held out, and on the table workload (when run).
+struct VariantResult {
+  std::string name;
+  std::vector<Figures> held_out, table;  // one per seed
+};
+
+struct SweepResult {
+  std::vector<VariantResult> variants;
+  Figures real_takes_held_out, real_takes_table;  // references
+};
+
+// Runs (or resumes) the sweep, writes frontier.csv, frontier_<recognizer>.<format> and
+// report.md into the out folder, and returns the figures.
+SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, const SweepOptions& options);
+
+}  // namespace emovae::eval

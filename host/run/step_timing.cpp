@@ -1,0 +1,89 @@
+#include "host/run/step_timing.h"
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <random>
+
+#include "host/nn/allocations.h"
+
+namespace emovae::run {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+// Adds one replay's op times, merged by label, to `shares` (in order of first appearance).
+void add_profile(const std::vector<nn::OpTime>& replay, int replays, std::vector<OpShare>& shares) {
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < shares.size(); ++i) index[shares[i].label] = i;
+  std::map<std::string, int> seen;
+  for (const nn::OpTime& op : replay) {
+    auto [it, fresh] = index.try_emplace(op.label, shares.size());
+    if (fresh) shares.push_back({op.label});
+    OpShare& share = shares[it->second];
+    share.ms += op.ms / replays;
+    share.per_step = std::max(share.per_step, ++seen[op.label]);
+  }
+}
+
+}  // namespace
+
+StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& config, uint32_t batch, int repeats) {
+  model::Model model(backend, config);
+  model.parameters().initialize(1);
+  nn::Allocations memory(backend);
+  const uint32_t frames = 4096;
+  std::mt19937 rng(1);
+  std::uniform_real_distribution<float> u(-1, 1);
+  std::vector<float> values(size_t(frames) * config.features);
+  for (auto& v : values) v = u(rng);
+  const nn::Tensor table = memory.alloc(frames, config.features);
+  backend.write(table, values);
+  const nn::Tensor ring = memory.alloc(32, uint32_t(model::loss_names(config).size()), nn::HostAccess::Result);
+  model::TrainingStep step(model, batch, table, ring);
+  std::uniform_int_distribution<uint32_t> row(0, frames - 1);
+  auto references = [&](uint32_t count) {
+    std::vector<uint32_t> refs;
+    for (uint32_t r = 0; r < count; ++r) refs.insert(refs.end(), {row(rng), 0, frames - 1});
+    return refs;
+  };
+  for (int set = 0; set < 2; ++set) {
+    auto& in = step.inputs(set);
+    backend.write_indices(in.frames, references(in.frames.rows));
+    if (config.labels) {
+      backend.write(in.encoder_labels, std::vector<float>(in.encoder_labels.elements(), 1.0f));
+      backend.write(in.decoder_labels, std::vector<float>(in.decoder_labels.elements(), 1.0f));
+    }
+    if (config.has_mixed_term()) {
+      backend.write_indices(in.mixed_targets, references(batch));
+      backend.write(in.mixed_weights, std::vector<float>(batch, 1.0f));
+    }
+    backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
+  }
+  for (int i = 0; i < 4; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
+  std::vector<double> per_step, device;
+  std::vector<OpShare> ops;
+  const int in_round = 8;
+  for (int i = 0; i < repeats; ++i) {
+    auto start = Clock::now();
+    for (int k = 0; k < in_round; ++k) {
+      backend.wait(step.plan(k % 2));
+      backend.write_control(step.inputs(k % 2).control, {1, uint64_t(k), 1e-4f, 0.1f, 0.001f, uint32_t(k)});
+      backend.submit(step.plan(k % 2));
+    }
+    backend.wait(step.plan(0));
+    backend.wait(step.plan(1));
+    per_step.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count() / in_round);
+    device.push_back(backend.stats(step.plan(1)).device_ms);
+    add_profile(backend.profile(step.plan(1)), repeats, ops);
+  }
+  auto stats = backend.stats(step.plan(0));
+  return {median(per_step), median(device), stats.dispatches, stats.copies, stats.barriers, stats.upload_bytes, std::move(ops)};
+}
+
+}  // namespace emovae::run
