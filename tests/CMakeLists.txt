@@ -4,16 +4,26 @@ include(GoogleTest)
 add_library(emovae_test_support STATIC support/backends.cpp)
 target_link_libraries(emovae_test_support PUBLIC emovae_nn GTest::gtest)
 
+# Every test runs under the validation layers (with synchronization validation) where they are
+# installed.
 function(emovae_test name)
   add_executable(${name} ${name}.cpp)
   target_link_libraries(${name} PRIVATE emovae_test_support ${ARGN} GTest::gtest_main)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "EMOVAE_VALIDATION=1")
 endfunction()
 
-emovae_test(ops_test)
+# Tests of the Vulkan backend run a second time with the device's memory treated as a discrete
+# GPU's (never mapped, reached through staging copies): the paths a GPU takes, on lavapipe.
+function(emovae_vulkan_test name)
+  emovae_test(${name} ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX .discrete_memory
+                       PROPERTIES ENVIRONMENT "EMOVAE_VALIDATION=1;EMOVAE_VK_MEMORY=discrete")
+endfunction()
+
+emovae_vulkan_test(ops_test)
 emovae_test(gradient_test)
-emovae_test(philox_test)
-emovae_test(compute_test)
+emovae_vulkan_test(philox_test)
+emovae_vulkan_test(compute_test)
 emovae_test(thread_pool_test)
 
 # No Vulkan driver at all: the loader is pointed at a driver manifest that does not exist.
@@ -32,12 +42,12 @@ target_compile_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE} -O1)
 target_link_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE})
 target_link_libraries(motion_fuzz_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main)
 gtest_discover_tests(motion_fuzz_test DISCOVERY_TIMEOUT 60)
-emovae_test(training_test emovae_model)
+emovae_vulkan_test(training_test emovae_model)
 
 # Ctrl-C during `emovae train` saves a checkpoint and exits 0; --resume then finishes the run.
 add_test(NAME TrainInterruptedByCtrlCResumes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/train_interrupt_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
-emovae_test(generation_test emovae_model)
+emovae_vulkan_test(generation_test emovae_model)
 emovae_test(fid_test emovae_eval)
 emovae_test(evaluation_test emovae_eval)

@@ -5,6 +5,7 @@
 #include "compute/context.h"
 #include "compute/kernel.h"
 #include "compute/stream.h"
+#include "compute/transfers.h"
 #include "support/backends.h"
 
 namespace emovae {
@@ -45,14 +46,17 @@ TEST(ComputeTest, TestsRunUnderTheValidationLayers) {
   if (!compute::Context::validation_available())
     GTEST_SKIP() << "VK_LAYER_KHRONOS_validation is not installed (apt-get install vulkan-validationlayers)";
   EXPECT_TRUE(testing::vulkan().context().validation_enabled());
-  // A message reaches the test's check: an invalid call the layer reports.
+  // A message reaches the test's check, from synchronization validation: a dispatch that reads
+  // what the one before it wrote, with no barrier between them (recorded, never submitted, so
+  // no driver runs the hazard).
   auto& context = testing::vulkan().context();
-  VkBufferCreateInfo info{VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO};
-  info.size = 0;  // invalid: size must be greater than 0
-  info.usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
-  VkBuffer buffer = VK_NULL_HANDLE;
-  if (vk::vkCreateBuffer(context.device(), &info, nullptr, &buffer) == VK_SUCCESS && buffer)
-    vk::vkDestroyBuffer(context.device(), buffer, nullptr);
+  compute::Kernel kernel(context, {"segment_sums", {compute::Binding::Storage, compute::Binding::Storage}, 6 * 4, {}, 64});
+  compute::Buffer values(context, 64), out(context, 64);
+  compute::Stream stream(context);
+  const std::vector<uint32_t> push = {0, 1, 0, 1, 4, 0x3f800000u};
+  stream.record({&kernel, {{&values, 0, 64}, {&out, 0, 64}}, push});  // no accesses declared: no barrier
+  stream.record({&kernel, {{&out, 0, 64}, {&values, 0, 64}}, push});
+  stream.finish();
   EXPECT_FALSE(context.validation_messages().empty());
   context.clear_validation_messages();
 }
@@ -72,6 +76,51 @@ TEST(ComputeTest, BuffersRefuseAccessPastTheirEnd) {
   std::vector<std::byte> data(80);
   EXPECT_THROW(buffer.write(0, data), compute::Error);
   EXPECT_THROW(buffer.read(16, std::span(data).first(64)), compute::Error);
+}
+
+// Imitating a discrete GPU: device memory is never mapped; writes, reads (larger than the
+// staging buffer) and the zeroing of new buffers go through copies, and give the same bytes.
+TEST(ComputeTest, DeviceMemoryTheHostCannotMapIsReachedThroughStaging) {
+  compute::ContextOptions options;
+  options.imitate_discrete_gpu = true;
+  compute::Context context(options);
+  EXPECT_FALSE(context.memory().device_memory_mappable());
+  const size_t bytes = 2 * compute::Transfers::kStagingBytes + 1000;
+  compute::Buffer buffer(context, bytes);
+  EXPECT_EQ(buffer.mapped(), nullptr);
+  std::vector<std::byte> back(bytes, std::byte{0xff});
+  buffer.read(0, back);
+  EXPECT_EQ(std::count(back.begin(), back.end(), std::byte{0}), std::ptrdiff_t(bytes));  // zeroed on creation
+  std::vector<std::byte> data(bytes);
+  for (size_t i = 0; i < bytes; ++i) data[i] = std::byte(i * 7 % 251);
+  buffer.write(0, data);
+  buffer.read(0, back);
+  EXPECT_EQ(back, data);
+  std::vector<std::byte> middle(300);
+  buffer.read(compute::Transfers::kStagingBytes - 100, middle);
+  EXPECT_TRUE(std::equal(middle.begin(), middle.end(), data.begin() + compute::Transfers::kStagingBytes - 100));
+  compute::Buffer upload(context, 64, compute::MemoryUse::Upload), readback(context, 64, compute::MemoryUse::Readback);
+  EXPECT_NE(upload.mapped(), nullptr);
+  EXPECT_NE(readback.mapped(), nullptr);
+}
+
+// Small buffers share the pool's blocks; freed ranges are reused; big ones get memory of their own.
+TEST(ComputeTest, BuffersAreSubAllocatedFromFewBlocks) {
+  compute::Context context;
+  const auto before = context.memory().reserved_bytes();
+  {
+    std::vector<std::unique_ptr<compute::Buffer>> small;
+    for (int i = 0; i < 200; ++i) small.push_back(std::make_unique<compute::Buffer>(context, 4096 + 16 * i));
+    EXPECT_EQ(context.memory().reserved_bytes(), before + compute::MemoryPool::kBlockBytes);
+  }
+  std::vector<std::unique_ptr<compute::Buffer>> again;
+  for (int i = 0; i < 200; ++i) again.push_back(std::make_unique<compute::Buffer>(context, 4096));
+  EXPECT_EQ(context.memory().reserved_bytes(), before + compute::MemoryPool::kBlockBytes);  // the freed ranges
+  {
+    compute::Buffer big(context, compute::MemoryPool::kBlockBytes / 2);
+    EXPECT_EQ(context.memory().reserved_bytes(), before + compute::MemoryPool::kBlockBytes * 3 / 2);
+  }
+  EXPECT_EQ(context.memory().reserved_bytes(), before + compute::MemoryPool::kBlockBytes);  // its own memory, freed
 }
 
 TEST(ComputeTest, BarriersOnlyWhereDataDependsOnEarlierDispatches) {

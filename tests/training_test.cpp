@@ -400,6 +400,8 @@ TEST(TrainingTest, NanStopsTrainingNamingTheStepAndTermAndKeepsTheCheckpoint) {
 TEST(RealDatasetTraining, TwentyEpochsReachThePapersReconstruction) {
   const char* env = std::getenv("EMOVAE_DATA");
   if (!env || !fs::is_directory(fs::path(env) / "data")) GTEST_SKIP() << "EMOVAE_DATA not set: skipped";
+  if (const char* memory = std::getenv("EMOVAE_VK_MEMORY"); memory && std::string(memory) == "discrete")
+    GTEST_SKIP() << "Eigen only: it runs in the pass with mapped memory";
   auto data = run::load_training_data(motion::scan_dataset(env));
   run::TrainOptions options;
   options.epochs = 20;
