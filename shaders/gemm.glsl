@@ -13,10 +13,14 @@
 // storage texel buffer where all four columns belong to it, and element by element through a
 // storage buffer in a last, partial quad: nothing beside C (a column-range view) is touched.
 //
-// With SHARED_TILES (the GPU variant) a 16 x 16 workgroup computes a 64 x 64 block of C, each
-// invocation 4 x 4 outputs of it, from chunks of 16 values of r that the workgroup first stages
-// in shared memory: every operand value is fetched once per workgroup instead of once per
-// invocation. (On lavapipe shared memory and barriers are slow; it uses the register blocks.)
+// With SHARED_TILES (the GPU variant) a BQ x BQ workgroup computes a 4BQ x 4BQ block of C (BQ
+// 16 or 8: 64 x 64 or 32 x 32, chosen per shape so the grid fills the device), each invocation
+// 4 x 4 outputs of it, from chunks of 16 values of r that the workgroup first stages in shared
+// memory: every operand value is fetched once per workgroup instead of once per invocation.
+// SPLITS > 1 cuts the reduction into that many slices, one workgroup layer each (z = group *
+// SPLITS + slice), each writing its partial block to its own layer of C: the weight gradients,
+// whose r is the batch, have few output blocks and a long r. gemm_split_sum adds the layers in
+// a fixed order. (On lavapipe shared memory and barriers are slow; it uses the register blocks.)
 //
 // The epilogue is a specialization constant, not a push constant: lavapipe runs both sides of
 // every branch under an execution mask, so a run-time mode would pay for the tanh, the bias and
@@ -56,10 +60,12 @@
 #endif
 
 #if SHARED_TILES
-layout(local_size_x = 16, local_size_y = 16) in;
-const uint KC = 16, BM = 64, BN = 64;  // r per chunk; the workgroup's block of C
-shared vec4 a_tile[KC][BM / 4];        // a_tile[k][q] = A(block rows 4q .. 4q + 3, r0 + k)
-shared vec4 b_tile[KC][BN / 4];        // b_tile[k][q] = B(r0 + k, block columns 4q .. 4q + 3)
+layout(local_size_x_id = 0, local_size_y_id = 4) in;  // BQ x BQ invocations
+layout(constant_id = 5) const uint SPLITS = 1;
+const uint KC = 16, MAX_BQ = 16;     // r per chunk; the largest workgroup side
+#define BQ gl_WorkGroupSize.x
+shared vec4 a_tile[KC][MAX_BQ];      // a_tile[k][q] = A(block rows 4q .. 4q + 3, r0 + k)
+shared vec4 b_tile[KC][MAX_BQ];      // b_tile[k][q] = B(r0 + k, block columns 4q .. 4q + 3)
 #else
 layout(local_size_x_id = 0) in;
 #endif
@@ -93,22 +99,24 @@ float row_sum[TM];     // sum_r A(i, r): the bias gradient when A = dY^T
 #define ZERO_ROW(ii) { const uint II = ii; FOR_QUADS(ZERO_QUAD) row_sum[ii] = 0.0; }
 
 #if SHARED_TILES
-// Stages operand X (A or B) for r0 .. r0 + 15 of the block whose rows of A (columns of B)
-// start at `first` into TILE: invocation t loads one vec4 (reads past K are zeros). Along r,
-// t takes row t / 4 and the quad of r t % 4; across r, r t / 16 and the quad of rows t % 16.
-#define STAGE(TILE, X, ALONG_R, base, ld, first)                                                   \
-  if (ALONG_R) {                                                                                  \
-    const uint row = t >> 2, r = r0 + 4 * (t & 3);                                                \
-    const vec4 v = mix(vec4(0.0), texelFetch(X, int((base + (first + row) * ld + r) >> 2)),      \
-                       lessThan(uvec4(r) + uvec4(0, 1, 2, 3), uvec4(p.K)));                       \
-    for (uint c = 0; c < 4; ++c) TILE[4 * (t & 3) + c][row >> 2][row & 3] = v[c];                  \
-  } else {                                                                                        \
-    const uint r = r0 + (t >> 4);                                                                 \
-    TILE[t >> 4][t & 15] = r < p.K ? texelFetch(X, int((base + r * ld + first + 4 * (t & 15)) >> 2)) : vec4(0.0); \
+// Stages operand X (A or B) for r0 .. r0 + 15 (up to r_end) of the block whose rows of A
+// (columns of B) start at `first` into TILE: 16 BQ vec4 loads, taken by the invocations in
+// turn (reads at or past r_end are zeros). Along r, load t takes row t / 4 and the quad of r
+// t % 4; across r, r t / BQ and the quad of rows t % BQ.
+#define STAGE(TILE, X, ALONG_R, base, ld, first)                                                     \
+  for (uint t = gl_LocalInvocationIndex; t < 16 * BQ; t += BQ * BQ) {                               \
+    if (ALONG_R) {                                                                                  \
+      const uint row = t >> 2, r = r0 + 4 * (t & 3);                                                \
+      const vec4 v = mix(vec4(0.0), texelFetch(X, int((base + (first + row) * ld + r) >> 2)),      \
+                         lessThan(uvec4(r) + uvec4(0, 1, 2, 3), uvec4(r_end)));                     \
+      for (uint c = 0; c < 4; ++c) TILE[4 * (t & 3) + c][row >> 2][row & 3] = v[c];                  \
+    } else {                                                                                        \
+      const uint r = r0 + t / BQ, q = t % BQ;                                                       \
+      TILE[t / BQ][q] = r < r_end ? texelFetch(X, int((base + r * ld + first + 4 * q) >> 2)) : vec4(0.0); \
+    }                                                                                               \
   }
 
-void stage(uint a_base, uint b_base, uint bi, uint bj, uint r0) {
-  const uint t = gl_LocalInvocationIndex;
+void stage(uint a_base, uint b_base, uint bi, uint bj, uint r0, uint r_end) {
   STAGE(a_tile, A, A_ALONG_R, a_base, p.lda, bi)
   STAGE(b_tile, B, B_ALONG_R, b_base, p.ldb, bj)
 }
@@ -186,16 +194,22 @@ void load_b(uint r, bvec4 live) {
 #endif
 
 void main() {
+#if SHARED_TILES
+  const uint g = gl_WorkGroupID.z / SPLITS, slice = gl_WorkGroupID.z % SPLITS;
+#else
   const uint g = gl_WorkGroupID.z;
+#endif
   const uint a_base = p.a_off + g * p.a_gs;
   const uint b_base = p.b_off + g * p.b_gs;
   FOR_ROWS(ZERO_ROW)
 #if SHARED_TILES
-  const uint bi = gl_WorkGroupID.x * BM, bj = gl_WorkGroupID.y * BN;
+  const uint bi = gl_WorkGroupID.x * 4 * BQ, bj = gl_WorkGroupID.y * 4 * BQ;
   const uint i0 = bi + gl_LocalInvocationID.y * TM;
   const uint j0 = bj + gl_LocalInvocationID.x * TN;
-  for (uint r0 = 0; r0 < p.K; r0 += KC) {  // the same trip count in every invocation
-    stage(a_base, b_base, bi, bj, r0);
+  const uint per_slice = (p.K + SPLITS * KC - 1) / (SPLITS * KC) * KC;  // whole chunks per slice
+  const uint r_begin = min(p.K, slice * per_slice), r_end = min(p.K, r_begin + per_slice);
+  for (uint r0 = r_begin; r0 < r_end; r0 += KC) {  // the same trip count in every invocation
+    stage(a_base, b_base, bi, bj, r0, r_end);
     barrier();
     for (uint k = 0; k < KC; ++k) {
       const vec4 a_col = a_tile[k][gl_LocalInvocationID.y];  // A(i0 .. i0 + 3, r0 + k)
@@ -228,7 +242,8 @@ void main() {
   }
 #endif
 
-  const uint c_base = p.c_off + g * p.c_gs;
+  const uint layer = gl_WorkGroupID.z;  // the group, or (SPLITS > 1) the group's slice: C's layer
+  const uint c_base = p.c_off + layer * p.c_gs;
   const bool has_bias = MODE == BIAS || MODE == BIAS_RELU || MODE == BIAS_TANH;
 #define STORE_QUAD(t)                                                                                  \
   {                                                                                                    \
@@ -243,7 +258,7 @@ void main() {
       if (j + 4u <= p.N)                                                                               \
         imageStore(C, int((c_base + i * p.ldc + j) >> 2), v);                                          \
       else                                                                                             \
-        for (uint l = 0u; l < p.N - j; ++l) Cs[p.cs_off + g * p.c_gs + i * p.ldc + j + l] = v[l];      \
+        for (uint l = 0u; l < p.N - j; ++l) Cs[p.cs_off + layer * p.c_gs + i * p.ldc + j + l] = v[l];  \
     }                                                                                                  \
   }
 #define STORE_ROW(ii)                                          \
@@ -252,7 +267,7 @@ void main() {
     const uint i = i0 + ii;                                    \
     if (i < p.M && j0 < p.N) {                                 \
       FOR_QUADS(STORE_QUAD)                                    \
-      if (MODE == BIAS_GRAD && j0 == 0) DB[p.db_off + g * p.bias_gs + i] = row_sum[ii]; \
+      if (MODE == BIAS_GRAD && j0 == 0) DB[p.db_off + layer * p.bias_gs + i] = row_sum[ii]; \
     }                                                          \
   }
   FOR_ROWS(STORE_ROW)

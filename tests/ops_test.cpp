@@ -166,6 +166,20 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
   }
 }
 
+// On GPUs (shared tiles) a weight gradient with few output blocks and a long reduction is cut
+// into slices added by a second pass (its results are checked with the other shapes above,
+// {1, 1000, 137, 216} among them); lavapipe's register blocks take it in one.
+TEST_F(OpsTest, LongWeightGradientsAreSplitOnGpus) {
+  for (nn::Backend* backend : {static_cast<nn::Backend*>(&vulkan()), static_cast<nn::Backend*>(&testing::vulkan_shared_tiles())}) {
+    Tensor dy = backend->alloc(1000, 137), x = backend->alloc(1000, 216), dw = backend->alloc(137, 216), db = backend->alloc(1, 137);
+    backend->begin_plan();
+    backend->linear_backward_params(dy, x, dw, db);
+    const nn::PlanId plan = backend->end_plan();
+    EXPECT_EQ(backend->stats(plan).dispatches, backend == &vulkan() ? 1u : 2u) << backend->describe();
+    backend->free(plan);
+  }
+}
+
 // Elementwise ops: both backends compute the same float expressions in the same order, so
 // they differ only where the GPU's exp/sqrt/division round differently from glibc's
 // (GLSL allows 3 ulp for exp, 2.5 ulp for division, sqrt as inverse sqrt: 2 ulp), and what

@@ -35,21 +35,22 @@ class VulkanBackend::Dispatcher {
   Dispatcher(VulkanBackend& backend, const compute::KernelSpec& spec) : backend_(backend) {
     d_.kernel = &backend.kernel(spec);
   }
-  uint32_t storage(const Tensor& t, bool write) {
-    const compute::Buffer& buffer = backend_.buffer(t);
+  uint32_t storage(const Tensor& t, bool write) { return storage(backend_.buffer(t), t.offset, t.span(), write); }
+  uint32_t texel(const Tensor& t, bool write) { return texel(backend_.buffer(t), t.offset, t.span(), write); }
+  // The floats [first, first + span) of a buffer; returns `first` inside the binding.
+  uint32_t storage(const compute::Buffer& buffer, uint64_t first, uint64_t span, bool write) {
     const size_t align = backend_.context_->properties().limits.minStorageBufferOffsetAlignment;
-    const size_t first = size_t(t.offset) * 4, end = first + t.span() * 4;
-    const size_t base = first / align * align;
+    const size_t begin = size_t(first) * 4, end = begin + size_t(span) * 4;
+    const size_t base = begin / align * align;
     d_.bindings.push_back({&buffer, base, std::max<size_t>(end - base, 4)});
-    d_.accesses.push_back({&buffer, first, end - first, write});
-    return uint32_t((first - base) / 4);
+    d_.accesses.push_back({&buffer, begin, end - begin, write});
+    return uint32_t((begin - base) / 4);
   }
-  // Texel views cover the whole buffer: the offset stays the tensor's own.
-  uint32_t texel(const Tensor& t, bool write) {
-    const compute::Buffer& buffer = backend_.buffer(t);
+  // Texel views cover the whole buffer: the offset stays the operand's own.
+  uint32_t texel(const compute::Buffer& buffer, uint64_t first, uint64_t span, bool write) {
     d_.bindings.push_back({&buffer});
-    d_.accesses.push_back({&buffer, size_t(t.offset) * 4, t.span() * 4, write});
-    return t.offset;
+    d_.accesses.push_back({&buffer, size_t(first) * 4, size_t(span) * 4, write});
+    return uint32_t(first);
   }
   void record(std::vector<uint32_t> push, uint32_t gx, uint32_t gy = 1, uint32_t gz = 1) {
     d_.push = std::move(push);
@@ -134,7 +135,7 @@ std::vector<float> VulkanBackend::read_dense(const Tensor& t) {
   return out;
 }
 
-void VulkanBackend::begin_recording() { recording_ = {std::make_unique<compute::Stream>(*context_, profiling()), {}}; }
+void VulkanBackend::begin_recording() { recording_ = {{}, std::make_unique<compute::Stream>(*context_, profiling()), {}}; }
 
 PlanId VulkanBackend::end_recording() {
   recording_.stream->finish();
@@ -209,32 +210,72 @@ void VulkanBackend::record_gather_windows(const Tensor& table, const Tensor& ind
 // not a multiple of 4: what lies beside a column-range view is never written.
 void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k,
                          Epilogue mode, const Tensor* bias, const Tensor* aux, const Tensor* bias_grad) {
-  // Register blocks: 16x16 outputs per invocation (smaller for small matrices), 16 invocations
-  // along the rows per workgroup, one column block per workgroup (see docs/performance.md).
-  // Shared tiles: 64x64 outputs per workgroup of 16x16 invocations.
-  const uint32_t tile = shared_tiles_ ? 64 : block_for(std::min(m, n), 16);
-  const uint32_t lx = 16;
-  compute::KernelSpec spec{shared_tiles_ ? "gemm_shared" : "gemm_t" + std::to_string(tile),
+  const Tensor* bias_tensor = bias_grad ? bias_grad : bias;  // one group stride serves either
+  if (!shared_tiles_) {
+    // Register blocks: 16x16 outputs per invocation (smaller for small matrices), 16 invocations
+    // along the rows per workgroup, one column block per workgroup (see docs/performance.md).
+    const uint32_t tile = block_for(std::min(m, n), 16), lx = 16;
+    Dispatcher d(*this, {"gemm_t" + std::to_string(tile),
+                         {Binding::Texel, Binding::Texel, Binding::Image, Binding::Texel, Binding::Texel,
+                          Binding::Storage, Binding::Storage},
+                         19 * 4,
+                         {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode)},
+                         lx});
+    const uint32_t a_off = d.texel(a.t, false), b_off = d.texel(b.t, false), c_off = d.texel(c, true);
+    const uint32_t bias_off = d.texel(bias ? *bias : a.t, false), aux_off = d.texel(aux ? *aux : a.t, false);
+    const uint32_t db_off = d.storage(bias_grad ? *bias_grad : c, true), cs_off = d.storage(c, true);
+    d.record({m, n, k, a_off, a.t.ld, a.t.group_stride, b_off, b.t.ld, b.t.group_stride, c_off, c.ld, c.group_stride,
+              bias_off, bias_tensor ? bias_tensor->group_stride : 0u, aux_off, aux ? aux->ld : 0u,
+              aux ? aux->group_stride : 0u, db_off, cs_off},
+             ceil_div(ceil_div(m, tile), lx), ceil_div(n, tile), c.groups);
+    return;
+  }
+  // Shared tiles: 64x64 blocks of C where that still gives a few waves of workgroups on a large
+  // GPU (256 and more), else 32x32; weight gradients with few blocks and a long reduction also
+  // split it into slices (at least 128 of r each, at most 8), added by a second, fixed-order pass.
+  const uint32_t groups = c.groups;
+  const uint32_t bq = uint64_t(ceil_div(m, 64)) * ceil_div(n, 64) * groups >= 256 ? 16 : 8, block = 4 * bq;
+  const uint64_t grid = uint64_t(ceil_div(m, block)) * ceil_div(n, block) * groups;
+  const uint32_t splits = mode == Epilogue::BiasGrad && grid < 256 ? std::clamp(k / 128, 1u, 8u) : 1u;
+  compute::KernelSpec spec{"gemm_shared",
                            {Binding::Texel, Binding::Texel, Binding::Image, Binding::Texel, Binding::Texel,
                             Binding::Storage, Binding::Storage},
                            19 * 4,
-                           {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode)},
-                           shared_tiles_ ? 256u : lx};
+                           {bq, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode), bq, splits},
+                           bq * bq};
+  // With splits, the slices' partial C and bias gradients go to this plan's scratch layers.
+  const compute::Buffer* out = &buffer(c);
+  const compute::Buffer* out_db = bias_grad ? &buffer(*bias_grad) : out;
+  uint64_t c_first = c.offset, c_span = c.span(), db_first = bias_grad ? bias_grad->offset : c.offset;
+  uint64_t db_span = bias_grad ? bias_grad->span() : c.span();
+  uint32_t c_ld = c.ld, c_gs = c.group_stride, db_gs = bias_tensor ? bias_tensor->group_stride : 0u;
+  if (splits > 1) {
+    c_ld = padded_ld(n);
+    c_gs = m * c_ld;
+    db_gs = padded_ld(m);
+    c_first = db_first = 0;
+    c_span = uint64_t(groups) * splits * c_gs;
+    db_span = uint64_t(groups) * splits * db_gs;
+    recording_.scratch.push_back(std::make_unique<compute::Buffer>(*context_, c_span * 4));
+    out = recording_.scratch.back().get();
+    recording_.scratch.push_back(std::make_unique<compute::Buffer>(*context_, db_span * 4));
+    out_db = recording_.scratch.back().get();
+  }
   Dispatcher d(*this, spec);
-  const uint32_t a_off = d.texel(a.t, false), b_off = d.texel(b.t, false), c_off = d.texel(c, true);
-  const uint32_t bias_off = d.texel(bias ? *bias : a.t, false);
-  const uint32_t aux_off = d.texel(aux ? *aux : a.t, false);
-  const uint32_t db_off = d.storage(bias_grad ? *bias_grad : c, true);
-  const uint32_t cs_off = d.storage(c, true);
-  const Tensor* bias_tensor = bias_grad ? bias_grad : bias;  // one group stride serves either
-  d.record({m, n, k,
-            a_off, a.t.ld, a.t.group_stride,
-            b_off, b.t.ld, b.t.group_stride,
-            c_off, c.ld, c.group_stride,
-            bias_off, bias_tensor ? bias_tensor->group_stride : 0u,
-            aux_off, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u,
-            db_off, cs_off},
-           shared_tiles_ ? ceil_div(m, tile) : ceil_div(ceil_div(m, tile), lx), ceil_div(n, tile), c.groups);
+  const uint32_t a_off = d.texel(a.t, false), b_off = d.texel(b.t, false);
+  const uint32_t c_off = d.texel(*out, c_first, c_span, true);
+  const uint32_t bias_off = d.texel(bias ? *bias : a.t, false), aux_off = d.texel(aux ? *aux : a.t, false);
+  const uint32_t db_off = d.storage(*out_db, db_first, db_span, true), cs_off = d.storage(*out, c_first, c_span, true);
+  d.record({m, n, k, a_off, a.t.ld, a.t.group_stride, b_off, b.t.ld, b.t.group_stride, c_off, c_ld, c_gs, bias_off,
+            db_gs, aux_off, aux ? aux->ld : 0u, aux ? aux->group_stride : 0u, db_off, cs_off},
+           ceil_div(m, block), ceil_div(n, block), groups * splits);
+  if (splits == 1) return;
+  Dispatcher sum(*this, {"gemm_split_sum", std::vector<Binding>(4, Binding::Storage), 12 * 4, {kElementwiseGroup},
+                         kElementwiseGroup});
+  const uint32_t p_off = sum.storage(*out, 0, c_span, false), o_off = sum.storage(c, true);
+  const uint32_t pdb_off = sum.storage(*out_db, 0, db_span, false), dbo_off = sum.storage(*bias_grad, true);
+  sum.record({p_off, c_ld, c_gs, o_off, c.ld, c.group_stride, pdb_off, db_gs, dbo_off, bias_grad->group_stride, n, splits},
+             ceil_div(n, kElementwiseGroup), m, groups);
 }
 
 void VulkanBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {

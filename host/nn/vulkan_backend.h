@@ -75,6 +75,7 @@ class VulkanBackend final : public Backend {
     std::unique_ptr<compute::Buffer> device, staging;
   };
   struct Plan {
+    std::vector<std::unique_ptr<compute::Buffer>> scratch;  // split GEMMs' partial results (outlive the stream)
     std::unique_ptr<compute::Stream> stream;
     std::vector<size_t> op_first_command;  // by op: the index of its first command
   };
