@@ -2,9 +2,14 @@
 // on the Vulkan backend and the Eigen backend in one run.
 //   emovae_bench_ops [--benchmark_filter=...] [--benchmark_min_time=...]
 // Each timed iteration replays a plan of kRepeat identical ops in one submit, so submit cost is
-// spread; GFLOP/s counts 2*M*N*K per op.
+// spread; each op writes its own output, so nothing orders them (a GPU may overlap them, as in
+// a real step independent products). GFLOP/s counts 2*M*N*K per op. Before timing, every
+// benchmark checks its product against double precision (within float32's summation bound),
+// so a fast wrong kernel reports an error instead of a figure.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <map>
 #include <memory>
@@ -41,18 +46,51 @@ Tensor random_tensor(Backend& b, uint32_t rows, uint32_t cols) {
 
 enum Product { Forward, BackwardInput, BackwardParams };
 
+// The largest error of `got` (rows x cols) against the double-precision product of `product`,
+// in units of float32's bound for a sum of k terms (gamma_k times the sum of magnitudes).
+double error_in_bounds(Product product, const std::vector<float>& x, const std::vector<float>& w,
+                       const std::vector<float>& dy, const std::vector<float>& got, uint32_t batch, uint32_t in,
+                       uint32_t out) {
+  const double u = 1.0 / (1 << 24);
+  double worst = 0;
+  const uint32_t rows = product == BackwardParams ? out : batch, cols = product == Forward ? out : in;
+  const uint32_t k = product == Forward ? in : product == BackwardInput ? out : batch;
+  for (uint32_t i = 0; i < rows; i += std::max(1u, rows / 16))
+    for (uint32_t j = 0; j < cols; ++j) {
+      double sum = 0, magnitude = 0;
+      for (uint32_t r = 0; r < k; ++r) {
+        const double term = product == Forward ? double(x[i * in + r]) * w[j * in + r]
+                            : product == BackwardInput ? double(dy[i * out + r]) * w[r * in + j]
+                                                       : double(dy[r * out + i]) * x[r * in + j];
+        sum += term;
+        magnitude += std::abs(term);
+      }
+      if (product == Forward) sum = std::max(sum, 0.0);  // the ReLU epilogue, without a bias (zero)
+      if (product == BackwardInput && x[i * in + j] <= 0) sum = 0;  // masked where the ReLU output is 0
+      worst = std::max(worst, std::abs(got[i * cols + j] - sum) / ((k + 1) * u * magnitude + 1e-30));
+    }
+  return worst;
+}
+
 void BM_Gemm(benchmark::State& state, std::string kind, Product product, uint32_t batch, uint32_t in, uint32_t out) {
   Backend& b = backend(kind);
-  Tensor x = random_tensor(b, batch, in), w = random_tensor(b, out, in), bias = random_tensor(b, 1, out);
-  Tensor y = random_tensor(b, batch, out), dx = b.alloc(batch, in), dw = b.alloc(out, in), db = b.alloc(1, out);
+  Tensor x = random_tensor(b, batch, in), w = random_tensor(b, out, in), bias = b.alloc(1, out);
+  Tensor dy = random_tensor(b, batch, out);
+  std::vector<Tensor> results;
   b.begin_plan();
   for (int i = 0; i < kRepeat; ++i) {
-    if (product == Forward) b.linear(x, w, bias, y, Activation::Relu);
-    if (product == BackwardInput) b.linear_backward_input(y, w, dx, &x);
-    if (product == BackwardParams) b.linear_backward_params(y, x, dw, db);
+    if (product == Forward) b.linear(x, w, bias, results.emplace_back(b.alloc(batch, out)), Activation::Relu);
+    if (product == BackwardInput) b.linear_backward_input(dy, w, results.emplace_back(b.alloc(batch, in)), &x);
+    if (product == BackwardParams)
+      b.linear_backward_params(dy, x, results.emplace_back(b.alloc(out, in)), b.alloc(1, out));
   }
   auto plan = b.end_plan();
-  b.run(plan);  // warm-up: first touch of memory, JIT
+  b.run(plan);  // warm-up: first touch of memory, JIT; and the result to check
+  const double error = error_in_bounds(product, b.read(x), b.read(w), b.read(dy), b.read(results.back()), batch, in, out);
+  if (!(error <= 1.0)) {
+    state.SkipWithError(("the product is wrong: an error of " + std::to_string(error) + " times float32's bound").c_str());
+    return;
+  }
   for (auto _ : state) b.run(plan);
   const double flops = 2.0 * batch * in * out * kRepeat;
   state.counters["GFLOP/s"] = benchmark::Counter(flops * 1e-9, benchmark::Counter::kIsIterationInvariantRate);
@@ -62,9 +100,9 @@ void BM_Gemm(benchmark::State& state, std::string kind, Product product, uint32_
 // dispatch is the fixed cost of a dispatch inside a command buffer.
 void BM_Submit(benchmark::State& state, int dispatches) {
   Backend& b = backend("vulkan");
-  Tensor v = b.alloc(1, 4), o = b.alloc(1, 1);
+  Tensor v = b.alloc(1, 4), o = b.alloc(dispatches + 1, 1);  // each dispatch its own output: no barriers
   b.begin_plan();
-  for (int i = 0; i < dispatches; ++i) b.segment_sums(v.col_range(0, 1), 1, 1.0f, o);
+  for (int i = 0; i < dispatches; ++i) b.segment_sums(v.col_range(0, 1), 1, 1.0f, o.row_range(i, 1));
   auto plan = b.end_plan();
   b.run(plan);
   for (auto _ : state) b.run(plan);

@@ -34,17 +34,18 @@ void print_profile(const std::string& kind, uint32_t batch, std::vector<run::OpS
               reductions, 100 * reductions / total);
 }
 
-// Device time of one trivial dispatch inside a command buffer, from a plan of many.
+// Device time of one trivial dispatch inside a command buffer, from a plan of many (each with
+// its own output: no barriers between them).
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v[v.size() / 2];
 }
 
 double dispatch_overhead_ms(nn::Backend& backend) {
-  nn::Tensor v = backend.alloc(4, 1), o = backend.alloc(1, 1);
-  backend.begin_plan();
   const int count = 200;
-  for (int i = 0; i < count; ++i) backend.segment_sums(v.row_range(0, 1), 1, 1.0f, o);
+  nn::Tensor v = backend.alloc(4, 1), o = backend.alloc(count, 1);
+  backend.begin_plan();
+  for (int i = 0; i < count; ++i) backend.segment_sums(v.row_range(0, 1), 1, 1.0f, o.row_range(i, 1));
   auto plan = backend.end_plan();
   std::vector<double> ms;
   for (int i = 0; i < 10; ++i) {
