@@ -188,6 +188,33 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
   testing::expect_no_validation_messages();
 }
 
+// A long clip (200,000 frames, about 1.9 hours at 30 fps) goes through the chunked encoder and
+// decoder and one AdaIN over all its frames, and matches Eigen frame for frame. In the pass that
+// imitates a discrete GPU only (it takes a while; the other pass shares its code paths).
+TEST_F(GenerationTest, AClipOf200000FramesIsGenerated) {
+  if (const char* memory = std::getenv("EMOVAE_VK_MEMORY"); !memory || std::string(memory) != "discrete")
+    GTEST_SKIP() << "runs in the pass that imitates a discrete GPU";
+  std::string skeleton;
+  auto gpu_model = load(testing::vulkan(), skeleton);
+  auto cpu_model = load(testing::cpu(), skeleton);
+  motion::write_bvh(chain_clip(200000, 9), dir_ / "long.bvh");
+  const run::GenerationJob long_job{dir_ / "long.bvh", dir_ / "style.bvh", 2, 0.3f, {}};
+  auto a = run::generate(*cpu_model, {long_job}, {false, 1, skeleton})[0];
+  auto b = run::generate(*gpu_model, {long_job}, {false, 1, skeleton})[0];
+  ASSERT_EQ(b.frame_count, 200000u);
+  auto layout = motion::feature_layout(a.skeleton);
+  auto features = motion_features(a, layout);
+  for (size_t f = 0; f < a.frame_count; f += 997)
+    for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
+      const size_t col = layout.rotation_columns[k];
+      const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
+      ASSERT_LE(std::abs(std::remainder(a.frame(f)[col] - b.frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
+          << "frame " << f << " channel " << col;
+    }
+  fs::remove(dir_ / "long.bvh");
+  testing::expect_no_validation_messages();
+}
+
 TEST_F(GenerationTest, OutputKeepsTheContentHierarchyTimeAndRootPathAndReadsBack) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);
