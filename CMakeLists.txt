@@ -36,6 +36,7 @@ pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo cairo-svg)
 find_program(GLSLANG glslangValidator REQUIRED)
 
 include(cmake/EmbedShaders.cmake)
+include(cmake/EmbedText.cmake)
 add_subdirectory(shaders)
 add_subdirectory(compute)
 add_subdirectory(host)

@@ -6,6 +6,10 @@ set_source_files_properties(nn/philox.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contr
 # GCC 12 reports uninitialised lanes inside its own AVX-512 intrinsics when Eigen inlines them.
 target_compile_options(emovae_nn PUBLIC $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
+add_library(emovae_data STATIC data/labels.cpp)
+target_include_directories(emovae_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
+emovae_embed_text(emovae_data ${PROJECT_SOURCE_DIR}/data/emotions.txt ${PROJECT_SOURCE_DIR}/data/table3.csv)
+
 set(EMOVAE_IO_SOURCES io/atomic_file.cpp)
 add_library(emovae_io STATIC ${EMOVAE_IO_SOURCES})
 target_include_directories(emovae_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
@@ -15,7 +19,7 @@ set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/kinematics.c
 set(EMOVAE_FUZZ_SOURCES ${EMOVAE_MOTION_SOURCES} ${EMOVAE_IO_SOURCES} PARENT_SCOPE)
 add_library(emovae_motion STATIC ${EMOVAE_MOTION_SOURCES})
 target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. ${GLM_DIR})
-target_link_libraries(emovae_motion PUBLIC emovae_io nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(emovae_motion PUBLIC emovae_io emovae_data nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/vae.cpp
             model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp)

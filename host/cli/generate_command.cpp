@@ -18,7 +18,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct GenerateArgs {
-  std::string model_path, content, style, emotion, out, plan, out_dir;
+  std::string model_path, content, style, emotion, out, plan, out_dir, clips_dir;
   std::optional<std::string> data;
   bool table = false, sample = false;
   float alpha = 0.3f;
@@ -47,6 +47,10 @@ std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const s
 }
 
 void run_generate(const GenerateArgs& a) {
+  // Missing inputs first, before anything is read or inferred from their names.
+  for (auto [flag, file] : {std::pair{"--model", &a.model_path}, {"--content", &a.content}, {"--style", &a.style},
+                            {"--batch-plan", &a.plan}})
+    if (!file->empty() && !fs::is_regular_file(*file)) throw std::runtime_error(*file + " (" + flag + "): no such file");
   auto backend = nn::make_backend(a.backend);
   run::GenerationSettings settings{a.sample, a.seed, ""};
   auto model = load_generator_model(*backend, a.model_path, settings.skeleton);
@@ -59,7 +63,7 @@ void run_generate(const GenerateArgs& a) {
     if (a.table) {
       for (auto& t : run::table_workload(motion::scan_dataset(motion::data_root(a.data)), out_dir, a.alpha)) jobs.push_back(t.job);
     } else {
-      jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion);
+      jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion, a.clips_dir);
     }
   } else {
     if (a.content.empty() || a.style.empty() || a.out.empty())
@@ -94,6 +98,7 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--out", a->out, "output BVH (single pair)");
   command->add_option("--batch-plan", a->plan,
                      "CSV of pairs with a header: content,style[,emotion][,alpha][,out] (empty fields take the flags' values)");
+  command->add_option("--clips-dir", a->clips_dir, "where the batch plan's relative paths start (default: the plan's folder)");
   command->add_flag("--table", a->table, "the paper's Table 3 workload: 14 contents x every angry/happy/sad/tired motion");
   command->add_option("--data", a->data, "data set folder, for --table (default: EMOVAE_DATA)");
   command->add_option("--out-dir", a->out_dir, "output folder for --batch-plan / --table (BVH files and index.csv)");
@@ -104,21 +109,25 @@ void add_generate_command(CLI::App& app) {
 void add_bench_generate(CLI::App& bench) {
   auto* command = bench.add_subcommand("generate", "Generated frames per second, both backends, 1k/10k/100k frames");
   auto device = std::make_shared<std::string>();
+  auto sizes = std::make_shared<std::vector<uint32_t>>(std::vector<uint32_t>{1000, 10000, 100000});
+  auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
   command->add_option("--device", *device, "Vulkan device index or name substring");
-  command->callback([device] {
+  command->add_option("--frames", *sizes, "content clip lengths to time")->delimiter(',');
+  command->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
+  command->callback([device, sizes, kinds] {
     std::printf("| backend | frames | seconds (median of 3) | frames/s |\n|---|---|---|---|\n");
-    for (std::string kind : {"cpu", "vulkan"}) {
+    for (const std::string& kind : *kinds) {
       auto backend = nn::make_backend({kind, *device});
       std::fprintf(stderr, "%s\n", backend->describe().c_str());
       model::Model model(*backend, model::ModelConfig{});
       model.parameters().initialize(1);
       model::Generator generator(model);
-      for (uint32_t frames : {1000u, 10000u, 100000u}) {
+      for (uint32_t frames : *sizes) {
         // One content clip of `frames` frames and a style clip of 300, the whole pipeline.
         std::mt19937 rng(frames);
         std::uniform_real_distribution<float> u(-1, 1);
         const size_t features = model.config().features;
-        std::vector<float> content(frames * features), style(300 * features);
+        std::vector<float> content(size_t(frames) * features), style(300 * features);
         for (auto& v : content) v = u(rng);
         for (auto& v : style) v = u(rng);
         std::vector<double> times;

@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include "host/data/labels.h"
 #include "host/eval/fid.h"
 #include "host/io/atomic_file.h"
 #include "host/model/generator.h"
@@ -245,7 +246,7 @@ void write_heat_map(const FidTable& t, const fs::path& out) {
   }
   std::string paper = "paper's averages:";
   for (int e = 0; e < 4; ++e)
-    paper += (e ? ", " : " ") + model::emotion_names()[e + 1] + " " + formatted("%.3f", kPaperFidAverages[e]);
+    paper += (e ? ", " : " ") + model::emotion_names()[e + 1] + " " + formatted("%.3f", data::paper_table3().average[e]);
   f.text(12, top + rows * cell_h + 34, paper, 11, {80, 80, 80});
   f.save(out);
 }
@@ -268,28 +269,32 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
     fid.average[e] = 0;
     for (const auto& s : seeds) fid.average[e] += s.fid.average[e] / double(n);
   }
+  // Ours beside the paper's (data/table3.csv), cell by cell.
+  const data::PaperTable& paper = data::paper_table3();
   std::ostringstream fid_csv, fid_md;
-  fid_csv << "content,angry,happy,sad,tired\n";
-  fid_md << "| content | angry | happy | sad | tired |\n|---|---|---|---|---|\n";
-  auto fid_row = [&](const std::string& name, const std::array<double, 4>& v, const std::array<Spread, 4>* range) {
+  fid_csv << "content,angry,happy,sad,tired,paper angry,paper happy,paper sad,paper tired\n";
+  fid_md << "| content | angry (paper) | happy (paper) | sad (paper) | tired (paper) |\n|---|---|---|---|---|\n";
+  auto fid_row = [&](const std::string& name, const std::array<double, 4>& v, const std::array<double, 4>* theirs,
+                     const std::array<Spread, 4>* range) {
     fid_csv << name;
     fid_md << "| " << name;
     for (size_t e = 0; e < 4; ++e) {
       fid_csv << "," << formatted("%.4f", v[e]);
-      fid_md << " | " << (range ? ranged((*range)[e], false, "%.3f") : formatted("%.3f", v[e]));
+      fid_md << " | " << (range ? ranged((*range)[e], false, "%.3f") : formatted("%.3f", v[e]))
+             << (theirs ? " (" + formatted("%.3f", (*theirs)[e]) + ")" : "");
     }
+    for (size_t e = 0; e < 4; ++e) fid_csv << "," << (theirs ? formatted("%.4f", (*theirs)[e]) : "");
     fid_csv << "\n";
     fid_md << " |\n";
   };
-  for (size_t c = 0; c < fid.contents.size(); ++c) fid_row(fid.contents[c], fid.cells[c], nullptr);
+  for (size_t c = 0; c < fid.contents.size(); ++c) fid_row(fid.contents[c], fid.cells[c], paper.row(fid.contents[c]), nullptr);
   std::array<Spread, 4> average_range;
   for (size_t e = 0; e < 4; ++e) {
     std::vector<double> v;
     for (const auto& s : seeds) v.push_back(s.fid.average[e]);
     average_range[e] = spread(v);
   }
-  fid_row("average", fid.average, &average_range);
-  fid_row("paper (average)", kPaperFidAverages, nullptr);
+  fid_row("average", fid.average, &paper.average, &average_range);
   io::write_file_atomically(dir / "fid.csv", fid_csv.str());
   io::write_file_atomically(dir / "fid.md", fid_md.str());
   write_heat_map(fid, dir / ("fid." + render::checked_format(format)));

@@ -19,9 +19,6 @@
 
 namespace emovae::eval {
 
-// The paper's Table 3 averages (angry, happy, sad, tired), printed beside ours.
-constexpr std::array<double, 4> kPaperFidAverages = {0.162, 0.270, 0.172, 0.156};
-
 struct FidTable {
   std::vector<std::string> contents;             // rows: the 14 content labels
   std::vector<std::array<double, 4>> cells;      // [content][emotion]: mean over that emotion's style motions
@@ -65,7 +62,7 @@ std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& eva
 std::vector<std::string> contents_with_emotional_takes(const motion::DatasetIndex& index);
 
 // Writes the study's tables into `dir`: fid.csv/.md and the heat map fid.<format> (means over
-// seeds), results.csv/.md (the model, the references; mean and range over seeds),
+// seeds, the paper's Table 3 beside them: data/table3.csv), results.csv/.md (the model, the references; mean and range over seeds),
 // recognition.csv/.md (per target emotion), report.md (all of it). Returns report.md's text.
 std::string write_reports(const std::filesystem::path& dir, const std::vector<EvaluationReport>& seeds,
                           const Figures& real_takes, const RealClips::Accuracy& accuracy, const std::string& format);

@@ -2,18 +2,19 @@
 
 #include <stdexcept>
 
+#include "host/data/labels.h"
+
 namespace emovae::model {
 
-const std::vector<std::string>& emotion_names() {
-  static const std::vector<std::string> names = {"normal", "angry", "happy", "sad", "tired"};
-  return names;
-}
+const std::vector<std::string>& emotion_names() { return data::emotion_names(); }
 
 uint32_t emotion_index(const std::string& name) {
   const auto& names = emotion_names();
   for (uint32_t i = 0; i < names.size(); ++i)
     if (names[i] == name) return i;
-  throw std::invalid_argument("unknown emotion '" + name + "': expected normal, angry, happy, sad or tired");
+  std::string all;
+  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown emotion '" + name + "': expected one of " + all);
 }
 
 ModelConfig ModelConfig::evaluator() {

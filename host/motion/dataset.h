@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "host/data/labels.h"
 #include "host/motion/bvh.h"
 
 namespace emovae::motion {
@@ -49,10 +50,7 @@ DatasetIndex scan_dataset(const std::filesystem::path& root);
 std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads = 0);
 
 // The paper's split: the content set is every `normal` motion, the style set every motion of
-// the four emotions.
-inline const std::vector<std::string>& paper_emotions() {
-  static const std::vector<std::string> emotions = {"angry", "happy", "sad", "tired"};
-  return emotions;
-}
+// the four emotions (data/emotions.txt).
+inline const std::vector<std::string>& paper_emotions() { return data::emotions(); }
 
 }  // namespace emovae::motion

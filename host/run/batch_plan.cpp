@@ -23,7 +23,7 @@ uint32_t style_emotion(const std::string& path, const std::string& given, const 
 }
 
 std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path& out_dir, float default_alpha,
-                                          const std::string& default_emotion) {
+                                          const std::string& default_emotion, const fs::path& clips_dir) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the batch plan");
   auto split = [](const std::string& line) {  // keeps empty fields, trailing ones too
@@ -48,7 +48,7 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
             out = column("out");
   if (content < 0 || style < 0) throw std::runtime_error(path.string() + ":1: the header must name columns content and style");
   std::vector<GenerationJob> jobs;
-  const fs::path base = path.parent_path();
+  const fs::path base = clips_dir.empty() ? path.parent_path() : clips_dir;
   for (size_t number = 2; std::getline(in, line); ++number) {
     if (line.empty()) continue;
     auto cells = split(line);

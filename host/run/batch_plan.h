@@ -1,8 +1,8 @@
 #pragma once
 // Batch plans for `emovae generate --batch-plan plan.csv`: a header naming the columns content
 // and style, optionally emotion, alpha and out; one pair per line. Relative paths are relative
-// to the CSV's folder; empty fields take the command's --emotion and --alpha; errors name the
-// file, the line and the field.
+// to `clips_dir` where given (--clips-dir), else to the CSV's folder; empty fields take the
+// command's --emotion and --alpha; errors name the file, the line and the field.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -12,7 +12,8 @@
 namespace emovae::run {
 
 std::vector<GenerationJob> read_batch_plan(const std::filesystem::path& path, const std::filesystem::path& out_dir,
-                                           float default_alpha, const std::string& default_emotion);
+                                           float default_alpha, const std::string& default_emotion,
+                                           const std::filesystem::path& clips_dir = {});
 
 // The style clip's emotion: `given` if not empty, else from its data set file name; `where`
 // prefixes the error.

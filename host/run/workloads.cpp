@@ -2,15 +2,12 @@
 
 #include <stdexcept>
 
+#include "host/data/labels.h"
 #include "host/model/config.h"
 
 namespace emovae::run {
 
-const std::vector<std::string>& table_contents() {
-  static const std::vector<std::string> contents = {"bow",  "bye",   "byebye",  "dash", "guide",     "kick",      "punch",
-                                                    "respond", "run", "slash", "walk", "walk-back", "walk-left", "walk-right"};
-  return contents;
-}
+const std::vector<std::string>& table_contents() { return data::paper_table3().contents; }
 
 std::vector<TableJob> table_workload(const motion::DatasetIndex& index, const std::filesystem::path& out_dir, float alpha) {
   std::vector<TableJob> jobs;

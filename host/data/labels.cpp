@@ -1,0 +1,73 @@
+#include "host/data/labels.h"
+
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+
+namespace emovae::data {
+
+extern const std::pair<std::string_view, std::string_view> kEmbeddedFiles[];
+extern const unsigned kEmbeddedFileCount;
+
+std::string_view embedded_file(std::string_view name) {
+  for (unsigned i = 0; i < kEmbeddedFileCount; ++i)
+    if (kEmbeddedFiles[i].first == name) return kEmbeddedFiles[i].second;
+  throw std::logic_error("data/" + std::string(name) + " was not embedded at build time");
+}
+
+namespace {
+
+// The lines of a table that are neither empty nor comments (#), trimmed.
+std::vector<std::string> table_lines(std::string_view name) {
+  std::istringstream in{std::string(embedded_file(name))};
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
+    if (!line.empty() && line[0] != '#') lines.push_back(line);
+  }
+  return lines;
+}
+
+}  // namespace
+
+const std::vector<std::string>& emotion_names() {
+  static const std::vector<std::string> names = table_lines("emotions.txt");
+  return names;
+}
+
+const std::vector<std::string>& emotions() {
+  static const std::vector<std::string> names(emotion_names().begin() + 1, emotion_names().end());
+  return names;
+}
+
+const std::array<double, 4>* PaperTable::row(const std::string& content) const {
+  for (size_t i = 0; i < contents.size(); ++i)
+    if (contents[i] == content) return &fid[i];
+  return nullptr;
+}
+
+const PaperTable& paper_table3() {
+  static const PaperTable table = [] {
+    PaperTable t;
+    const auto lines = table_lines("table3.csv");
+    for (size_t i = 1; i < lines.size(); ++i) {  // after the header
+      std::istringstream cells(lines[i]);
+      std::string name, value;
+      std::getline(cells, name, ',');
+      std::array<double, 4> row{};
+      for (double& v : row) {
+        if (!std::getline(cells, value, ',')) throw std::logic_error("data/table3.csv: row '" + name + "' lacks a column");
+        v = std::stod(value);
+      }
+      if (name == "average") t.average = row;
+      else {
+        t.contents.push_back(name);
+        t.fid.push_back(row);
+      }
+    }
+    return t;
+  }();
+  return table;
+}
+
+}  // namespace emovae::data
