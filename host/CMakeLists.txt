@@ -34,3 +34,4 @@ target_link_libraries(emovae_eval PUBLIC emovae_model emovae_render)
 
 add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp cli/study_command.cpp)
 target_link_libraries(emovae PRIVATE emovae_eval CLI11::CLI11)
+target_compile_definitions(emovae PRIVATE EMOVAE_VERSION="${PROJECT_VERSION}")

@@ -33,6 +33,9 @@ add_test(NAME NoVulkanDeviceIsAClearError
 
 emovae_test(motion_test emovae_motion)
 
+# The command line's version, errors that name every bad file, missing inputs named as such.
+add_test(NAME CommandLineChecks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:emovae>)
+
 # The parser fuzz test links its own sanitizer-instrumented copy of the motion sources.
 set(EMOVAE_SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
 list(TRANSFORM EMOVAE_FUZZ_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/host/ OUTPUT_VARIABLE fuzz_sources)

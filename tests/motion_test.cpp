@@ -260,6 +260,30 @@ TEST(DatasetTest, BadMotionFilesAreAllNamedWhenLoading) {
   }
 }
 
+// One pass names every problem: a bad JSON and fifteen broken BVH files, whatever is wrong with
+// each, each named with its file (and line); the good motions stay in the index.
+TEST(DatasetTest, CheckingAFolderNamesIndexAndMotionProblemsTogether) {
+  FakeDataset d;
+  d.motion("dataset-1_walk_normal_001", R"({"content": 0, "style": 0})");  // good
+  d.motion("dataset-1_walk_normal_002", R"({"content": 0, "style": )");   // JSON cut short
+  for (int i = 0; i < 15; ++i) {
+    const std::string stem = "dataset-1_walk_normal_" + std::to_string(100 + i);
+    d.motion(stem, R"({"content": 0, "style": 0})");
+    d.write("data/" + stem + ".bvh", i % 3 == 0 ? "HIERARCHY\nROOT a\n{\n" : i % 3 == 1 ? replaced(kSmall, "179.5", "x") : "");
+  }
+  const DatasetCheck check = check_dataset(d.root());
+  ASSERT_EQ(check.problems.size(), 16u);
+  ASSERT_EQ(check.index.motions.size(), 1u);
+  EXPECT_EQ(check.motions.size(), 1u);
+  size_t json = 0, bvh = 0;
+  for (const auto& p : check.problems) {
+    json += p.find("walk_normal_002.json: not valid JSON") != std::string::npos;
+    for (int i = 0; i < 15; ++i) bvh += p.find("walk_normal_" + std::to_string(100 + i) + ".bvh") != std::string::npos;
+  }
+  EXPECT_EQ(json, 1u);
+  EXPECT_EQ(bvh, 15u);
+}
+
 TEST(DatasetTest, AnEmptyOrMissingFolderIsAClearError) {
   FakeDataset d;
   EXPECT_THROW(scan_dataset(d.root()), DatasetError);  // data/ holds no .bvh

@@ -9,14 +9,17 @@
 namespace emovae::cli {
 
 void add_dataset_command(CLI::App& app) {
-  auto* command = app.add_subcommand("dataset", "Summarise the motion data set (motions and frames)");
+  auto* command = app.add_subcommand("dataset", "Summarise the motion data set (motions and frames), and name every "
+                                                "problem in it (exit status 1 if there is any)");
   auto data = std::make_shared<std::optional<std::string>>();
   command->add_option("--data", *data, "data set folder (default: EMOVAE_DATA)");
   command->callback([data] {
     auto root = motion::data_root(*data);
     auto start = std::chrono::steady_clock::now();
-    auto index = motion::scan_dataset(root);
-    auto motions = motion::load_motions(index.motions);
+    // Every problem of the folder at once: names, JSON side files and BVH files together.
+    const motion::DatasetCheck check = motion::check_dataset(root);
+    const motion::DatasetIndex& index = check.index;
+    const std::vector<motion::Motion>& motions = check.motions;
     double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     struct Count {
       size_t motions = 0, frames = 0;
@@ -48,6 +51,12 @@ void add_dataset_command(CLI::App& app) {
                 by_style["normal"].motions, by_style["normal"].frames, emotions.motions, emotions.frames);
     for (const auto& note : index.notes) std::printf("note: %s\n", note.c_str());
     std::printf("read and parsed in %.2f s\n", seconds);
+    if (!check.problems.empty()) {
+      std::string message = std::to_string(check.problems.size()) + " bad file(s) in " + root.string() +
+                            " (the counts above leave them out):";
+      for (const auto& p : check.problems) message += "\n  " + p;
+      throw std::runtime_error(message);
+    }
   });
 }
 

@@ -8,6 +8,7 @@
 
 int main(int argc, char** argv) {
   CLI::App app{"emovae: emotional motion style transfer with a VAE on Vulkan (and an Eigen reference)"};
+  app.set_version_flag("--version", std::string("emovae ") + EMOVAE_VERSION);
   app.require_subcommand(1);
   emovae::cli::add_commands(app);
   try {

@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -74,7 +75,11 @@ fs::path data_root(const std::optional<std::string>& flag) {
       "BandaiNamcoResearchInc/Bandai-Namco-Research-Motiondataset)");
 }
 
-DatasetIndex scan_dataset(const fs::path& root) {
+namespace {
+
+// Indexes data/: the good motions into `index`, one line per bad file into `problems`; the .bvh
+// files found (good or not) into `bvh_files`.
+DatasetIndex index_folder(const fs::path& root, std::vector<std::string>& problems, std::vector<fs::path>& bvh_files) {
   DatasetIndex index;
   index.root = root;
   if (!fs::is_directory(root / "data"))
@@ -82,7 +87,7 @@ DatasetIndex scan_dataset(const fs::path& root) {
   index.contents = read_labels(root / "cfg" / "content_label.txt");
   index.styles = read_labels(root / "cfg" / "style_label.txt");
 
-  std::vector<fs::path> bvh_files, json_files;
+  std::vector<fs::path> json_files;
   for (const auto& item : fs::directory_iterator(root / "data")) {
     if (item.path().extension() == ".bvh") bvh_files.push_back(item.path());
     if (item.path().extension() == ".json") json_files.push_back(item.path());
@@ -91,7 +96,6 @@ DatasetIndex scan_dataset(const fs::path& root) {
   std::sort(json_files.begin(), json_files.end());
   if (bvh_files.empty()) throw DatasetError((root / "data").string() + ": no .bvh files in this folder");
 
-  std::vector<std::string> problems;
   for (const fs::path& path : bvh_files) {
     auto entry = parse_motion_name(path);
     if (!entry) {
@@ -131,6 +135,15 @@ DatasetIndex scan_dataset(const fs::path& root) {
   for (const fs::path& json : json_files)
     if (!fs::exists(fs::path(json).replace_extension(".bvh")))
       index.notes.push_back(json.filename().string() + " has no .bvh beside it: skipped");
+  return index;
+}
+
+}  // namespace
+
+DatasetIndex scan_dataset(const fs::path& root) {
+  std::vector<std::string> problems;
+  std::vector<fs::path> bvh_files;
+  DatasetIndex index = index_folder(root, problems, bvh_files);
   if (!problems.empty()) {
     std::string message = std::to_string(problems.size()) + " bad file(s) in " + root.string() + ":";
     for (const auto& p : problems) message += "\n  " + p;
@@ -150,15 +163,18 @@ std::vector<MotionEntry> DatasetIndex::select(const std::vector<std::string>& st
   return out;
 }
 
-std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads) {
+namespace {
+
+// Parses every file, in parallel; the error of each file that fails, else an empty string.
+std::vector<std::string> parse_all(const std::vector<fs::path>& files, std::vector<Motion>& motions, unsigned threads) {
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
-  std::vector<Motion> motions(entries.size());
-  std::vector<std::string> errors(entries.size());
+  motions.assign(files.size(), {});
+  std::vector<std::string> errors(files.size());
   std::atomic<size_t> next{0};
   auto work = [&] {
-    for (size_t i = next++; i < entries.size(); i = next++) {
+    for (size_t i = next++; i < files.size(); i = next++) {
       try {
-        motions[i] = read_bvh(entries[i].bvh);
+        motions[i] = read_bvh(files[i]);
       } catch (const std::exception& e) {
         errors[i] = e.what();
       }
@@ -168,6 +184,38 @@ std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsign
   for (unsigned t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (auto& t : pool) t.join();
+  return errors;
+}
+
+}  // namespace
+
+DatasetCheck check_dataset(const fs::path& root) {
+  DatasetCheck check;
+  std::vector<fs::path> bvh_files;
+  check.index = index_folder(root, check.problems, bvh_files);
+  std::vector<Motion> parsed;
+  const auto errors = parse_all(bvh_files, parsed, 0);
+  std::map<fs::path, size_t> at;
+  for (size_t i = 0; i < bvh_files.size(); ++i) {
+    if (!errors[i].empty()) check.problems.push_back(errors[i]);
+    at[bvh_files[i]] = i;
+  }
+  std::vector<MotionEntry> good;
+  for (const MotionEntry& entry : check.index.motions)
+    if (errors[at.at(entry.bvh)].empty()) {
+      good.push_back(entry);
+      check.motions.push_back(std::move(parsed[at.at(entry.bvh)]));
+    }
+  check.index.motions = std::move(good);
+  std::sort(check.problems.begin(), check.problems.end());
+  return check;
+}
+
+std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads) {
+  std::vector<fs::path> files;
+  for (const auto& e : entries) files.push_back(e.bvh);
+  std::vector<Motion> motions;
+  const auto errors = parse_all(files, motions, threads);
   std::string message;
   size_t bad = 0;
   for (const auto& e : errors)

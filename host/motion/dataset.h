@@ -49,6 +49,17 @@ DatasetIndex scan_dataset(const std::filesystem::path& root);
 // Parses the BVH files, in parallel; every bad file is named in one error.
 std::vector<Motion> load_motions(const std::vector<MotionEntry>& entries, unsigned threads = 0);
 
+// Everything wrong with a data set folder, in one pass: names, JSON side files and BVH files
+// (every .bvh of data/ is parsed, whatever its name or JSON). `index` and `motions` keep the
+// motions that are good in all three. Only a folder that cannot be read at all (no data/, no
+// label lists) throws.
+struct DatasetCheck {
+  DatasetIndex index;
+  std::vector<Motion> motions;        // one per index.motions entry
+  std::vector<std::string> problems;  // one per bad file, naming it (and the line or field)
+};
+DatasetCheck check_dataset(const std::filesystem::path& root);
+
 // The paper's split: the content set is every `normal` motion, the style set every motion of
 // the four emotions (data/emotions.txt).
 inline const std::vector<std::string>& paper_emotions() { return data::emotions(); }

@@ -1,0 +1,50 @@
+#!/bin/sh
+# What a user meets at the command line: the version; a data set folder with one bad JSON and
+# fifteen bad BVH files, every one named in one run, exit status 1; a missing input named as
+# missing (before anything else is said about it).
+emovae="$1"
+dir=$(mktemp -d)
+trap 'rm -rf "$dir"' EXIT
+fail() { echo "FAIL: $*"; exit 1; }
+
+"$emovae" --version | grep -q '^emovae [0-9]' || fail "--version"
+
+mkdir -p "$dir/set/cfg" "$dir/set/data"
+printf 'dataset-1_walk\n' >"$dir/set/cfg/content_label.txt"
+printf 'dataset-1_normal\n' >"$dir/set/cfg/style_label.txt"
+good='HIERARCHY
+ROOT a
+{
+  OFFSET 0 0 0
+  CHANNELS 3 Xposition Yposition Zposition
+  End Site
+  {
+    OFFSET 0 1 0
+  }
+}
+MOTION
+Frames: 1
+Frame Time: 0.033333
+1 2 3'
+for i in 01 02 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17; do
+  printf '%s\n' "$good" >"$dir/set/data/dataset-1_walk_normal_0$i.bvh"
+  printf '{"content": 0, "style": 0}\n' >"$dir/set/data/dataset-1_walk_normal_0$i.json"
+done
+printf '{"content": 0,\n' >"$dir/set/data/dataset-1_walk_normal_001.json"  # bad JSON
+for i in 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17; do                 # fifteen bad BVH files
+  printf 'HIERARCHY\nROOT a\n{\n  OFFSET 0 0 x\n' >"$dir/set/data/dataset-1_walk_normal_0$i.bvh"
+done
+"$emovae" dataset --data "$dir/set" >"$dir/out.txt" 2>&1 && fail "a bad data set exited 0"
+grep -q '16 bad file(s)' "$dir/out.txt" || { cat "$dir/out.txt"; fail "not every problem counted"; }
+grep -q 'dataset-1_walk_normal_001.json: not valid JSON' "$dir/out.txt" || fail "the bad JSON is not named"
+for i in 03 04 05 06 07 08 09 10 11 12 13 14 15 16 17; do
+  grep -q "dataset-1_walk_normal_0$i.bvh:4:" "$dir/out.txt" || fail "bad BVH 0$i not named with its line"
+done
+
+"$emovae" generate --model "$dir/none.safetensors" --content nope.bvh --style x.bvh --out o.bvh >"$dir/gen.txt" 2>&1 &&
+  fail "a missing model exited 0"
+grep -q 'none.safetensors (--model): no such file' "$dir/gen.txt" || { cat "$dir/gen.txt"; fail "missing model"; }
+: >"$dir/m.safetensors"
+"$emovae" generate --model "$dir/m.safetensors" --content nope.bvh --style x.bvh --out o.bvh >"$dir/gen.txt" 2>&1
+grep -q 'nope.bvh (--content): no such file' "$dir/gen.txt" || { cat "$dir/gen.txt"; fail "missing content"; }
+echo "cli checks passed"
