@@ -54,3 +54,9 @@ set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 
 emovae_vulkan_test(generation_test emovae_model)
 emovae_test(fid_test emovae_eval)
 emovae_test(evaluation_test emovae_eval)
+
+# The pages people look at, in headless Chromium (skipped, saying so, where it is not installed).
+emovae_test(web_test emovae_eval)
+target_include_directories(web_test SYSTEM PRIVATE ${STB_DIR})
+target_compile_definitions(web_test PRIVATE EMOVAE_BINARY="$<TARGET_FILE:emovae>")
+add_dependencies(web_test emovae)

@@ -19,6 +19,7 @@ void add_commands(CLI::App& app) {
   add_generate_command(app);
   add_render_commands(app);
   add_study_commands(app);
+  add_survey_commands(app);
 }
 
 }  // namespace emovae::cli

@@ -18,6 +18,7 @@ void add_bench_command(CLI::App& app);
 void add_generate_command(CLI::App& app);
 void add_render_commands(CLI::App& app);
 void add_study_commands(CLI::App& app);
+void add_survey_commands(CLI::App& app);
 void add_bench_generate(CLI::App& bench);
 
 }  // namespace emovae::cli

@@ -3,17 +3,19 @@
 
 #include "host/cli/commands.h"
 #include "host/render/contact_sheet.h"
+#include "host/io/atomic_file.h"
 #include "host/render/plot.h"
+#include "host/render/web_page.h"
 
 namespace emovae::cli {
 
 void add_render_commands(CLI::App& app) {
-  auto* render = app.add_subcommand("render", "Draw clips as skeleton contact sheets (PNG): one row per clip");
+  auto* render = app.add_subcommand("render", "Draw clips as skeleton contact sheets (PNG or SVG): one row per clip");
   auto files = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto options = std::make_shared<render::SheetOptions>();
   render->add_option("--bvh", *files, "a clip to draw (repeat for more rows)")->required();
-  render->add_option("--out", *out, "PNG to write")->required();
+  render->add_option("--out", *out, "picture to write: .png or .svg")->required();
   render->add_option("--frames", options->frames, "poses per clip")->capture_default_str()->check(CLI::Range(1, 64));
   render->add_option("--every", options->every, "seconds between poses")->capture_default_str()->check(CLI::NonNegativeNumber);
   render->add_option("--start", options->start, "time of the first pose (s)")->capture_default_str()->check(CLI::NonNegativeNumber);
@@ -27,11 +29,30 @@ void add_render_commands(CLI::App& app) {
     std::fprintf(stderr, "wrote %s\n", out->c_str());
   });
 
-  auto* plot = app.add_subcommand("plot", "Plot the loss curve of a training log (emovae train --log) as PNG");
+  auto* view = app.add_subcommand("view", "Animated skeletons of clips side by side, as one self-contained HTML page");
+  auto view_files = std::make_shared<std::vector<std::string>>();
+  auto page = std::make_shared<std::string>();
+  auto title = std::make_shared<std::string>("emovae view");
+  auto size = std::make_shared<int>(360);
+  view->add_option("--bvh", *view_files, "a clip to show (repeat for more, side by side)")->required();
+  view->add_option("--out", *page, "HTML file to write")->required();
+  view->add_option("--title", *title, "the page's title")->capture_default_str();
+  view->add_option("--size", *size, "pixels per clip")->capture_default_str()->check(CLI::Range(120, 2000));
+  view->callback([view_files, page, title, size] {
+    std::vector<motion::Motion> motions;
+    for (const auto& f : *view_files) motions.push_back(motion::read_bvh(f));
+    std::vector<render::PageClip> clips;
+    for (size_t i = 0; i < motions.size(); ++i)
+      clips.push_back({std::filesystem::path((*view_files)[i]).filename().string(), &motions[i]});
+    io::write_file_atomically(*page, render::view_page(clips, *title, *size));
+    std::fprintf(stderr, "wrote %s (open it in a browser: play, pause, the time slider, speed)\n", page->c_str());
+  });
+
+  auto* plot = app.add_subcommand("plot", "Plot the loss curve of a training log (emovae train --log) as PNG or SVG");
   auto csv = std::make_shared<std::string>();
   auto png = std::make_shared<std::string>();
   plot->add_option("--log", *csv, "the loss CSV")->required();
-  plot->add_option("--out", *png, "PNG to write")->required();
+  plot->add_option("--out", *png, "picture to write: .png or .svg")->required();
   plot->callback([csv, png] {
     render::plot_loss_csv(*csv, *png);
     std::fprintf(stderr, "wrote %s\n", png->c_str());

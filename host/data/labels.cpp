@@ -2,24 +2,17 @@
 
 #include <sstream>
 #include <stdexcept>
-#include <utility>
 
-namespace emovae::data {
-
-extern const std::pair<std::string_view, std::string_view> kEmbeddedFiles[];
-extern const unsigned kEmbeddedFileCount;
-
-std::string_view embedded_file(std::string_view name) {
-  for (unsigned i = 0; i < kEmbeddedFileCount; ++i)
-    if (kEmbeddedFiles[i].first == name) return kEmbeddedFiles[i].second;
-  throw std::logic_error("data/" + std::string(name) + " was not embedded at build time");
+namespace emovae::embedded {
+std::string_view data_tables(std::string_view file_name);  // cmake/EmbedText.cmake
 }
 
+namespace emovae::data {
 namespace {
 
 // The lines of a table that are neither empty nor comments (#), trimmed.
 std::vector<std::string> table_lines(std::string_view name) {
-  std::istringstream in{std::string(embedded_file(name))};
+  std::istringstream in{std::string(embedded::data_tables(name))};
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) {
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();

@@ -5,7 +5,6 @@
 // - data/table3.csv: the paper's Table 3, whose rows are the evaluation workload's contents.
 #include <array>
 #include <string>
-#include <string_view>
 #include <vector>
 
 namespace emovae::data {
@@ -22,8 +21,5 @@ struct PaperTable {
   const std::array<double, 4>* row(const std::string& content) const;  // nullptr when not a row
 };
 const PaperTable& paper_table3();
-
-// The text of an embedded file of data/ by name; throws when there is none.
-std::string_view embedded_file(std::string_view name);
 
 }  // namespace emovae::data

@@ -1,0 +1,247 @@
+// The pages people look at, opened in headless Chromium (Debian's chromium) with every network
+// request refused: emovae view's animated skeletons are drawn and move; emovae survey's page,
+// answered by a scripted participant clicking its buttons, gives answers that survey-results
+// tabulates.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+#include <regex>
+#include <sstream>
+
+#define STB_IMAGE_IMPLEMENTATION
+#include "stb_image.h"
+
+#include "host/eval/survey.h"
+#include "host/motion/bvh.h"
+
+namespace emovae {
+namespace {
+namespace fs = std::filesystem;
+
+const std::string kEmovae = EMOVAE_BINARY;
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+int run(const std::string& command) { return std::system((command + " >/dev/null 2>&1").c_str()); }
+
+bool have_chromium() { return run("command -v chromium") == 0; }
+
+// Headless Chromium, as root, with no GPU, and every host name unresolvable: nothing loads
+// from the network.
+std::string chromium(const std::string& arguments) {
+  return "timeout 120 chromium --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run "
+         "--host-resolver-rules='MAP * ~NOTFOUND' " + arguments;
+}
+
+// A clip of a body of hips, two legs and two arms swinging at a walking pace.
+motion::Motion swinging_clip(size_t frames) {
+  motion::Motion m;
+  auto joint = [&](const std::string& name, int parent, glm::dvec3 offset, bool end) {
+    motion::Joint j;
+    j.name = name;
+    j.parent = parent;
+    j.offset = offset;
+    j.channels = {motion::Channel::Zrotation, motion::Channel::Xrotation, motion::Channel::Yrotation};
+    if (parent < 0) j.channels.insert(j.channels.begin(), {motion::Channel::Xposition, motion::Channel::Yposition, motion::Channel::Zposition});
+    j.first_channel = m.skeleton.channel_count();
+    j.has_end_site = end;
+    j.end_site = {0, -40, 0};
+    m.skeleton.joints.push_back(j);
+  };
+  joint("Hips", -1, {0, 90, 0}, false);
+  joint("UpperLeg_L", 0, {10, 0, 0}, true);
+  joint("UpperLeg_R", 0, {-10, 0, 0}, true);
+  joint("Chest", 0, {0, 30, 0}, false);
+  joint("UpperArm_L", 3, {18, 20, 0}, true);
+  joint("UpperArm_R", 3, {-18, 20, 0}, true);
+  m.frame_count = frames;
+  for (size_t f = 0; f < frames; ++f) {
+    const double swing = 35 * std::sin(2 * M_PI * double(f) / 30.0);
+    m.values.insert(m.values.end(), {0, 90, 2.0 * double(f), 0, 0, 0});
+    for (double angle : {swing, -swing, 0.0, -swing, swing}) m.values.insert(m.values.end(), {0, angle, 0});
+  }
+  return m;
+}
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> rgb;
+  const unsigned char* at(int x, int y) const { return &rgb[(size_t(y) * w + x) * 3]; }
+};
+
+Image load_png(const fs::path& p) {
+  Image img;
+  int channels = 0;
+  unsigned char* data = stbi_load(p.c_str(), &img.w, &img.h, &channels, 3);
+  if (!data) return img;
+  img.rgb.assign(data, data + size_t(img.w) * img.h * 3);
+  stbi_image_free(data);
+  return img;
+}
+
+// Pixels of the skeletons: dark or strongly coloured, in the canvas area.
+bool skeleton_pixel(const unsigned char* p) {
+  const int lo = std::min({p[0], p[1], p[2]}), hi = std::max({p[0], p[1], p[2]});
+  return hi < 90 || hi - lo > 90;
+}
+
+class WebTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!have_chromium()) GTEST_SKIP() << "chromium is not installed (apt-get install chromium): skipped";
+    dir_ = fs::temp_directory_path() / ("emovae_web_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  fs::path dir_;
+};
+
+TEST_F(WebTest, ViewPageIsSelfContainedAndItsSkeletonsMove) {
+  motion::write_bvh(swinging_clip(90), dir_ / "a.bvh");
+  motion::write_bvh(swinging_clip(60), dir_ / "b.bvh");
+  ASSERT_EQ(run(kEmovae + " view --bvh " + (dir_ / "a.bvh").string() + " --bvh " + (dir_ / "b.bvh").string() + " --out " +
+                (dir_ / "view.html").string() + " --size 300"),
+            0);
+  const std::string page = read_text(dir_ / "view.html");
+  for (const char* outside : {"http:", "https:", "<link", "src=", "url(", "@import"})
+    EXPECT_EQ(page.find(outside), std::string::npos) << "the page refers to something outside it: " << outside;
+  // Two times a quarter of a swing apart, paused there (#t=): the skeletons are drawn at both,
+  // and differ between them.
+  std::vector<Image> shots;
+  for (const char* t : {"0.25", "0.5"}) {
+    const fs::path png = dir_ / (std::string("t") + t + ".png");
+    ASSERT_EQ(run(chromium("--window-size=800,480 --screenshot=" + png.string() + " 'file://" + (dir_ / "view.html").string() +
+                           "#t=" + t + "'")),
+              0);
+    shots.push_back(load_png(png));
+    ASSERT_GT(shots.back().w, 0) << "no screenshot";
+  }
+  // The canvases: 300 x 300 each from (17, 48) and (331, 48) in this layout.
+  for (int canvas = 0; canvas < 2; ++canvas) {
+    size_t drawn[2] = {0, 0}, differ = 0;
+    for (int y = 50; y < 345; ++y)
+      for (int x = 19 + 314 * canvas; x < 315 + 314 * canvas; ++x) {
+        for (int s = 0; s < 2; ++s) drawn[s] += skeleton_pixel(shots[s].at(x, y));
+        differ += std::memcmp(shots[0].at(x, y), shots[1].at(x, y), 3) != 0;
+      }
+    EXPECT_GT(drawn[0], 300u) << "canvas " << canvas << ": no skeleton drawn";
+    EXPECT_GT(drawn[1], 300u) << "canvas " << canvas << ": no skeleton drawn";
+    EXPECT_GT(differ, 200u) << "canvas " << canvas << ": the skeleton did not move";
+  }
+}
+
+// A participant script, added to a copy of the page: on load it clicks start, then for trial k
+// the k % 5-th emotion and "yes" on even trials, then next; at the end it copies the answers
+// the page wrote into the DOM, where --dump-dom shows them.
+const char* kParticipant = R"(<script>
+window.addEventListener("load", () => {
+  document.getElementById("participant").value = "scripted";
+  document.getElementById("start").click();
+  let k = 0;
+  const step = () => {
+    if (!document.getElementById("done").hidden) {
+      const pre = document.createElement("pre");
+      pre.id = "captured";
+      pre.textContent = document.getElementById("answers").value;
+      document.body.appendChild(pre);
+      return;
+    }
+    document.querySelectorAll('input[name="emotion"]')[k % 5].click();
+    document.querySelectorAll('input[name="still"]')[k % 2].click();
+    document.getElementById("next").click();
+    ++k;
+    setTimeout(step, 50);
+  };
+  setTimeout(step, 50);
+});
+</script>
+</body>)";
+
+TEST_F(WebTest, SurveyRoundTripsThroughAScriptedParticipant) {
+  fs::create_directories(dir_ / "generated");
+  std::ofstream index(dir_ / "generated" / "index.csv");
+  index << "content,style,emotion,alpha,frames,file\n";
+  const char* emotions[] = {"angry", "happy", "sad", "tired"};
+  for (int i = 0; i < 8; ++i) {
+    const std::string file = "g" + std::to_string(i) + ".bvh";
+    motion::write_bvh(swinging_clip(40 + i), dir_ / "generated" / file);
+    index << "x/dataset-1_walk_normal_001.bvh,y/dataset-1_run_" << emotions[i % 4] << "_001.bvh," << emotions[i % 4]
+          << ",0.3,40," << file << "\n";
+  }
+  index.close();
+  auto make = [&](const std::string& name, int seed) {
+    return run(kEmovae + " survey --from " + (dir_ / "generated").string() + " --out " + (dir_ / name).string() +
+               " --clips 6 --controls 0 --seed " + std::to_string(seed));
+  };
+  ASSERT_EQ(make("survey", 3), 0);
+  ASSERT_EQ(make("again", 3), 0);
+  ASSERT_EQ(make("other", 4), 0);
+  const std::string manifest = read_text(dir_ / "survey" / "manifest.csv");
+  EXPECT_EQ(manifest, read_text(dir_ / "again" / "manifest.csv"));  // seeded: the same order
+  EXPECT_NE(manifest, read_text(dir_ / "other" / "manifest.csv"));
+  const std::string page = read_text(dir_ / "survey" / "index.html");
+  for (const char* outside : {"http:", "https:", "src=", "url("}) EXPECT_EQ(page.find(outside), std::string::npos) << outside;
+  EXPECT_EQ(page.find("walk_normal"), std::string::npos) << "the page tells participants where a clip came from";
+
+  std::string scripted = page;
+  scripted.replace(scripted.rfind("</body>"), 7, kParticipant);
+  std::ofstream(dir_ / "survey" / "scripted.html") << scripted;
+  const fs::path dom = dir_ / "dom.html";
+  ASSERT_EQ(std::system((chromium("--virtual-time-budget=20000 --dump-dom 'file://" + (dir_ / "survey" / "scripted.html").string() +
+                                  "' > " + dom.string() + " 2>/dev/null"))
+                            .c_str()),
+            0);
+  const std::string html = read_text(dom);
+  const auto begin = html.find("<pre id=\"captured\">"), end = html.find("</pre>", begin);
+  ASSERT_NE(begin, std::string::npos) << "the scripted participant did not finish";
+  std::string answers = html.substr(begin + 19, end - begin - 19);
+  std::ofstream(dir_ / "answers.csv") << answers;
+  std::istringstream lines(answers);
+  std::string line;
+  std::getline(lines, line);
+  EXPECT_EQ(line, "participant,trial,clip,answer_emotion,still_content,seconds");
+  int rows = 0;
+  while (std::getline(lines, line)) {
+    EXPECT_EQ(line.rfind("scripted," + std::to_string(rows + 1) + ",c00" + std::to_string(rows + 1) + ",", 0), 0u) << line;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 6);
+
+  const auto clips = eval::read_manifest(dir_ / "survey");
+  const auto read = eval::read_answers({dir_ / "answers.csv"});
+  ASSERT_EQ(read.size(), 6u);
+  const std::string table = eval::tabulate_survey(clips, read, nullptr, {});
+  EXPECT_NE(table.find("6 answers from 1 participant(s)"), std::string::npos) << table;
+  // And through the command: the same table.
+  ASSERT_EQ(std::system((kEmovae + " survey-results --survey " + (dir_ / "survey").string() + " " + (dir_ / "answers.csv").string() +
+                         " --out " + (dir_ / "results.md").string() + " >/dev/null 2>&1").c_str()),
+            0);
+  EXPECT_NE(read_text(dir_ / "results.md").find("| generated |"), std::string::npos);
+}
+
+TEST(SurveyTest, WilsonIntervalsAndAnswersThatNameTheirLine) {
+  const auto i = eval::wilson(8, 10);
+  EXPECT_DOUBLE_EQ(i.share, 0.8);
+  EXPECT_NEAR(i.low, 0.4902, 1e-3);  // the textbook values for 8 of 10
+  EXPECT_NEAR(i.high, 0.9433, 1e-3);
+  EXPECT_EQ(eval::wilson(0, 0).n, 0u);
+  const fs::path bad = fs::temp_directory_path() / ("emovae_answers_" + std::to_string(::getpid()) + ".csv");
+  std::ofstream(bad) << "participant,trial,clip,answer_emotion,still_content,seconds\np,1,c001,joyful,yes,2\n";
+  try {
+    eval::read_answers({bad});
+    ADD_FAILURE() << "no error";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find(":2: field answer_emotion"), std::string::npos) << e.what();
+  }
+  fs::remove(bad);
+}
+
+}  // namespace
+}  // namespace emovae
