@@ -51,6 +51,9 @@ emovae_vulkan_test(training_test emovae_model)
 add_test(NAME TrainInterruptedByCtrlCResumes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/train_interrupt_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The same seed and backend give byte-identical study tables.
+add_test(NAME StudyIsReproducible COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_reproducible_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 emovae_vulkan_test(generation_test emovae_model)
 emovae_test(fid_test emovae_eval)
 emovae_test(evaluation_test emovae_eval)
