@@ -25,7 +25,6 @@
 // The epilogue is a specialization constant, not a push constant: lavapipe runs both sides of
 // every branch under an execution mask, so a run-time mode would pay for the tanh, the bias and
 // the mask fetches of every mode in every dispatch.
-#extension GL_EXT_control_flow_attributes : require
 
 #define REPEAT1(X) X(0)
 #define REPEAT2(X) X(0) X(1)

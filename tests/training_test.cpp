@@ -396,7 +396,8 @@ TEST(TrainingTest, NanStopsTrainingNamingTheStepAndTermAndKeepsTheCheckpoint) {
   fs::remove(options.out);
 }
 
-// The bar on the real data set at the paper's settings: 20 epochs, batch 256.
+// Learning on the real data set at the paper's settings (20 epochs, batch 256): the content and
+// style reconstructions fall below 0.05 and 0.03 (mean squared error of cos/sin features).
 TEST(RealDatasetTraining, TwentyEpochsReachThePapersReconstruction) {
   const char* env = std::getenv("EMOVAE_DATA");
   if (!env || !fs::is_directory(fs::path(env) / "data")) GTEST_SKIP() << "EMOVAE_DATA not set: skipped";

@@ -1,5 +1,5 @@
 #pragma once
-// Everything that defines a model, with the paper's values as defaults (paper-notes, Model).
+// Everything that defines a model, with the paper's values as defaults (docs/method.md).
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>

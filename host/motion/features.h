@@ -1,5 +1,5 @@
 #pragma once
-// A frame <-> the model's feature vector (paper-notes, Preprocessing). Position channels are
+// A frame <-> the model's feature vector (docs/method.md, Data). Position channels are
 // dropped from the features and kept aside (they carry the root trajectory); every rotation
 // channel theta becomes the pair (cos theta, sin theta), in the file's channel order:
 //   features[2k] = cos(theta_k), features[2k + 1] = sin(theta_k),
