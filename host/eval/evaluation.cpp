@@ -1,6 +1,7 @@
 #include "host/eval/evaluation.h"
 
 #include <cstdio>
+#include <functional>
 #include <map>
 #include <set>
 #include <sstream>
@@ -160,48 +161,39 @@ std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& eva
                                         const std::vector<std::string>& only) {
   const auto& index = real.index();
   const std::vector<std::string> contents = only.empty() ? contents_with_emotional_takes(index) : only;
-  // Recognizers that never saw a take's content (for its emotion) or its style (for its content).
-  std::map<int, Recognizers> without_content, without_style;
-  std::vector<const motion::Motion*> takes, normals;
-  std::vector<size_t> take_index;
+  std::vector<size_t> takes, normals;  // clip indices: each emotional take and its content's first normal take
   for (const auto& content : contents) {
     const auto normal = index.select({"normal"}, {content});
     if (normal.empty()) continue;
     for (const auto& take : index.select(motion::paper_emotions(), {content})) {
-      take_index.push_back(real.find(take.bvh));
-      takes.push_back(&real.motion(take_index.back()));
-      normals.push_back(&real.motion(real.find(normal.front().bvh)));
+      takes.push_back(real.find(take.bvh));
+      normals.push_back(real.find(normal.front().bvh));
     }
   }
+  std::vector<const motion::Motion*> clips;  // the normal takes, then the emotional ones
+  for (size_t i : normals) clips.push_back(&real.motion(i));
+  for (size_t i : takes) clips.push_back(&real.motion(i));
+  const auto gaussians = latent_gaussians(evaluator, clips);
+  // Recognizers that never saw a take's content (for its emotion) or its style (for its content).
+  std::map<int, Recognizers> without_content, without_style;
+  auto trained = [&](std::map<int, Recognizers>& cache, int key, const std::function<bool(size_t)>& keep) -> const Recognizers& {
+    auto it = cache.find(key);
+    if (it == cache.end()) it = cache.emplace(key, real.recognizers(keep)).first;
+    return it->second;
+  };
   std::vector<ClipScore> out;
-  const auto measured_fid = [&] {
-    // Verdicts below come from their own recognizers; closeness and FID from one pass here.
-    std::vector<double> fid, close;
-    const auto g = latent_gaussians(evaluator, [&] {
-      std::vector<const motion::Motion*> all = normals;
-      all.insert(all.end(), takes.begin(), takes.end());
-      return all;
-    }());
-    for (size_t i = 0; i < takes.size(); ++i) {
-      fid.push_back(frechet_distance(g[i], g[takes.size() + i]));
-      close.push_back(aligned_closeness(*normals[i], *takes[i]));
-    }
-    return std::pair{fid, close};
-  }();
   for (size_t i = 0; i < takes.size(); ++i) {
-    const size_t t = take_index[i];
-    const int content = real.content(t);
+    const size_t t = takes[i];
+    const int content = real.content(t), emotion = real.emotion(t);
     const std::string& style = real.entry(t).style;
-    auto emotion_side = without_content.find(content);
-    if (emotion_side == without_content.end())
-      emotion_side = without_content.emplace(content, real.recognizers([&](size_t k) { return real.content(k) != content; })).first;
-    auto content_side = without_style.find(real.emotion(t));
-    if (content_side == without_style.end())
-      content_side = without_style.emplace(real.emotion(t), real.recognizers([&](size_t k) { return real.entry(k).style != style; })).first;
-    const Verdict by_emotion = emotion_side->second.judge(real.descriptors(t));
-    const Verdict by_content = content_side->second.judge(real.descriptors(t));
-    Measured m{{by_emotion.emotion, by_content.content}, measured_fid.second[i], measured_fid.first[i]};
-    out.push_back(scored(m, uint32_t(real.emotion(t)), content));
+    const Verdict by_emotion =
+        trained(without_content, content, [&](size_t k) { return real.content(k) != content; }).judge(real.descriptors(t));
+    const Verdict by_content =
+        trained(without_style, emotion, [&](size_t k) { return real.entry(k).style != style; }).judge(real.descriptors(t));
+    const Measured m{{by_emotion.emotion, by_content.content},
+                     aligned_closeness(real.motion(normals[i]), real.motion(t)),
+                     frechet_distance(gaussians[i], gaussians[takes.size() + i])};
+    out.push_back(scored(m, uint32_t(emotion), content));
   }
   return out;
 }
