@@ -14,10 +14,12 @@ endfunction()
 
 # Tests of the Vulkan backend run a second time with the device's memory treated as a discrete
 # GPU's (never mapped, reached through staging copies): the paths a GPU takes, on lavapipe.
+# (One variable only: CMake's test discovery cannot pass a list-valued ENVIRONMENT. The tests'
+# Vulkan contexts ask for validation themselves: tests/support/backends.h.)
 function(emovae_vulkan_test name)
   emovae_test(${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_SUFFIX .discrete_memory
-                       PROPERTIES ENVIRONMENT "EMOVAE_VALIDATION=1;EMOVAE_VK_MEMORY=discrete")
+                       PROPERTIES ENVIRONMENT "EMOVAE_VK_MEMORY=discrete")
 endfunction()
 
 emovae_vulkan_test(ops_test)

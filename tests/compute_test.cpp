@@ -83,6 +83,7 @@ TEST(ComputeTest, BuffersRefuseAccessPastTheirEnd) {
 TEST(ComputeTest, DeviceMemoryTheHostCannotMapIsReachedThroughStaging) {
   compute::ContextOptions options;
   options.imitate_discrete_gpu = true;
+  options.validation = true;
   compute::Context context(options);
   EXPECT_FALSE(context.memory().device_memory_mappable());
   const size_t bytes = 2 * compute::Transfers::kStagingBytes + 1000;
@@ -102,11 +103,12 @@ TEST(ComputeTest, DeviceMemoryTheHostCannotMapIsReachedThroughStaging) {
   compute::Buffer upload(context, 64, compute::MemoryUse::Upload), readback(context, 64, compute::MemoryUse::Readback);
   EXPECT_NE(upload.mapped(), nullptr);
   EXPECT_NE(readback.mapped(), nullptr);
+  for (const auto& message : context.validation_messages()) ADD_FAILURE() << "validation layer: " << message;
 }
 
 // Small buffers share the pool's blocks; freed ranges are reused; big ones get memory of their own.
 TEST(ComputeTest, BuffersAreSubAllocatedFromFewBlocks) {
-  compute::Context context;
+  compute::Context context({"", true});
   const auto before = context.memory().reserved_bytes();
   {
     std::vector<std::unique_ptr<compute::Buffer>> small;
