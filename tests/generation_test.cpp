@@ -173,6 +173,26 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
             << "clip " << j << " frame " << f << " channel " << col;
       }
   }
+  // The gain scales the change: at 0 the content comes back; at 2, twice the change (in features).
+  const motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
+  const auto kept = run::generate(*cpu_model, {jobs[0]}, {false, 1, skeleton, 0.0f})[0];
+  for (size_t f = 0; f < content.frame_count; ++f)
+    for (size_t col : layout.rotation_columns)
+      ASSERT_LE(std::abs(std::remainder(kept.frame(f)[col] - content.frame(f)[col], 360.0)), 1e-3) << "gain 0";
+  {
+    model::Generator g(*cpu_model);
+    const model::Clips clips{motion_features(content, layout), {uint32_t(content.frame_count)}};
+    const std::vector<uint32_t> labels(content.frame_count, 2);
+    std::vector<uint32_t> rows(content.frame_count);
+    for (uint32_t r = 0; r < rows.size(); ++r) rows[r] = r;
+    const auto z = g.encode(clips, 0, std::vector<uint32_t>(content.frame_count, 0));
+    const auto once = g.decode(z, labels, &clips, &rows, 1.0f), twice = g.decode(z, labels, &clips, &rows, 2.0f);
+    for (size_t i = 0; i < once.size(); ++i)  // one rounding of each sum: 1e-6 on values below 3
+      ASSERT_NEAR(twice[i] - clips.features[i], 2 * (once[i] - clips.features[i]), 1e-5) << "feature " << i;
+  }
+  model::Model paper(testing::cpu(), model::ModelConfig{});
+  paper.parameters().initialize(1);
+  EXPECT_THROW(run::generate(paper, {jobs[0]}, {false, 1, skeleton, 2.0f}), std::invalid_argument);
   auto& last = cpu_model->parameters();
   for (const char* name : {"decoder.fc3.weight", "decoder.fc3.bias"}) {
     std::map<std::string, std::vector<float>> values = last.read(model::ParameterSet::Slot::Value);
@@ -180,7 +200,6 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
     last.write(model::ParameterSet::Slot::Value, values);
   }
   auto unchanged = run::generate(*cpu_model, jobs, {false, 1, skeleton});
-  const motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
   for (size_t f = 0; f < content.frame_count; ++f)
     for (size_t col : layout.rotation_columns)  // through float (cos, sin) and atan2: ~1e-5 degrees
       ASSERT_LE(std::abs(std::remainder(unchanged[0].frame(f)[col] - content.frame(f)[col], 360.0)), 1e-3)

@@ -85,8 +85,8 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
 
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers) {
-  const auto generated = run::generate(generator, jobs, {false, 1, skeleton});
+                                          const Recognizers& recognizers, float gain) {
+  const auto generated = run::generate(generator, jobs, {false, 1, skeleton, gain});
   std::vector<const motion::Motion*> clips, contents;
   std::vector<uint32_t> targets;
   std::vector<int> labels;
@@ -119,7 +119,7 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   const auto table = run::table_workload(real.index(), options.clip_dir, options.alpha);
   std::vector<run::GenerationJob> jobs;
   for (const auto& t : table) jobs.push_back(t.job);
-  const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers);
+  const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers, options.gain);
 
   EvaluationReport r;
   r.generated = summarize(scores);

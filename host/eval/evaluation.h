@@ -33,6 +33,7 @@ struct EvaluationReport {
 
 struct EvaluationOptions {
   float alpha = 0.3f;
+  float gain = 1.0f;               // a residual model's change, added this many times
   std::filesystem::path clip_dir;  // where to write the generated BVH files (none when empty)
 };
 
@@ -43,10 +44,10 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
                                    const std::vector<uint32_t>& targets, const std::vector<int>& content_labels,
                                    const Recognizers& recognizers, model::Model& evaluator, bool align = false);
 
-// Generates the jobs' clips and scores them (recognizers as given).
+// Generates the jobs' clips (a residual model's change times `gain`) and scores them.
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers);
+                                          const Recognizers& recognizers, float gain = 1.0f);
 
 // The model on the table workload, recognised by recognizers trained on every real clip.
 EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,

@@ -41,6 +41,8 @@ const std::vector<Variant>& builtin_variants() {
         make("weak-1", Objective::WeakPairs, 1.0f, 1, false),
         make("weak-0.3-w9", Objective::WeakPairs, 0.3f, 9, false),
         make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true),
+        Variant{"residual-weak-0-gain1.5", make("", Objective::WeakPairs, 0.0f, 1, true).config, 1.5f, "residual-weak-0"},
+        Variant{"residual-weak-0-gain2", make("", Objective::WeakPairs, 0.0f, 1, true).config, 2.0f, "residual-weak-0"},
         make("residual-weak-0.1", Objective::WeakPairs, 0.1f, 1, true),
         make("residual-weak-0.3", Objective::WeakPairs, 0.3f, 1, true),
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
@@ -61,7 +63,8 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         std::string names;
         for (const auto& v : known) names += (names.empty() ? "" : ", ") + v.name;
         throw std::invalid_argument("unknown variant '" + spec + "': expected one of " + names +
-                                    ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha)");
+                                    ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha, "
+                                    "gain, from)");
       }
       out.push_back(*it);
       continue;
@@ -81,10 +84,14 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "residual") v.config.residual = value == "1" || value == "true";
         else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
         else if (key == "alpha") v.config.alpha = std::stof(value);
-        else throw std::invalid_argument("unknown key");
+        else if (key == "gain") v.gain = std::stof(value);
+        else if (key == "from") {
+          v.config = parse_variants({value}).front().config;
+          v.trained_as = value;
+        } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
-                                    " (keys: objective, mixed_weight, window, residual, latent, alpha)");
+                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, from)");
       }
     }
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
@@ -180,13 +187,14 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   // is refused rather than mixed with the old runs.
   for (const Variant& v : o.variants) {
     fs::create_directories(o.out_dir / v.name);
-    const fs::path config = o.out_dir / v.name / "config.json";
+    const fs::path config = o.out_dir / (v.trained_as.empty() ? v.name : v.trained_as) / "config.json";
+    fs::create_directories(config.parent_path());
     const std::string text = v.config.to_json().dump();
     if (fs::exists(config)) {
       std::ifstream in(config);
       std::string stored((std::istreambuf_iterator<char>(in)), {});
       if (stored != text)
-        throw std::runtime_error(config.string() + ": variant '" + v.name + "' was run with another configuration (" +
+        throw std::runtime_error(config.string() + ": variant '" + v.name + "' would train with another configuration than (" +
                                  stored + "); give the new one another name, or delete that folder");
     } else {
       io::write_file_atomically(config, text);
@@ -196,12 +204,16 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::vector<Job> jobs;
   for (size_t v = 0; v < o.variants.size(); ++v)
     for (uint32_t s = 1; s <= o.seeds; ++s) {
-      const fs::path dir = o.out_dir / o.variants[v].name / ("seed" + std::to_string(s));
+      const std::string seed = "seed" + std::to_string(s);
+      const Variant& variant = o.variants[v];
+      const fs::path dir = o.out_dir / variant.name / seed;  // scores
+      const fs::path models = o.out_dir / (variant.trained_as.empty() ? variant.name : variant.trained_as) / seed;
       fs::create_directories(dir);
-      if (o.table) jobs.push_back({v, s, -1, dir / "full.safetensors", dir / "full_loss.csv", dir / "table.json"});
+      fs::create_directories(models);
+      if (o.table) jobs.push_back({v, s, -1, models / "full.safetensors", models / "full_loss.csv", dir / "table.json"});
       for (const Fold& f : folds) {
         const std::string k = "fold" + std::to_string(f.number);
-        jobs.push_back({v, s, int(f.number), dir / (k + ".safetensors"), dir / (k + "_loss.csv"), dir / (k + ".json")});
+        jobs.push_back({v, s, int(f.number), models / (k + ".safetensors"), models / (k + "_loss.csv"), dir / (k + ".json")});
       }
     }
 
@@ -269,7 +281,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
     else
       work = held_out_jobs(index, folds[j.fold], o.alpha);
-    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold]));
+    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.gain));
   }
   if (left)
     std::fprintf(stderr, "sweep: %zu models in %s\n", left,

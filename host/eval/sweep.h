@@ -17,12 +17,15 @@ namespace emovae::eval {
 struct Variant {
   std::string name;
   model::ModelConfig config;
+  float gain = 1.0f;       // generation: the residual change added this many times (run::GenerationSettings)
+  std::string trained_as;  // another variant whose trained models this one generates with (same config)
 };
 
 // The variants `emovae sweep` knows by name (docs/method.md describes each).
 const std::vector<Variant>& builtin_variants();
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
-// window, residual, latent, alpha: a variant of the paper's configuration.
+// window, residual, latent, alpha (a variant of the paper's configuration), gain (generation),
+// and from=OTHER (generate with OTHER's trained models: its configuration, this gain).
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
 
 struct SweepOptions {

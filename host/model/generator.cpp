@@ -184,7 +184,7 @@ std::vector<float> Generator::mix(const std::vector<float>& content_latents, con
 }
 
 std::vector<float> Generator::decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
-                                     const Clips* base, const std::vector<uint32_t>* base_rows) {
+                                     const Clips* base, const std::vector<uint32_t>* base_rows, float gain) {
   const ModelConfig& c = model_.config();
   const uint32_t rows = uint32_t(latents.size() / c.latent);
   if (labels.size() != rows) throw std::invalid_argument("decode: one label per latent row is needed");
@@ -227,7 +227,8 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
     if (table)  // the change, added to the frame it changes
       for (uint32_t r = 0; r < count; ++r)
         for (uint32_t k = 0; k < c.features; ++k)
-          out[size_t(r) * c.features + k] += base->features[size_t((*base_rows)[first + r]) * c.features + k];
+          out[size_t(r) * c.features + k] =
+              base->features[size_t((*base_rows)[first + r]) * c.features + k] + gain * out[size_t(r) * c.features + k];
     features.insert(features.end(), out.begin(), out.end());
     first += count;
   }

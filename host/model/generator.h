@@ -43,9 +43,11 @@ class Generator {
                          const std::vector<LatentPair>& pairs);
   // Frames (rows x features) decoded from latent rows, each row conditioned on labels[row]: the
   // middle frame of the window the decoder reconstructs around it. A residual model changes
-  // given frames: row r changes frame base_rows[r] of `base` (required there, ignored else).
+  // given frames: row r is frame base_rows[r] of `base` (required there, ignored else) plus
+  // `gain` times the decoder's change.
   std::vector<float> decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
-                            const Clips* base = nullptr, const std::vector<uint32_t>* base_rows = nullptr);
+                            const Clips* base = nullptr, const std::vector<uint32_t>* base_rows = nullptr,
+                            float gain = 1.0f);
 
  private:
   struct EncodePlan;

@@ -23,6 +23,9 @@ struct GenerationSettings {
   bool sample = false;  // z = mu + sigma * eps instead of the encoder means
   uint64_t seed = 1;
   std::string skeleton;  // the model's Skeleton::signature(); empty: only the feature count is checked
+  // A residual model's change is added this many times: 1 as trained, more to strengthen the
+  // emotion, less to soften it (other models: must be 1).
+  float gain = 1.0f;
 };
 
 // The generated motions in job order; those with an `out` path are also written (atomically).
