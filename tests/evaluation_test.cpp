@@ -175,7 +175,7 @@ TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   const RealClips real(index);
   ASSERT_EQ(real.size(), index.motions.size());
   const Recognizers recognizers = real.recognizers([](size_t) { return true; });
-  auto report = evaluate(*model, data.skeleton, *evaluator, real, recognizers, {0.3f, {}});
+  auto report = evaluate(*model, data.skeleton, *evaluator, real, recognizers, {.alpha = 0.3f});
   ASSERT_EQ(report.fid.contents.size(), 14u);
   for (const auto& row : report.fid.cells)
     for (double v : row) EXPECT_TRUE(std::isfinite(v) && v >= 0);

@@ -32,21 +32,16 @@ const std::vector<Variant>& builtin_variants() {
       c.residual = residual;
       return Variant{std::move(name), c};
     };
+    const Variant residual = make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true);
     return std::vector<Variant>{
         make("paper", Objective::Paper, 1.0f, 1, false),
-        make("paper-0.1", Objective::Paper, 0.1f, 1, false),
         make("self", Objective::Self, 1.0f, 1, false),
         make("weak-0.1", Objective::WeakPairs, 0.1f, 1, false),
-        make("weak-0.3", Objective::WeakPairs, 0.3f, 1, false),
-        make("weak-1", Objective::WeakPairs, 1.0f, 1, false),
-        make("weak-0.3-w9", Objective::WeakPairs, 0.3f, 9, false),
-        make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true),
-        Variant{"residual-weak-0-gain1.5", make("", Objective::WeakPairs, 0.0f, 1, true).config, 1.5f, "residual-weak-0"},
-        Variant{"residual-weak-0-gain2", make("", Objective::WeakPairs, 0.0f, 1, true).config, 2.0f, "residual-weak-0"},
-        make("residual-weak-0.1", Objective::WeakPairs, 0.1f, 1, true),
-        make("residual-weak-0.3", Objective::WeakPairs, 0.3f, 1, true),
+        residual,
+        Variant{"residual-weak-0-gain1.25", residual.config, 1.25f, residual.name},
+        Variant{"residual-weak-0-gain1.5", residual.config, 1.5f, residual.name},
+        Variant{"residual-weak-0-gain2", residual.config, 2.0f, residual.name},
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
-        make("residual-weak-0.3-w9", Objective::WeakPairs, 0.3f, 9, true),
     };
   }();
   return variants;

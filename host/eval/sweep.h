@@ -30,7 +30,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
 
 struct SweepOptions {
   std::vector<Variant> variants;
-  uint32_t seeds = 3, epochs = 300, evaluator_epochs = 200, folds = 5, batch = 256;
+  uint32_t seeds = 3, epochs = 200, evaluator_epochs = 200, folds = 5, batch = 256;
   float alpha = 0.3f;
   bool table = true;  // also train each variant on all data and score the paper's table workload
   std::filesystem::path out_dir = "sweep";
