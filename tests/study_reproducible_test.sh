@@ -9,7 +9,7 @@ fi
 dir=$(mktemp -d)
 trap 'rm -rf "$dir"' EXIT
 for run in a b; do
-  "$emovae" study --backend cpu --epochs 2 --evaluator-epochs 1 --out-dir "$dir/$run" >"$dir/$run.log" 2>&1 ||
+  "$emovae" study --backend cpu --epochs 2 --evaluator-epochs 1 --seeds 1 --out-dir "$dir/$run" >"$dir/$run.log" 2>&1 ||
     { cat "$dir/$run.log"; echo "FAIL: study $run"; exit 1; }
 done
 for table in fid.csv results.csv recognition.csv; do

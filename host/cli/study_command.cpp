@@ -22,7 +22,7 @@ namespace {
 
 // The model `emovae study` trains unless told otherwise: chosen by `emovae sweep` on the
 // held-out protocol (docs/method.md, README).
-constexpr const char* kDefaultVariant = "paper";
+constexpr const char* kDefaultVariant = "residual-weak-0";
 
 void print_summary(const std::string& report) {
   // The results table of report.md: its first lines after the title.
@@ -108,14 +108,16 @@ void add_study_commands(CLI::App& app) {
                                             "the table workload, evaluate, draw the kick sheets");
   struct StudyArgs {
     std::optional<std::string> data;
-    uint32_t epochs = 400, evaluator_epochs = 0, seeds = 1;
+    uint32_t epochs = 200, evaluator_epochs = 200, seeds = 3;
     std::string out_dir = "study", variant = kDefaultVariant, format = "png";
     nn::BackendOptions backend{"auto"};
   };
   auto s = std::make_shared<StudyArgs>();
   study->add_option("--data", s->data, "data set folder (default: EMOVAE_DATA)");
   study->add_option("--epochs", s->epochs, "epochs of the style-transfer model (the paper: 7000)")->capture_default_str();
-  study->add_option("--evaluator-epochs", s->evaluator_epochs, "epochs of the evaluator (default: half of --epochs)");
+  study->add_option("--evaluator-epochs", s->evaluator_epochs, "epochs of the evaluator")
+      ->capture_default_str()
+      ->check(CLI::Range(1u, 1000000u));
   study->add_option("--seeds", s->seeds, "models trained from seeds 1..N: figures are their mean and range")
       ->capture_default_str()
       ->check(CLI::Range(1u, 100u));
@@ -135,7 +137,6 @@ void add_study_commands(CLI::App& app) {
                  backend->describe().c_str(), index.motions.size(), s->seeds, dir.c_str());
     auto data = run::load_training_data(index);
     auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
-    const uint32_t evaluator_epochs = s->evaluator_epochs ? s->evaluator_epochs : std::max(1u, s->epochs / 2);
     std::vector<fs::path> models;
     for (uint32_t seed = 1; seed <= s->seeds; ++seed) {
       const std::string stem = s->seeds == 1 ? "model" : "model_seed" + std::to_string(seed);
@@ -145,8 +146,8 @@ void add_study_commands(CLI::App& app) {
                                dir / (stem + "_loss.csv"), say))
         render::plot_loss_csv(dir / (stem + "_loss.csv"), dir / (stem + "_loss." + s->format));
     }
-    std::fprintf(stderr, "2/4 evaluator VAE, %u epochs\n", evaluator_epochs);
-    if (run::train_or_resume(*backend, data, model::ModelConfig::evaluator(), evaluator_epochs, 256, 1001,
+    std::fprintf(stderr, "2/4 evaluator VAE, %u epochs\n", s->evaluator_epochs);
+    if (run::train_or_resume(*backend, data, model::ModelConfig::evaluator(), s->evaluator_epochs, 256, eval::kEvaluatorSeed,
                              dir / "evaluator.safetensors", dir / "evaluator_loss.csv", say))
       render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");

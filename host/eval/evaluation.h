@@ -31,6 +31,9 @@ struct EvaluationReport {
   Figures reconstruction;  // alpha 0, decoded as normal
 };
 
+// The evaluator VAE's seed in study and sweep alike, so that both score with the same evaluator.
+constexpr uint64_t kEvaluatorSeed = 1;
+
 struct EvaluationOptions {
   float alpha = 0.3f;
   float gain = 1.0f;               // a residual model's change, added this many times

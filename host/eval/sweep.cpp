@@ -244,7 +244,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   const auto start = std::chrono::steady_clock::now();
   auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
 
-  run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, 1,
+  run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, kEvaluatorSeed,
                        o.out_dir / "evaluator.safetensors", o.out_dir / "evaluator_loss.csv", say);
   auto evaluator = run::load_model(backend, o.out_dir / "evaluator.safetensors").model;
   std::fprintf(stderr, "reading and describing the real clips\n");
