@@ -2,12 +2,7 @@
 # The same study twice, from the same seed on the same backend (a few epochs each): the tables
 # it writes are byte for byte the same.
 emovae="$1"
-if [ -z "$EMOVAE_DATA" ] || [ ! -d "$EMOVAE_DATA/data" ]; then
-  echo "EMOVAE_DATA does not point at the data set: skipped"
-  exit 77
-fi
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+. "$(dirname "$0")/with_data_set.sh"
 for run in a b; do
   "$emovae" study --backend cpu --epochs 2 --evaluator-epochs 1 --seeds 1 --out-dir "$dir/$run" >"$dir/$run.log" 2>&1 ||
     { cat "$dir/$run.log"; echo "FAIL: study $run"; exit 1; }

@@ -3,12 +3,7 @@
 # take before it starts, writes the frontier and the report, and run again it resumes: nothing
 # left to train or score, the same report.
 emovae="$1"
-if [ -z "$EMOVAE_DATA" ] || [ ! -d "$EMOVAE_DATA/data" ]; then
-  echo "EMOVAE_DATA does not point at the data set: skipped"
-  exit 77
-fi
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+. "$(dirname "$0")/with_data_set.sh"
 sweep() {
   "$emovae" sweep --backend cpu --variants residual-weak-0 --seeds 1 --epochs 1 --evaluator-epochs 1 --folds 2 \
     --no-table --format svg --out-dir "$dir/sweep" >"$dir/$1.log" 2>&1 || { cat "$dir/$1.log"; echo "FAIL: sweep ($1)"; exit 1; }

@@ -1,12 +1,7 @@
 #!/bin/sh
 # emovae train, interrupted by SIGINT (as Ctrl-C sends it), then resumed.
 emovae="$1"
-if [ -z "$EMOVAE_DATA" ] || [ ! -d "$EMOVAE_DATA/data" ]; then
-  echo "EMOVAE_DATA does not point at the data set: skipped"
-  exit 77
-fi
-dir=$(mktemp -d)
-trap 'rm -rf "$dir"' EXIT
+. "$(dirname "$0")/with_data_set.sh"
 "$emovae" train --backend cpu --epochs 400 --batch 64 --out "$dir/m.safetensors" --log "$dir/loss.csv" \
   >"$dir/out.txt" 2>&1 &
 pid=$!
