@@ -376,8 +376,10 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       best = r.name;
     }
   }
+  char choice[160];
+  std::snprintf(choice, sizeof choice, "%s (%.1f%%)", best.c_str(), 100 * best_both);
   md << "\nChosen by the rule (most held-out 'both', mean of the two recognizers, with FID below the real takes' "
-     << fid_bar << "): " << (best.empty() ? "none qualifies" : best + " (" + std::to_string(100 * best_both) + "%)") << "\n";
+     << fid_bar << "): " << (best.empty() ? "none qualifies" : choice) << "\n";
   io::write_file_atomically(o.out_dir / "report.md", md.str());
   return result;
 }
