@@ -20,10 +20,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The model `emovae study` trains unless told otherwise: chosen by `emovae sweep` on the
-// held-out protocol (docs/method.md, README).
-constexpr const char* kDefaultVariant = "residual-weak-0";
-
 void print_summary(const std::string& report) {
   // The results table of report.md: its first lines after the title.
   std::printf("%s", report.substr(0, report.find("\n# Recognition")).c_str());
@@ -109,7 +105,7 @@ void add_study_commands(CLI::App& app) {
   struct StudyArgs {
     std::optional<std::string> data;
     uint32_t epochs = 200, evaluator_epochs = 200, seeds = 3;
-    std::string out_dir = "study", variant = kDefaultVariant, format = "png";
+    std::string out_dir = "study", variant = eval::kDefaultVariant, format = "png";
     nn::BackendOptions backend{"auto"};
   };
   auto s = std::make_shared<StudyArgs>();

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include "host/cli/commands.h"
+#include "host/eval/sweep.h"
 #include "host/motion/dataset.h"
 #include "host/run/trainer.h"
 
@@ -16,9 +17,12 @@ struct TrainArgs {
   std::optional<std::string> resume, log;
   uint32_t epochs = 20, batch = 256, checkpoint_every = 5;
   uint64_t seed = 1;
-  std::string objective = "paper";
-  float learning_rate = 1e-4f, beta = 0.001f, alpha = 0.3f, mixed_weight = 1.0f;
-  uint32_t window = 1;
+  // The style-transfer model: a named variant, then any of its settings overridden.
+  // Unset settings come from the checkpoint when resuming, else from the default variant.
+  std::optional<std::string> variant, objective;
+  std::optional<float> mixed_weight, learning_rate, beta, alpha;
+  std::optional<uint32_t> window;
+  std::optional<bool> residual;
   std::vector<std::string> hold_out;
   nn::BackendOptions backend;
 };
@@ -36,21 +40,30 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto index = motion::scan_dataset(root);
   run::TrainingData data = run::load_training_data(index, {a.hold_out});
   auto backend = nn::make_backend(a.backend);
-  model::ModelConfig config = kind == model::ModelKind::StyleVae ? model::ModelConfig{} : model::ModelConfig::evaluator();
-  config.learning_rate = a.learning_rate;
-  config.beta = a.beta;
-  config.alpha = a.alpha;
-  config.window = a.window;
-  if (kind == model::ModelKind::StyleVae) {
-    config.objective = model::objective_from_string(a.objective);
-    config.mixed_weight = a.mixed_weight;
-  }
+  auto configure = [&](model::ModelConfig config) {
+    if (a.variant) config = eval::parse_variants({*a.variant}).front().config;
+    if (a.learning_rate) config.learning_rate = *a.learning_rate;
+    if (a.beta) config.beta = *a.beta;
+    if (a.alpha) config.alpha = *a.alpha;
+    if (a.window) config.window = *a.window;
+    if (a.objective) config.objective = model::objective_from_string(*a.objective);
+    if (a.mixed_weight) config.mixed_weight = *a.mixed_weight;
+    if (a.residual) config.residual = *a.residual;
+    return config;
+  };
+  model::ModelConfig config;
   if (a.resume) {
     // The checkpoint's configuration rules; flags that disagree are an error, not a silent override.
-    model::ModelConfig stored = run::checkpoint_config(*a.resume);
-    std::string difference = config.difference(stored);
-    if (!difference.empty()) throw std::runtime_error(*a.resume + ": the checkpoint's model differs in " + difference);
+    const model::ModelConfig stored = run::checkpoint_config(*a.resume);
+    const nlohmann::json asked = configure(stored).to_json(), had = stored.to_json();
+    for (const auto& [key, value] : asked.items())
+      if (had.at(key) != value)
+        throw std::runtime_error(*a.resume + ": the checkpoint's model has " + key + " " + had.at(key).dump() +
+                                 ", the command line asks for " + value.dump());
     config = stored;
+  } else {
+    config = configure(kind == model::ModelKind::StyleVae ? eval::parse_variants({eval::kDefaultVariant}).front().config
+                                                          : model::ModelConfig::evaluator());
   }
   model::Model model(*backend, config);
   run::TrainOptions options;
@@ -104,21 +117,25 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
   command->add_option("--resume", a->resume, "continue from this checkpoint");
   command->add_option("--log", a->log, "loss terms per epoch (CSV)");
   command->add_option("--checkpoint-every", a->checkpoint_every, "epochs between checkpoints")->capture_default_str();
-  command->add_option("--lr", a->learning_rate, "Adam learning rate")->capture_default_str();
-  command->add_option("--beta", a->beta, "weight of the KL terms")->capture_default_str();
+  command->add_option("--lr", a->learning_rate, "Adam learning rate (default 1e-4)");
+  command->add_option("--beta", a->beta, "weight of the KL terms (default 0.001)");
   if (kind == model::ModelKind::StyleVae) {
-    command->add_option("--alpha", a->alpha, "AdaIN blend in the mixed objective")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
+    command->add_option("--alpha", a->alpha, "AdaIN blend in the mixed objective (default 0.3)")->check(CLI::Range(0.0f, 1.0f));
+    command->add_option("--variant", a->variant,
+                        std::string("the model and objective, by the names of emovae sweep (default ") + eval::kDefaultVariant +
+                            "; paper: the paper's)");
     command->add_option("--objective", a->objective,
-                        "paper (the paper's mixed term), self (no mixed term) or weak-pairs (docs/method.md)")
-        ->capture_default_str()
+                        "instead of the variant's: paper (the paper's mixed term), self (no mixed term) or weak-pairs")
         ->check(CLI::IsMember({"paper", "self", "weak-pairs"}));
-    command->add_option("--mixed-weight", a->mixed_weight, "weight of the mixed term's content targets")
-        ->capture_default_str()
+    command->add_option("--mixed-weight", a->mixed_weight, "instead of the variant's: weight of the mixed term's content targets")
         ->check(CLI::Range(0.0f, 100.0f));
+    command->add_flag_callback("--residual", [a] { a->residual = true; },
+                               "instead of the variant's: the decoder adds a change to the content frames");
+    command->add_flag_callback("--no-residual", [a] { a->residual = false; },
+                               "instead of the variant's: the decoder outputs the frame itself");
     command->add_option("--hold-out", a->hold_out, "contents whose emotional takes are left out of training")->delimiter(',');
   }
-  command->add_option("--window", a->window, "frames each encoder sees and the decoder reconstructs (odd; 1: the paper)")
-      ->capture_default_str()
+  command->add_option("--window", a->window, "instead of the variant's: frames each encoder sees (odd; 1: the paper)")
       ->check([](const std::string& v) { return std::stoul(v) % 2 == 1 ? "" : "the window must be an odd count of frames"; });
   add_backend_options(*command, a->backend);
   command->callback([a, kind] { run_training(*a, kind); });

@@ -23,6 +23,9 @@ struct Variant {
 
 // The variants `emovae sweep` knows by name (docs/method.md describes each).
 const std::vector<Variant>& builtin_variants();
+// The variant `emovae train` and `emovae study` use unless told otherwise: the one the sweep's
+// choice rule picked on the held-out protocol (docs/method.md, README).
+constexpr const char* kDefaultVariant = "residual-weak-0";
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
 // window, residual, latent, alpha (a variant of the paper's configuration), gain (generation),
 // and from=OTHER (generate with OTHER's trained models: its configuration, this gain).
