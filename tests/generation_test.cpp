@@ -179,6 +179,14 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
   for (size_t f = 0; f < content.frame_count; ++f)
     for (size_t col : layout.rotation_columns)
       ASSERT_LE(std::abs(std::remainder(kept.frame(f)[col] - content.frame(f)[col], 360.0)), 1e-3) << "gain 0";
+  {  // Unless told otherwise, generation takes the gain the model's configuration holds.
+    model::ModelConfig quiet = cpu_model->config();
+    quiet.gain = 0.0f;
+    model::Model quiet_model(testing::cpu(), quiet);
+    quiet_model.parameters().write(model::ParameterSet::Slot::Value,
+                                   cpu_model->parameters().read(model::ParameterSet::Slot::Value));
+    EXPECT_EQ(run::generate(quiet_model, {jobs[0]}, {false, 1, skeleton})[0].values, kept.values);
+  }
   {
     model::Generator g(*cpu_model);
     const model::Clips clips{motion_features(content, layout), {uint32_t(content.frame_count)}};

@@ -323,6 +323,29 @@ TEST_F(CheckpointTest, OtherLayerSizesAreRefusedNamingTheField) {
   EXPECT_NE(error.find("kind (evaluator vs style-vae)"), std::string::npos) << error;
 }
 
+// The whole configuration travels with the weights: objective, window, residual decoder and the
+// generation gain come back as saved; a gain on a model without a residual decoder is refused.
+TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
+  ModelConfig chosen;
+  chosen.objective = model::Objective::WeakPairs;
+  chosen.mixed_weight = 0.0f;
+  chosen.window = 3;
+  chosen.residual = true;
+  chosen.gain = 1.25f;
+  model::Model m(testing::cpu(), chosen);
+  m.parameters().initialize(2);
+  run::save_checkpoint(path_, m, {});
+  EXPECT_EQ(run::checkpoint_config(path_).to_json(), chosen.to_json());
+  nlohmann::json plain = chosen.to_json();
+  plain["residual"] = false;
+  try {
+    ModelConfig::from_json(plain);
+    ADD_FAILURE() << "a gain without a residual decoder was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'gain' is 1.25"), std::string::npos) << e.what();
+  }
+}
+
 TEST_F(CheckpointTest, TruncatedAndCorruptedFilesAreRefusedNamingTheTensorOrOffset) {
   auto size = fs::file_size(path_);
   fs::resize_file(path_, size - 1000);

@@ -21,7 +21,8 @@ struct GenerateArgs {
   std::string model_path, content, style, emotion, out, plan, out_dir, clips_dir;
   std::optional<std::string> data;
   bool table = false, sample = false;
-  float alpha = 0.3f, gain = 1.0f;
+  float alpha = 0.3f;
+  std::optional<float> gain;  // unset: the model's own
   uint64_t seed = 1;
   nn::BackendOptions backend;
 };
@@ -93,8 +94,8 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--alpha", a->alpha, "AdaIN blend: 0 keeps the content's latents, 1 takes the style's statistics")
       ->capture_default_str()
       ->check(CLI::Range(0.0f, 1.0f));
-  command->add_option("--gain", a->gain, "a residual model's change, added this many times (1: as trained)")
-      ->capture_default_str()
+  command->add_option("--gain", a->gain,
+                      "a residual model's change, added this many times (default: the model's own; 1: as trained)")
       ->check(CLI::Range(0.0f, 10.0f));
   command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
   command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();

@@ -27,7 +27,8 @@ void print_summary(const std::string& report) {
 
 // Evaluates each model on the table workload and writes the reports; the references once.
 std::string evaluate_models(nn::Backend& backend, const motion::DatasetIndex& index,
-                            const std::vector<fs::path>& models, const fs::path& evaluator_path, float alpha, float gain,
+                            const std::vector<fs::path>& models, const fs::path& evaluator_path, float alpha,
+                            std::optional<float> gain,
                             const fs::path& dir, const fs::path& clip_dir, const std::string& format) {
   auto evaluator = run::load_model(backend, evaluator_path).model;
   if (evaluator->config().kind != model::ModelKind::Evaluator)
@@ -51,7 +52,7 @@ std::string evaluate_models(nn::Backend& backend, const motion::DatasetIndex& in
   return eval::write_reports(dir, reports, real_takes, real.cross_validate(), format);
 }
 
-void kick_sheets(model::Model& model, const std::string& skeleton, float gain, const motion::DatasetIndex& index,
+void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index,
                  const fs::path& dir, const std::string& format) {
   auto kick = index.select({"normal"}, {"kick"});
   if (kick.empty()) return;
@@ -61,7 +62,7 @@ void kick_sheets(model::Model& model, const std::string& skeleton, float gain, c
     if (styles.empty()) styles = index.select({emotion});
     run::GenerationJob job{kick[0].bvh, styles[0].bvh, model::emotion_index(emotion), 0.3f,
                            dir / ("kick_" + std::string(emotion) + ".bvh")};
-    auto generated = run::generate(model, {job}, {false, 1, skeleton, gain});
+    auto generated = run::generate(model, {job}, {false, 1, skeleton});
     render::render_contact_sheet({{kick[0].name() + " (content)", &content},
                                   {"kick + " + styles[0].name() + " (generated)", &generated[0]}},
                                  {8, 0.5, 0.0, 150}, dir / ("kick_" + std::string(emotion) + "." + format));
@@ -77,7 +78,8 @@ void add_study_commands(CLI::App& app) {
     std::vector<std::string> models;
     std::string evaluator, out_dir = "evaluation", format = "png";
     std::optional<std::string> data;
-    float alpha = 0.3f, gain = 1.0f;
+    float alpha = 0.3f;
+    std::optional<float> gain;  // unset: each model's own
     bool clips = false;
     nn::BackendOptions backend;
   };
@@ -87,7 +89,8 @@ void add_study_commands(CLI::App& app) {
   evaluate->add_option("--data", e->data, "data set folder (default: EMOVAE_DATA)");
   evaluate->add_option("--out-dir", e->out_dir, "where the tables go")->capture_default_str();
   evaluate->add_option("--alpha", e->alpha, "AdaIN blend")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
-  evaluate->add_option("--gain", e->gain, "a residual model's change, added this many times")->capture_default_str();
+  evaluate->add_option("--gain", e->gain, "a residual model's change, added this many times (default: the model's own)")
+      ->check(CLI::Range(0.0f, 10.0f));
   evaluate->add_option("--format", e->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
   evaluate->add_flag("--write-clips", e->clips, "also write the first model's generated BVH files (out-dir/clips)");
   add_backend_options(*evaluate, e->backend);
@@ -148,10 +151,10 @@ void add_study_commands(CLI::App& app) {
       render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
     const std::string report =
-        evaluate_models(*backend, index, models, dir / "evaluator.safetensors", 0.3f, variant.gain, dir, {}, s->format);
+        evaluate_models(*backend, index, models, dir / "evaluator.safetensors", 0.3f, {}, dir, {}, s->format);
     std::fprintf(stderr, "4/4 kick sheets\n");
     auto [model, state] = run::load_model(*backend, models.front());
-    kick_sheets(*model, state.skeleton, variant.gain, index, dir, s->format);
+    kick_sheets(*model, state.skeleton, index, dir, s->format);
     print_summary(report);
     std::printf("\nreport: %s; kick sheets: %s, %s; study took %.0f s\n", (dir / "report.md").c_str(),
                 (dir / ("kick_happy." + s->format)).c_str(), (dir / ("kick_sad." + s->format)).c_str(),

@@ -85,7 +85,7 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
 
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers, float gain) {
+                                          const Recognizers& recognizers, std::optional<float> gain) {
   const auto generated = run::generate(generator, jobs, {false, 1, skeleton, gain});
   std::vector<const motion::Motion*> clips, contents;
   std::vector<uint32_t> targets;

@@ -9,6 +9,7 @@
 // normal (what doing nothing scores).
 #include <array>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -36,7 +37,7 @@ constexpr uint64_t kEvaluatorSeed = 1;
 
 struct EvaluationOptions {
   float alpha = 0.3f;
-  float gain = 1.0f;               // a residual model's change, added this many times
+  std::optional<float> gain;       // a residual model's change, added this many times (unset: the model's)
   std::filesystem::path clip_dir;  // where to write the generated BVH files (none when empty)
 };
 
@@ -47,10 +48,11 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
                                    const std::vector<uint32_t>& targets, const std::vector<int>& content_labels,
                                    const Recognizers& recognizers, model::Model& evaluator, bool align = false);
 
-// Generates the jobs' clips (a residual model's change times `gain`) and scores them.
+// Generates the jobs' clips (a residual model's change times `gain`; unset: the model's) and
+// scores them.
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers, float gain = 1.0f);
+                                          const Recognizers& recognizers, std::optional<float> gain = {});
 
 // The model on the table workload, recognised by recognizers trained on every real clip.
 EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,

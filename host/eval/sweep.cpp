@@ -33,14 +33,20 @@ const std::vector<Variant>& builtin_variants() {
       return Variant{std::move(name), c};
     };
     const Variant residual = make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true);
+    // The residual models generating with another gain: trained once, under residual's name.
+    auto with_gain = [&](float gain, std::string name) {
+      Variant v{std::move(name), residual.config, residual.name};
+      v.config.gain = gain;
+      return v;
+    };
     return std::vector<Variant>{
         make("paper", Objective::Paper, 1.0f, 1, false),
         make("self", Objective::Self, 1.0f, 1, false),
         make("weak-0.1", Objective::WeakPairs, 0.1f, 1, false),
         residual,
-        Variant{"residual-weak-0-gain1.25", residual.config, 1.25f, residual.name},
-        Variant{"residual-weak-0-gain1.5", residual.config, 1.5f, residual.name},
-        Variant{"residual-weak-0-gain2", residual.config, 2.0f, residual.name},
+        with_gain(1.25f, "residual-weak-0-gain1.25"),
+        with_gain(1.5f, "residual-weak-0-gain1.5"),
+        with_gain(2.0f, "residual-weak-0-gain2"),
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
     };
   }();
@@ -79,10 +85,11 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "residual") v.config.residual = value == "1" || value == "true";
         else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
         else if (key == "alpha") v.config.alpha = std::stof(value);
-        else if (key == "gain") v.gain = std::stof(value);
+        else if (key == "gain") v.config.gain = std::stof(value);
         else if (key == "from") {
-          v.config = parse_variants({value}).front().config;
-          v.trained_as = value;
+          const Variant source = parse_variants({value}).front();
+          v.config = source.config;
+          v.trained_as = source.trained_as.empty() ? source.name : source.trained_as;
         } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
@@ -90,6 +97,8 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
       }
     }
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
+    if (v.config.gain != 1.0f && !v.config.residual)
+      throw std::invalid_argument("variant '" + spec + "': a gain other than 1 needs a residual model");
     out.push_back(v);
   }
   return out;
@@ -184,7 +193,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     fs::create_directories(o.out_dir / v.name);
     const fs::path config = o.out_dir / (v.trained_as.empty() ? v.name : v.trained_as) / "config.json";
     fs::create_directories(config.parent_path());
-    const std::string text = v.config.to_json().dump();
+    // A variant that generates with another's models is checked against that one's configuration.
+    const std::string text = (v.trained_as.empty() ? v.config : parse_variants({v.trained_as}).front().config).to_json().dump();
     if (fs::exists(config)) {
       std::ifstream in(config);
       std::string stored((std::istreambuf_iterator<char>(in)), {});
@@ -276,7 +286,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
     else
       work = held_out_jobs(index, folds[j.fold], o.alpha);
-    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.gain));
+    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.config.gain));
   }
   if (left)
     std::fprintf(stderr, "sweep: %zu models in %s\n", left,

@@ -16,8 +16,7 @@ namespace emovae::eval {
 
 struct Variant {
   std::string name;
-  model::ModelConfig config;
-  float gain = 1.0f;       // generation: the residual change added this many times (run::GenerationSettings)
+  model::ModelConfig config;  // config.gain: the gain its clips are generated with
   std::string trained_as;  // another variant whose trained models this one generates with (same config)
 };
 
@@ -25,7 +24,7 @@ struct Variant {
 const std::vector<Variant>& builtin_variants();
 // The variant `emovae train` and `emovae study` use unless told otherwise: the one the sweep's
 // choice rule picked on the held-out protocol (docs/method.md, README).
-constexpr const char* kDefaultVariant = "residual-weak-0";
+constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
 // window, residual, latent, alpha (a variant of the paper's configuration), gain (generation),
 // and from=OTHER (generate with OTHER's trained models: its configuration, this gain).

@@ -42,7 +42,8 @@ nlohmann::json ModelConfig::to_json() const {
           {"latent", latent},          {"hidden", hidden},     {"beta", beta},
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
-          {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual}};
+          {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
+          {"gain", gain}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -73,6 +74,10 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("mixed_weight")) c.mixed_weight = j.at("mixed_weight").get<float>();
     if (j.contains("window")) c.window = j.at("window").get<uint32_t>();
     if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
+    if (j.contains("gain")) c.gain = j.at("gain").get<float>();
+    if (!(c.gain >= 0.0f && c.gain <= 10.0f) || (c.gain != 1.0f && !c.residual))
+      throw std::runtime_error("model config: field 'gain' is " + std::to_string(c.gain) +
+                               ", expected 1, or a value in [0, 10] for a residual model");
     if (c.window == 0 || c.window % 2 == 0)
       throw std::runtime_error("model config: field 'window' is " + std::to_string(c.window) + ", expected an odd count of frames");
   } catch (const nlohmann::json::exception& e) {

@@ -41,6 +41,10 @@ struct ModelConfig {
   // term) instead of a frame: generated = content + decoder(z, label, content). What stays the
   // same is then the default, and the emotion is what the decoder adds.
   bool residual = false;
+  // Generation: a residual model's change is added this many times unless the caller says
+  // otherwise (1 as trained; chosen with the model on held-out figures, docs/method.md).
+  // Training never reads it, so models that differ only here train the same.
+  float gain = 1.0f;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }

@@ -64,7 +64,8 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
       throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
     if (job.emotion >= c.labels) throw std::invalid_argument("emotion index " + std::to_string(job.emotion) + " is unknown");
   }
-  if (settings.gain != 1.0f && !c.residual)
+  const float gain = settings.gain.value_or(c.gain);
+  if (gain != 1.0f && !c.residual)
     throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
   // Content clips are encoded as `normal`; a style clip once per emotion it is used with.
   ClipStore clips;
@@ -110,7 +111,7 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[content_clip[j]] + f);
   }
   auto mixed = generator.mix(content_latents, style_latents, pairs);
-  auto decoded = generator.decode(mixed, decoder_labels, &content_clips, &content_rows, settings.gain);
+  auto decoded = generator.decode(mixed, decoder_labels, &content_clips, &content_rows, gain);
 
   std::vector<motion::Motion> out;
   size_t row = 0;

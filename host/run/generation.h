@@ -24,8 +24,8 @@ struct GenerationSettings {
   uint64_t seed = 1;
   std::string skeleton;  // the model's Skeleton::signature(); empty: only the feature count is checked
   // A residual model's change is added this many times: 1 as trained, more to strengthen the
-  // emotion, less to soften it (other models: must be 1).
-  float gain = 1.0f;
+  // emotion, less to soften it (other models: must be 1). Unset: the model's own (config.gain).
+  std::optional<float> gain;
 };
 
 // The generated motions in job order; those with an `out` path are also written (atomically).
