@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -33,9 +34,12 @@ const std::vector<Variant>& builtin_variants() {
       return Variant{std::move(name), c};
     };
     const Variant residual = make("residual-weak-0", Objective::WeakPairs, 0.0f, 1, true);
-    // The residual models generating with another gain: trained once, under residual's name.
-    auto with_gain = [&](float gain, std::string name) {
-      Variant v{std::move(name), residual.config, residual.name};
+    const Variant residual_01 = make("residual-weak-0.1", Objective::WeakPairs, 0.1f, 1, true);
+    // Residual models generating with another gain: trained once, under the base variant's name.
+    auto with_gain = [](const Variant& base, float gain) {
+      char name[64];
+      std::snprintf(name, sizeof name, "%s-gain%g", base.name.c_str(), gain);
+      Variant v{name, base.config, base.name};
       v.config.gain = gain;
       return v;
     };
@@ -44,9 +48,11 @@ const std::vector<Variant>& builtin_variants() {
         make("self", Objective::Self, 1.0f, 1, false),
         make("weak-0.1", Objective::WeakPairs, 0.1f, 1, false),
         residual,
-        with_gain(1.25f, "residual-weak-0-gain1.25"),
-        with_gain(1.5f, "residual-weak-0-gain1.5"),
-        with_gain(2.0f, "residual-weak-0-gain2"),
+        with_gain(residual, 1.25f),
+        with_gain(residual, 1.5f),
+        with_gain(residual, 2.0f),
+        residual_01,
+        with_gain(residual_01, 1.25f),
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
     };
   }();
@@ -235,13 +241,15 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::map<size_t, double> pairs_per_second;
   double seconds = 0;
   size_t left = 0;
+  std::set<fs::path> trained;
   for (const Job& j : jobs) {
     if (fs::exists(j.scores)) continue;
     ++left;
     if (!pairs_per_second.count(j.variant))
       pairs_per_second[j.variant] =
           o.batch * 1e3 / run::time_training_step(backend, o.variants[j.variant].config, o.batch, 3).wall_ms;
-    const uint32_t done = std::min(o.epochs, epochs_done(j.checkpoint));
+    // Variants that share trained models (another gain) train each one once.
+    const uint32_t done = trained.insert(j.checkpoint).second ? std::min(o.epochs, epochs_done(j.checkpoint)) : o.epochs;
     seconds += double(o.epochs - done) * double(pairs_of_fold(j.fold)) / pairs_per_second[j.variant] + 15.0;
   }
   if (epochs_done(o.out_dir / "evaluator.safetensors") < o.evaluator_epochs)
