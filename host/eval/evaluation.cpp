@@ -208,12 +208,6 @@ std::string formatted(const char* format, double v) {
 
 std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
 
-// "mean (low-high)" of a share, or of a number with `format`.
-std::string ranged(const Spread& s, bool share, const char* format = "%.3f") {
-  auto f = [&](double v) { return share ? formatted("%.1f", 100 * v) : formatted(format, v); };
-  if (s.low == s.high) return f(s.mean) + (share ? "%" : "");
-  return f(s.mean) + (share ? "%" : "") + " (" + f(s.low) + "-" + f(s.high) + ")";
-}
 
 void write_heat_map(const FidTable& t, const fs::path& out) {
   const double cell_w = 110, cell_h = 26, left = 120, top = 70;
@@ -272,7 +266,7 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
     fid_md << "| " << name;
     for (size_t e = 0; e < 4; ++e) {
       fid_csv << "," << formatted("%.4f", v[e]);
-      fid_md << " | " << (range ? ranged((*range)[e], false, "%.3f") : formatted("%.3f", v[e]))
+      fid_md << " | " << (range ? spread_text((*range)[e], false) : formatted("%.3f", v[e]))
              << (theirs ? " (" + formatted("%.3f", (*theirs)[e]) + ")" : "");
     }
     for (size_t e = 0; e < 4; ++e) fid_csv << "," << (theirs ? formatted("%.4f", (*theirs)[e]) : "");
@@ -304,27 +298,25 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   md << " |\n|---|---|";
   for (size_t i = 0; i < names.size(); ++i) md << "---|";
   md << "\n";
-  auto result_row = [&](const std::string& name, const std::vector<std::vector<double>>& per_seed) {
+  auto result_row = [&](const std::string& name, const std::vector<Figures>& per_seed) {
     csv << name << "," << per_seed.size();
     md << "| " << name << " | " << per_seed.size();
-    for (size_t k = 0; k < names.size(); ++k) {
-      std::vector<double> v;
-      for (const auto& s : per_seed) v.push_back(s[k]);
-      const Spread sp = spread(v);
-      const bool share = k < names.size() - 2;
+    const auto spreads = figure_spreads(per_seed);
+    for (size_t k = 0; k < spreads.size(); ++k) {
+      const Spread& sp = spreads[k];
       csv << "," << formatted("%.4f", sp.mean) << "," << formatted("%.4f", sp.low) << "," << formatted("%.4f", sp.high);
-      md << " | " << ranged(sp, share, k == names.size() - 2 ? "%.1f" : "%.3f");
+      md << " | " << figure_text(k, sp);
     }
     csv << "\n";
     md << " |\n";
   };
-  std::vector<std::vector<double>> generated, nothing;
+  std::vector<Figures> generated, nothing;
   for (const auto& s : seeds) {
-    generated.push_back(figure_values(s.generated));
-    nothing.push_back(figure_values(s.reconstruction));
+    generated.push_back(s.generated);
+    nothing.push_back(s.reconstruction);
   }
   result_row("generated", generated);
-  result_row("reference: real emotional takes", {figure_values(real_takes)});
+  result_row("reference: real emotional takes", {real_takes});
   result_row("reference: alpha 0, decoded as normal", nothing);
   io::write_file_atomically(dir / "results.csv", csv.str());
   io::write_file_atomically(dir / "results.md", md.str());

@@ -1,6 +1,7 @@
 #include "host/eval/scores.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
 
 #include "host/motion/features.h"
@@ -101,6 +102,34 @@ std::vector<double> figure_values(const Figures& f) {
   v.push_back(mean_of(f.closeness));
   v.push_back(mean_of(f.fid));
   return v;
+}
+
+std::vector<Spread> figure_spreads(const std::vector<Figures>& seeds) {
+  std::vector<std::vector<double>> per_seed;
+  for (const Figures& f : seeds) per_seed.push_back(figure_values(f));
+  std::vector<Spread> out;
+  for (size_t k = 0; k < figure_names().size(); ++k) {
+    std::vector<double> v;
+    for (const auto& values : per_seed) v.push_back(values[k]);
+    out.push_back(spread(v));
+  }
+  return out;
+}
+
+std::string spread_text(const Spread& s, bool share, const char* format) {
+  auto text = [&](double v) {
+    char b[48];
+    std::snprintf(b, sizeof b, share ? "%.1f" : format, share ? 100 * v : v);
+    return std::string(b);
+  };
+  const std::string unit = share ? "%" : "";
+  if (s.low == s.high) return text(s.mean) + unit;
+  return text(s.mean) + unit + " (" + text(s.low) + "-" + text(s.high) + ")";
+}
+
+std::string figure_text(size_t k, const Spread& s) {
+  const size_t figures = figure_names().size();  // the shares, then closeness, then FID
+  return spread_text(s, k + 2 < figures, k + 2 == figures ? "%.1f" : "%.3f");
 }
 
 }  // namespace emovae::eval

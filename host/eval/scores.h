@@ -49,5 +49,13 @@ Spread spread(const std::vector<double>& values);
 // each recognizer's emotion, content and both (mean over the emotions), closeness and FID.
 std::vector<std::string> figure_names();
 std::vector<double> figure_values(const Figures& f);
+// Each named figure's spread over seeds, in figure_names' order.
+std::vector<Spread> figure_spreads(const std::vector<Figures>& seeds);
+// "mean (low-high)": a share in percent, or a number with `format`; the mean alone when the
+// range is empty.
+std::string spread_text(const Spread& s, bool share, const char* format = "%.3f");
+// Figure k of figure_names() as a table shows it: shares in percent, closeness to 0.1 degree,
+// FID to 0.001.
+std::string figure_text(size_t k, const Spread& s);
 
 }  // namespace emovae::eval

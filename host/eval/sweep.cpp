@@ -95,7 +95,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "from") {
           const Variant source = parse_variants({value}).front();
           v.config = source.config;
-          v.trained_as = source.trained_as.empty() ? source.name : source.trained_as;
+          v.trained_as = source.trained_under();
         } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
@@ -167,24 +167,6 @@ struct Job {
   fs::path checkpoint, log, scores;
 };
 
-std::string spread_text(const Spread& s, bool share) {
-  char b[64];
-  if (share) std::snprintf(b, sizeof b, s.low == s.high ? "%.1f%%" : "%.1f%% (%.1f-%.1f)", 100 * s.mean, 100 * s.low, 100 * s.high);
-  else std::snprintf(b, sizeof b, s.low == s.high ? "%.3f" : "%.3f (%.3f-%.3f)", s.mean, s.low, s.high);
-  return b;
-}
-
-std::vector<Spread> spreads(const std::vector<Figures>& seeds) {
-  const size_t n = figure_names().size();
-  std::vector<Spread> out;
-  for (size_t k = 0; k < n; ++k) {
-    std::vector<double> v;
-    for (const auto& f : seeds) v.push_back(figure_values(f)[k]);
-    out.push_back(spread(v));
-  }
-  return out;
-}
-
 }  // namespace
 
 SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, const SweepOptions& o) {
@@ -197,7 +179,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   // is refused rather than mixed with the old runs.
   for (const Variant& v : o.variants) {
     fs::create_directories(o.out_dir / v.name);
-    const fs::path config = o.out_dir / (v.trained_as.empty() ? v.name : v.trained_as) / "config.json";
+    const fs::path config = o.out_dir / v.trained_under() / "config.json";
     fs::create_directories(config.parent_path());
     // A variant that generates with another's models is checked against that one's configuration.
     const std::string text = (v.trained_as.empty() ? v.config : parse_variants({v.trained_as}).front().config).to_json().dump();
@@ -218,7 +200,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       const std::string seed = "seed" + std::to_string(s);
       const Variant& variant = o.variants[v];
       const fs::path dir = o.out_dir / variant.name / seed;  // scores
-      const fs::path models = o.out_dir / (variant.trained_as.empty() ? variant.name : variant.trained_as) / seed;
+      const fs::path models = o.out_dir / variant.trained_under() / seed;
       fs::create_directories(dir);
       fs::create_directories(models);
       if (o.table) jobs.push_back({v, s, -1, models / "full.safetensors", models / "full_loss.csv", dir / "table.json"});
@@ -324,7 +306,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   csv << "\n";
   auto csv_row = [&](const std::string& name, const std::string& workload, const std::vector<Figures>& seeds) {
     csv << name << "," << workload << "," << seeds.size();
-    for (const Spread& s : spreads(seeds)) csv << "," << s.mean << "," << s.low << "," << s.high;
+    for (const Spread& s : figure_spreads(seeds)) csv << "," << s.mean << "," << s.low << "," << s.high;
     csv << "\n";
   };
   auto md_table = [&](const std::string& title, bool held_out) {
@@ -335,8 +317,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     md << "\n";
     auto row = [&](const std::string& name, const std::vector<Figures>& seeds) {
       md << "| " << name << " | " << seeds.size();
-      const auto sp = spreads(seeds);
-      for (size_t k = 0; k < sp.size(); ++k) md << " | " << spread_text(sp[k], k + 2 < sp.size());
+      const auto sp = figure_spreads(seeds);
+      for (size_t k = 0; k < sp.size(); ++k) md << " | " << figure_text(k, sp[k]);
       md << " |\n";
     };
     for (const auto& r : result.variants)
@@ -387,7 +369,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::string best;
   double best_both = -1;
   for (const auto& r : result.variants) {
-    const auto sp = spreads(r.held_out);
+    const auto sp = figure_spreads(r.held_out);
     const double both = (sp[2].mean + sp[5].mean) / 2, fid = sp.back().mean;
     if (fid < fid_bar && both > best_both) {
       best_both = both;

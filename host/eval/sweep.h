@@ -18,6 +18,8 @@ struct Variant {
   std::string name;
   model::ModelConfig config;  // config.gain: the gain its clips are generated with
   std::string trained_as;  // another variant whose trained models this one generates with (same config)
+  // The variant whose folder holds the models this one generates with.
+  const std::string& trained_under() const { return trained_as.empty() ? name : trained_as; }
 };
 
 // The variants `emovae sweep` knows by name (docs/method.md describes each).
