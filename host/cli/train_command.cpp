@@ -117,10 +117,18 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
   command->add_option("--resume", a->resume, "continue from this checkpoint");
   command->add_option("--log", a->log, "loss terms per epoch (CSV)");
   command->add_option("--checkpoint-every", a->checkpoint_every, "epochs between checkpoints")->capture_default_str();
-  command->add_option("--lr", a->learning_rate, "Adam learning rate (default 1e-4)");
-  command->add_option("--beta", a->beta, "weight of the KL terms (default 0.001)");
+  // Unset, these come from the variant (or the checkpoint); the variants keep the paper's values.
+  const model::ModelConfig paper;
+  auto with_default = [](const char* what, float value) {
+    char text[96];
+    std::snprintf(text, sizeof text, "%s (default %g)", what, value);
+    return std::string(text);
+  };
+  command->add_option("--lr", a->learning_rate, with_default("Adam learning rate", paper.learning_rate));
+  command->add_option("--beta", a->beta, with_default("weight of the KL terms", paper.beta));
   if (kind == model::ModelKind::StyleVae) {
-    command->add_option("--alpha", a->alpha, "AdaIN blend in the mixed objective (default 0.3)")->check(CLI::Range(0.0f, 1.0f));
+    command->add_option("--alpha", a->alpha, with_default("AdaIN blend in the mixed objective", paper.alpha))
+        ->check(CLI::Range(0.0f, 1.0f));
     command->add_option("--variant", a->variant,
                         std::string("the model and objective, by the names of emovae sweep (default ") + eval::kDefaultVariant +
                             "; paper: the paper's)");
