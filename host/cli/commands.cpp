@@ -1,5 +1,7 @@
 #include "host/cli/commands.h"
 
+#include <cstdio>
+
 namespace emovae::cli {
 
 void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
@@ -9,6 +11,12 @@ void add_backend_options(CLI::App& command, nn::BackendOptions& options) {
   command.add_option("--device", options.device,
                      "Vulkan device: index or name substring (default: EMOVAE_DEVICE, else a GPU, else the CPU device)");
   command.add_option("--threads", options.threads, "threads of the cpu backend (default: all cores)");
+}
+
+std::unique_ptr<nn::Backend> open_backend(const nn::BackendOptions& options) {
+  auto [backend, why] = nn::choose_backend(options);
+  std::fprintf(stderr, "backend: %s (%s)\n", backend->describe().c_str(), why.c_str());
+  return std::move(backend);
 }
 
 void add_commands(CLI::App& app) {

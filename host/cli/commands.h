@@ -10,6 +10,9 @@ void add_commands(CLI::App& app);
 
 // --backend, --device, --threads on a subcommand.
 void add_backend_options(CLI::App& command, nn::BackendOptions& options);
+// The backend the options name (auto: Vulkan on a GPU, else Eigen); says on stderr which one
+// runs and why.
+std::unique_ptr<nn::Backend> open_backend(const nn::BackendOptions& options);
 
 void add_devices_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);

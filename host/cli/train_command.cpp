@@ -39,7 +39,7 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto root = motion::data_root(a.data);
   auto index = motion::scan_dataset(root);
   run::TrainingData data = run::load_training_data(index, {a.hold_out});
-  auto backend = nn::make_backend(a.backend);
+  auto backend = open_backend(a.backend);
   auto configure = [&](model::ModelConfig config) {
     if (a.variant) config = eval::parse_variants({*a.variant}).front().config;
     if (a.learning_rate) config.learning_rate = *a.learning_rate;

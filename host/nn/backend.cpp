@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
@@ -431,19 +432,36 @@ void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, c
   record_adam(params, grads, m, v, control, config);
 }
 
-std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
+ChosenBackend choose_backend(const BackendOptions& options) {
   if (options.kind == "auto") {
     // A GPU runs the Vulkan kernels; where Vulkan offers only a CPU device (lavapipe), Eigen on
-    // the same cores is faster, and it is the reference anyway.
-    bool gpu = false;
-    try {
-      for (const auto& d : compute::Context::list_devices()) gpu |= !d.is_cpu;
-    } catch (const std::exception&) {
-    }
+    // the same cores is faster (docs/performance.md), and it is the reference anyway.
     BackendOptions chosen = options;
-    chosen.kind = gpu || !options.device.empty() ? "vulkan" : "cpu";
-    return make_backend(chosen);
+    std::string why;
+    const char* env_device = std::getenv("EMOVAE_DEVICE");
+    if (!options.device.empty() || (env_device && *env_device)) {
+      chosen.kind = "vulkan";
+      why = "auto: a Vulkan device was named (--device or EMOVAE_DEVICE)";
+    } else {
+      std::string gpu, cpu_only;
+      try {
+        for (const auto& d : compute::Context::list_devices()) (d.is_cpu ? cpu_only : gpu) = d.name;
+      } catch (const std::exception& e) {
+        cpu_only = std::string("none usable: ") + e.what();
+      }
+      chosen.kind = gpu.empty() ? "cpu" : "vulkan";
+      why = !gpu.empty()       ? "auto: the Vulkan device " + gpu + " is a GPU"
+            : cpu_only.empty() ? "auto: no Vulkan device"
+                               : "auto: the only Vulkan device is a CPU driver (" + cpu_only +
+                                     "), which Eigen on the same cores outruns; --backend vulkan runs it anyway";
+    }
+    return {make_backend(chosen), why};
   }
+  return {make_backend(options), "--backend " + options.kind};
+}
+
+std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
+  if (options.kind == "auto") return choose_backend(options).backend;
   if (options.kind == "cpu") return std::make_unique<CpuBackend>(options.threads);
   if (options.kind == "vulkan") return std::make_unique<VulkanBackend>(VulkanOptions{options.device, options.validation});
   throw std::invalid_argument("unknown backend '" + options.kind + "': expected vulkan, cpu or auto");

@@ -212,12 +212,20 @@ class Backend {
 };
 
 struct BackendOptions {
-  std::string kind = "vulkan";  // "vulkan", "cpu", or "auto" (vulkan on a GPU, else cpu)
+  std::string kind = "auto";   // "vulkan", "cpu", or "auto" (vulkan on a GPU, else cpu)
   std::string device;          // Vulkan device index or name substring
   bool validation = false;     // Vulkan validation layers
   int threads = 0;             // CPU backend threads; 0: all cores
 };
 
 std::unique_ptr<Backend> make_backend(const BackendOptions& options);
+
+// A backend with the reason it was chosen ("asked for with --backend cpu", "auto: ..."), for
+// commands to say which one runs and why.
+struct ChosenBackend {
+  std::unique_ptr<Backend> backend;
+  std::string why;
+};
+ChosenBackend choose_backend(const BackendOptions& options);
 
 }  // namespace emovae::nn
