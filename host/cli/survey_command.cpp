@@ -65,7 +65,7 @@ void add_survey_commands(CLI::App& app) {
     const std::string table =
         eval::tabulate_survey(clips, answers, recognizers.get(), index ? index->contents : std::vector<std::string>{});
     std::printf("%s", table.c_str());
-    if (!r->out.empty()) io::write_file_atomically(r->out, table);
+    if (!r->out.empty()) io::write_table_atomically(r->out, table);
   });
 }
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <random>
@@ -124,8 +125,7 @@ std::vector<SurveyClip> build_survey(const SurveyOptions& o, const RealClips* re
     shown.push_back({{"id", c.id}, {"content", c.content}, {"clip", render::player_clip(m, "")}});
   }
   data["trials"] = shown;
-  std::string json = data.dump();
-  for (size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at)) json.replace(at, 2, "<\\/");
+  const std::string json = render::script_json(data);
   io::write_file_atomically(o.out / "manifest.csv", manifest.str());
   io::write_file_atomically(o.out / "index.html",
                             render::fill_page("survey", {{"TITLE", o.title}, {"DATA", json},
@@ -154,9 +154,24 @@ std::vector<SurveyAnswer> read_answers(const std::vector<fs::path>& files) {
   for (const fs::path& file : files) {
     const CsvTable t = read_csv(file, {"participant", "clip", "answer_emotion", "still_content"});
     for (const auto& [number, f] : t.rows) {
-      SurveyAnswer a{f[t.column("participant")], f[t.column("clip")], f[t.column("answer_emotion")],
-                     f[t.column("still_content")]};
       const std::string where = file.string() + ":" + std::to_string(number);
+      SurveyAnswer a{f[t.column("participant")], f[t.column("clip")], f[t.column("answer_emotion")],
+                     f[t.column("still_content")], where};
+      if (a.participant.empty()) throw std::runtime_error(where + ": field participant: expected a name, found nothing");
+      if (a.clip.empty()) throw std::runtime_error(where + ": field clip: expected a clip id (c001...), found nothing");
+      // The page's own bookkeeping, checked where present: a positive trial number, seconds >= 0.
+      for (const char* numeric : {"trial", "seconds"})
+        if (const int c = t.column(numeric); c >= 0) {
+          const std::string& text = f[c];
+          char* end = nullptr;
+          const double value = std::strtod(text.c_str(), &end);
+          const bool trial = std::string(numeric) == "trial";
+          if (text.empty() || *end != '\0' || !std::isfinite(value) || value < (trial ? 1 : 0) ||
+              (trial && value != std::floor(value)))
+            throw std::runtime_error(where + ": field " + numeric + ": expected " +
+                                     (trial ? "a trial number (1, 2, ...)" : "seconds (a number >= 0)") + ", got '" +
+                                     text + "'");
+        }
       try {
         model::emotion_index(a.emotion);
       } catch (const std::invalid_argument& e) {
@@ -195,7 +210,8 @@ std::string tabulate_survey(const std::vector<SurveyClip>& clips, const std::vec
   std::set<std::string> participants;
   for (const SurveyAnswer& a : answers) {
     auto it = by_id.find(a.clip);
-    if (it == by_id.end()) throw std::runtime_error("an answer names clip '" + a.clip + "', which the survey does not hold");
+    if (it == by_id.end())
+      throw std::runtime_error(a.where + ": field clip: '" + a.clip + "' is not a clip of this survey (manifest.csv)");
     Cell& cell = cells[{it->second->kind, it->second->target}];
     ++cell.trials;
     cell.emotion += a.emotion == model::emotion_names()[it->second->target];

@@ -37,6 +37,7 @@ std::vector<SurveyClip> read_manifest(const std::filesystem::path& survey);
 
 struct SurveyAnswer {
   std::string participant, clip, emotion, still;  // still: "yes" or "no"
+  std::string where;  // "file:line", for errors found later (a clip the survey does not hold)
 };
 // Answer files as the page writes them; errors name the file, the line and the field.
 std::vector<SurveyAnswer> read_answers(const std::vector<std::filesystem::path>& files);

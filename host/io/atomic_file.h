@@ -10,6 +10,10 @@ namespace emovae::io {
 
 void write_file_atomically(const std::filesystem::path& path, std::string_view contents);
 
+// A table (CSV, Markdown, the loss log): refused, naming the file and its line, if any field is
+// a non-finite number ("nan", "inf"), so that no table a command writes ever holds one.
+void write_table_atomically(const std::filesystem::path& path, std::string_view contents);
+
 // For files that a library writes itself (cairo's PNG and SVG): `write` fills the temporary
 // path it is given and returns whether it succeeded; the file is then renamed into place.
 void write_atomically_with(const std::filesystem::path& path,

@@ -330,8 +330,20 @@ std::string format_bvh(const Motion& motion) {
   append_number(out, motion.frame_time);
   out += "\n";
   const size_t channels = motion.skeleton.channel_count();
+  // Which joint and channel a frame column holds, for the error below.
+  auto column_name = [&](size_t c) {
+    for (const Joint& j : joints)
+      if (c >= j.first_channel && c < j.first_channel + j.channels.size())
+        return j.name + " " + channel_name(j.channels[c - j.first_channel]);
+    return "column " + std::to_string(c + 1);
+  };
+  if (!std::isfinite(motion.frame_time) || motion.frame_time <= 0)
+    throw BvhError("refusing to write a BVH whose frame time is " + std::to_string(motion.frame_time));
   for (size_t f = 0; f < motion.frame_count; ++f) {
     for (size_t c = 0; c < channels; ++c) {
+      if (!std::isfinite(motion.values[f * channels + c]))
+        throw BvhError("refusing to write a non-finite value (" + std::to_string(motion.values[f * channels + c]) +
+                       ") into a BVH: frame " + std::to_string(f + 1) + ", " + column_name(c));
       if (c) out += ' ';
       append_number(out, motion.values[f * channels + c]);
     }
@@ -341,7 +353,13 @@ std::string format_bvh(const Motion& motion) {
 }
 
 void write_bvh(const Motion& motion, const std::filesystem::path& path) {
-  io::write_file_atomically(path, format_bvh(motion));
+  std::string text;
+  try {
+    text = format_bvh(motion);
+  } catch (const BvhError& e) {
+    throw BvhError(path.string() + ": " + e.what());
+  }
+  io::write_file_atomically(path, text);
 }
 
 }  // namespace emovae::motion

@@ -53,7 +53,11 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
     if (line.empty()) continue;
     auto cells = split(line);
     const std::string where = path.string() + ":" + std::to_string(number);
-    if (cells.size() < header.size()) throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields");
+    if (cells.size() != header.size())
+      throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields (the header's), found " +
+                               std::to_string(cells.size()));
+    for (auto [name, at] : {std::pair{"content", content}, {"style", style}})
+      if (cells[at].empty()) throw std::runtime_error(where + ": field " + name + ": expected a BVH file, found nothing");
     GenerationJob job;
     job.content = base / cells[content];
     job.style = base / cells[style];

@@ -1,5 +1,7 @@
 #include "host/run/checkpoint.h"
 
+#include <cmath>
+
 #include <nlohmann/json.hpp>
 
 #include "host/run/safetensors.h"
@@ -87,6 +89,13 @@ TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path
       if (it->second.shape != expected)
         throw SafetensorsError(path.string() + ": tensor '" + name + "' has shape " + shape_text(it->second.shape) +
                                ", expected " + shape_text(expected));
+      // A non-finite weight (or moment) would give NaN frames downstream, silently: refuse it here.
+      const auto& vals = it->second.values;
+      for (size_t k = 0; k < vals.size(); ++k)
+        if (!std::isfinite(vals[k]))
+          throw SafetensorsError(path.string() + ": tensor '" + name + "' holds a non-finite value (" +
+                                 std::to_string(vals[k]) + ") at element " + std::to_string(k) +
+                                 "; the checkpoint is damaged or its training diverged");
       into[spec.name] = std::move(it->second.values);
       return true;
     };

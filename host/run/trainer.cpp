@@ -51,6 +51,7 @@ std::string read_log_rows(const std::filesystem::path& path, uint32_t epochs, si
 }  // namespace
 
 void Trainer::request_stop() { g_stop = true; }
+void Trainer::clear_stop() { g_stop = false; }
 
 Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions options)
     : model_(model), data_(data), options_(std::move(options)), memory_(model.backend()) {
@@ -226,7 +227,7 @@ void Trainer::save() { save_checkpoint(options_.out, model_, state_); }
 void Trainer::log_epoch(const EpochRecord& record) {
   if (!options_.log) return;
   log_csv_ += csv_row(record);  // each row formatted once; the file is rewritten whole, atomically
-  io::write_file_atomically(*options_.log, log_csv_);
+  io::write_table_atomically(*options_.log, log_csv_);
 }
 
 bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
