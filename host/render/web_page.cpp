@@ -3,6 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "host/motion/body.h"
 #include "host/motion/kinematics.h"
 
 namespace emovae::embedded {
@@ -18,19 +19,16 @@ nlohmann::json player_clip(const motion::Motion& m, const std::string& label) {
   for (size_t j = 0; j < joints.size(); ++j)
     if (joints[j].has_end_site) end_point[j] = points++;
   nlohmann::json bones = nlohmann::json::array(), sides = nlohmann::json::array();
-  auto side = [](const std::string& name) { return name.find("_L") != std::string::npos ? -1 : name.find("_R") != std::string::npos ? 1 : 0; };
   // A reference root on the ground (the data set's joint_Root) stays behind while the body
   // travels: it is not drawn, and the camera follows the hips.
-  const bool reference_root = !joints.empty() && joints[0].name.ends_with("Root");
-  int centre = 0;
+  const motion::BodyLayout body = motion::body_layout(m.skeleton);
   for (size_t j = 0; j < joints.size(); ++j) {
-    sides.push_back(side(joints[j].name));
-    if (joints[j].parent >= 0 && !(reference_root && joints[j].parent == 0)) bones.push_back({joints[j].parent, int(j)});
-    if (joints[j].name == "Hips" || joints[j].name.ends_with("_Hips")) centre = int(j);
+    sides.push_back(motion::body_side(joints[j].name));
+    if (body.bone_drawn[j]) bones.push_back({joints[j].parent, int(j)});
   }
   for (size_t j = 0; j < joints.size(); ++j)
     if (end_point[j] >= 0) {
-      sides.push_back(side(joints[j].name));
+      sides.push_back(motion::body_side(joints[j].name));
       bones.push_back({int(j), end_point[j]});
     }
   std::vector<double> positions;
@@ -45,7 +43,7 @@ nlohmann::json player_clip(const motion::Motion& m, const std::string& label) {
       if (end_point[j] >= 0) put(pose.end_sites[j]);
   }
   return {{"label", label}, {"frame_time", m.frame_time}, {"frames", m.frame_count}, {"bones", bones},
-          {"sides", sides},  {"centre", centre},           {"hidden", reference_root ? 0 : -1}, {"points", positions}};
+          {"sides", sides},  {"centre", body.centre},      {"hidden", body.reference_root}, {"points", positions}};
 }
 
 std::string fill_page(const std::string& name, const std::vector<std::pair<std::string, std::string>>& values) {
@@ -66,26 +64,36 @@ std::string fill_page(const std::string& name, const std::vector<std::pair<std::
   return page;
 }
 
-namespace {
-// Text for an HTML element's content (the title).
-std::string escaped(const std::string& s) {
+std::string html_escaped(const std::string& s) {
   std::string out;
-  for (char c : s) out += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+  for (char c : s)
+    out += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : c == '"' ? "&quot;" : std::string(1, c);
   return out;
 }
-}  // namespace
 
-std::string view_page(const std::vector<PageClip>& clips, const std::string& title, int size) {
-  if (clips.empty()) throw std::invalid_argument("a view needs at least one clip");
-  nlohmann::json data = nlohmann::json::array();
-  for (const auto& c : clips) {
-    if (c.motion->frame_count == 0) throw std::invalid_argument(c.label + ": the clip has no frames");
-    data.push_back(player_clip(*c.motion, c.label));
-  }
+std::string script_json(const nlohmann::json& value) {
   // "</" inside a script element would end it: JSON never needs the slash escaped, so escape it.
-  std::string json = data.dump();
+  std::string json = value.dump();
   for (size_t at = json.find("</"); at != std::string::npos; at = json.find("</", at)) json.replace(at, 2, "<\\/");
-  return fill_page("view", {{"TITLE", escaped(title)}, {"DATA", json}, {"SIZE", std::to_string(size)}});
+  return json;
+}
+
+std::string view_page(const std::vector<PageClip>& clips, const std::string& title, int size, bool overlay) {
+  if (clips.empty()) throw std::invalid_argument("a view needs at least one clip");
+  if (overlay && clips.size() < 2) throw std::invalid_argument("an overlay needs the content clip and at least one other");
+  nlohmann::json data = nlohmann::json::array();
+  for (const auto& c : clips)
+    if (c.motion->frame_count == 0) throw std::invalid_argument(c.label + ": the clip has no frames");
+  for (size_t i = overlay ? 1 : 0; i < clips.size(); ++i) {
+    data.push_back(player_clip(*clips[i].motion, clips[i].label));
+    if (overlay) {
+      if (!clips[0].motion->skeleton.same_layout(clips[i].motion->skeleton))
+        throw std::invalid_argument(clips[i].label + ": another skeleton than " + clips[0].label + "'s: it cannot be overlaid");
+      data.back()["under"] = player_clip(*clips[0].motion, clips[0].label);
+      data.back()["label"] = clips[i].label + " over " + clips[0].label + " (faint)";
+    }
+  }
+  return fill_page("view", {{"TITLE", html_escaped(title)}, {"DATA", script_json(data)}, {"SIZE", std::to_string(size)}});
 }
 
 }  // namespace emovae::render

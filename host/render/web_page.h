@@ -21,8 +21,14 @@ struct PageClip {
 // (joints, then end sites), rounded to a millimetre.
 nlohmann::json player_clip(const motion::Motion& motion, const std::string& label);
 
-// emovae view: the clips side by side, `size` pixels square each, one set of controls.
-std::string view_page(const std::vector<PageClip>& clips, const std::string& title, int size = 360);
+// emovae view: the clips side by side, `size` pixels square each, one set of controls. With
+// `overlay`, the first clip (the content) is drawn faint under each of the others instead.
+std::string view_page(const std::vector<PageClip>& clips, const std::string& title, int size = 360, bool overlay = false);
+
+// A JSON value as the text of a script element ("</" escaped, which JSON allows).
+std::string script_json(const nlohmann::json& value);
+// Text for HTML element content or an attribute value.
+std::string html_escaped(const std::string& text);
 
 // A page of the embedded web files (`name`.html) with @KEY@ markers replaced, the player's
 // script as @PLAYER@; a marker left unreplaced is an error.

@@ -3,65 +3,44 @@
 // kinematics) and embedded in the page. Nothing is fetched: the page works offline.
 // A clip: {label, frame_time, frames, bones: [[a, b], ...], sides: [per point -1, 0, 1],
 // centre: the point the camera follows, hidden: a point not drawn (-1: none), points:
-// [frame][point][x, y, z] flattened, in centimetres, Y up}. The camera follows the centre (the
-// hips) across the ground (marks every metre show the travel) and looks at the body from the
-// front-left, orthographically.
+// [frame][point][x, y, z] flattened, in centimetres, Y up; optionally under: another clip of
+// the same skeleton drawn faint beneath it (the content clip under its generated version)}.
+// The camera follows the centre (the hips) across the ground (marks every metre show the
+// travel) and looks at the body orthographically, from the front-left at first; dragging on a
+// canvas (or the arrow keys) turns it about the body and tilts it, for every canvas at once.
 "use strict";
 const Player = (() => {
-  const AZIMUTH = -0.6;  // radians about the vertical axis
+  const AZIMUTH = -0.6, ELEVATION = 0.12;  // radians: about the vertical axis, above the ground
   function point(clip, f, p) {
     const i = (f * clip.count + p) * 3;
     return [clip.points[i], clip.points[i + 1], clip.points[i + 2]];
   }
   // One scale per clip: its tallest frame fits the canvas.
+  // One scale per clip (with the clip under it): its tallest frame fits the canvas.
   function prepare(clip) {
-    clip.count = clip.points.length / 3 / clip.frames;
     let low = Infinity, high = -Infinity, wide = 1;
-    for (let f = 0; f < clip.frames; ++f) {
-      const root = point(clip, f, clip.centre);
-      for (let p = 0; p < clip.count; ++p) {
-        if (p === clip.hidden) continue;
-        const q = point(clip, f, p);
-        low = Math.min(low, q[1]);
-        high = Math.max(high, q[1]);
-        wide = Math.max(wide, Math.abs(q[0] - root[0]), Math.abs(q[2] - root[2]));
+    for (const c of clip.under ? [clip, clip.under] : [clip]) {
+      c.count = c.points.length / 3 / c.frames;
+      for (let f = 0; f < c.frames; ++f) {
+        const root = point(clip, Math.min(f, clip.frames - 1), clip.centre);
+        for (let p = 0; p < c.count; ++p) {
+          if (p === c.hidden) continue;
+          const q = point(c, f, p);
+          low = Math.min(low, q[1]);
+          high = Math.max(high, q[1]);
+          wide = Math.max(wide, Math.abs(q[0] - root[0]), Math.abs(q[2] - root[2]));
+        }
       }
     }
     clip.ground = Math.min(low, 0);
     clip.span = Math.max(high - clip.ground, 2 * wide) * 1.15;
     return clip;
   }
-  function draw(canvas, clip, time) {
-    const g = canvas.getContext("2d"), w = canvas.width, h = canvas.height;
-    const f = Math.min(clip.frames - 1, Math.max(0, Math.round(time / clip.frame_time)));
-    const root = point(clip, f, clip.centre), scale = h / clip.span;
-    const c = Math.cos(AZIMUTH), s = Math.sin(AZIMUTH);
-    const screen = (q) => {
-      const x = q[0] - root[0], z = q[2] - root[2];
-      return [w / 2 + (c * x + s * z) * scale, h * 0.94 - (q[1] - clip.ground) * scale];
-    };
-    g.fillStyle = "#f5f5f8";
-    g.fillRect(0, 0, w, h);
-    // The ground, with a mark every metre along both axes: they move as the root travels.
-    const ground = h * 0.94;
-    g.strokeStyle = "#c8c8d4";
-    g.lineWidth = 1;
-    g.beginPath();
-    g.moveTo(0, ground);
-    g.lineTo(w, ground);
-    g.stroke();
-    for (let k = -8; k <= 8; ++k)
-      for (const axis of [0, 2]) {
-        const q = [root[0], clip.ground, root[2]];
-        q[axis] = Math.round(root[axis] / 100) * 100 + k * 100;
-        const x = screen(q)[0];
-        g.beginPath();
-        g.moveTo(x, ground - 4);
-        g.lineTo(x, ground + 4);
-        g.stroke();
-      }
+  // Bones and joints of `clip` at frame f; faint: pale and wide, beneath the other.
+  function skeleton(g, clip, f, screen, h, faint) {
     g.lineCap = "round";
-    g.lineWidth = Math.max(2, h / 120);
+    g.globalAlpha = faint ? 0.3 : 1;
+    g.lineWidth = Math.max(2, h / 120) * (faint ? 2.2 : 1);
     for (const [a, b] of clip.bones) {
       const p = screen(point(clip, f, a)), q = screen(point(clip, f, b));
       g.strokeStyle = clip.sides[b] < 0 ? "#1f77b4" : clip.sides[b] > 0 ? "#d62728" : "#333";
@@ -70,20 +49,88 @@ const Player = (() => {
       g.lineTo(q[0], q[1]);
       g.stroke();
     }
-    g.fillStyle = "#111";
-    for (let p = 0; p < clip.count; ++p) {
-      if (p === clip.hidden) continue;
-      const q = screen(point(clip, f, p));
-      g.beginPath();
-      g.arc(q[0], q[1], Math.max(2, h / 160), 0, 2 * Math.PI);
-      g.fill();
+    if (!faint) {
+      g.fillStyle = "#111";
+      for (let p = 0; p < clip.count; ++p) {
+        if (p === clip.hidden) continue;
+        const q = screen(point(clip, f, p));
+        g.beginPath();
+        g.arc(q[0], q[1], Math.max(2, h / 160), 0, 2 * Math.PI);
+        g.fill();
+      }
     }
+    g.globalAlpha = 1;
+  }
+  function draw(canvas, clip, time, camera) {
+    const g = canvas.getContext("2d"), w = canvas.width, h = canvas.height;
+    const f = Math.min(clip.frames - 1, Math.max(0, Math.round(time / clip.frame_time)));
+    const root = point(clip, f, clip.centre), scale = h / clip.span;
+    const c = Math.cos(camera.azimuth), s = Math.sin(camera.azimuth);
+    const ce = Math.cos(camera.elevation), se = Math.sin(camera.elevation);
+    const height = clip.span * 0.45;  // the body's middle stays in place as the camera tilts
+    const screen = (q) => {
+      const x = q[0] - root[0], z = q[2] - root[2], y = q[1] - clip.ground - height;
+      const depth = -s * x + c * z;
+      return [w / 2 + (c * x + s * z) * scale, h * 0.94 - (height + y * ce - depth * se) * scale];
+    };
+    g.fillStyle = "#f5f5f8";
+    g.fillRect(0, 0, w, h);
+    // The ground: a square grid a metre apart around the body, moving as the root travels.
+    g.strokeStyle = "#c8c8d4";
+    g.lineWidth = 1;
+    const r0 = [Math.round(root[0] / 100) * 100, Math.round(root[2] / 100) * 100];
+    for (let k = -3; k <= 3; ++k)
+      for (const axis of [0, 2]) {
+        const a = [0, clip.ground, 0], b = [0, clip.ground, 0], other = axis === 0 ? 2 : 0;
+        a[axis] = b[axis] = r0[axis === 0 ? 0 : 1] + k * 100;
+        a[other] = r0[other === 0 ? 0 : 1] - 300;
+        b[other] = r0[other === 0 ? 0 : 1] + 300;
+        const p = screen(a), q = screen(b);
+        g.beginPath();
+        g.moveTo(p[0], p[1]);
+        g.lineTo(q[0], q[1]);
+        g.stroke();
+      }
+    if (clip.under) skeleton(g, clip.under, Math.min(f, clip.under.frames - 1), screen, h, true);
+    skeleton(g, clip, f, screen, h, false);
     return f;
+  }
+  // The camera of one player, turned by dragging on any of its canvases or by the arrow keys;
+  // `hash` may hold az=RADIANS and el=RADIANS.
+  function camera(canvases, hash, redraw) {
+    const number = (key, fallback) => {
+      const m = new RegExp("(?:^|[#&])" + key + "=(-?[0-9.]+)").exec(hash || "");
+      return m ? parseFloat(m[1]) : fallback;
+    };
+    const cam = { azimuth: number("az", AZIMUTH), elevation: number("el", ELEVATION) };
+    const turn = (da, de) => {
+      cam.azimuth += da;
+      cam.elevation = Math.max(-0.2, Math.min(1.5, cam.elevation + de));
+      redraw();
+    };
+    for (const canvas of canvases) {
+      let from = null;
+      canvas.style.cursor = "grab";
+      canvas.tabIndex = 0;
+      canvas.title = "drag (or the arrow keys) to turn the camera";
+      canvas.addEventListener("pointerdown", (e) => { from = [e.clientX, e.clientY]; canvas.setPointerCapture(e.pointerId); });
+      canvas.addEventListener("pointerup", () => { from = null; });
+      canvas.addEventListener("pointermove", (e) => {
+        if (!from) return;
+        turn((e.clientX - from[0]) * 0.01, (e.clientY - from[1]) * 0.01);
+        from = [e.clientX, e.clientY];
+      });
+      canvas.addEventListener("keydown", (e) => {
+        const step = { ArrowLeft: [-0.1, 0], ArrowRight: [0.1, 0], ArrowUp: [0, 0.1], ArrowDown: [0, -0.1] }[e.key];
+        if (step) { turn(step[0], step[1]); e.preventDefault(); }
+      });
+    }
+    return cam;
   }
   // Playback of several clips on one clock: play/pause, a time slider, speed. `hash` may hold
   // t=SECONDS (start there, paused) and play (start playing).
   function controls(container, canvases, clips, hash) {
-    const duration = Math.max(...clips.map((c) => c.frames * c.frame_time));
+    const duration = Math.max(...clips.map((c) => Math.max(c.frames, c.under ? c.under.frames : 0) * c.frame_time));
     const bar = document.createElement("div");
     bar.className = "controls";
     bar.innerHTML = '<button class="play">play</button> <input class="time" type="range" min="0" step="0.001"> ' +
@@ -96,8 +143,9 @@ const Player = (() => {
     const start = /(?:^|[#&])t=([0-9.]+)/.exec(hash || "");
     let time = start ? Math.min(duration, parseFloat(start[1])) : 0, playing = !start || /(?:^|[#&])play/.test(hash || "");
     let last = null;
+    const cam = camera(canvases, hash, () => render());
     function render() {
-      clips.forEach((clip, i) => draw(canvases[i], clip, time));
+      clips.forEach((clip, i) => draw(canvases[i], clip, time, cam));
       slider.value = time;
       clock.textContent = time.toFixed(2) + " / " + duration.toFixed(2) + " s";
       button.textContent = playing ? "pause" : "play";

@@ -1,0 +1,53 @@
+#include "host/motion/body.h"
+
+namespace emovae::motion {
+
+int body_side(const std::string& name) {
+  return name.find("_L") != std::string::npos ? -1 : name.find("_R") != std::string::npos ? 1 : 0;
+}
+
+BodyLayout body_layout(const Skeleton& s) {
+  BodyLayout b;
+  if (!s.joints.empty() && s.joints[0].name.ends_with("Root")) b.reference_root = 0;
+  for (size_t j = 0; j < s.joints.size(); ++j) {
+    const std::string& name = s.joints[j].name;
+    if (name == "Hips" || name.ends_with("_Hips")) {
+      b.centre = int(j);
+      break;
+    }
+  }
+  for (const Joint& j : s.joints) b.bone_drawn.push_back(j.parent >= 0 && j.parent != b.reference_root);
+  return b;
+}
+
+std::vector<BodyPart> body_parts(const Skeleton& s) {
+  std::vector<BodyPart> parts = {{"head", {}},     {"torso", {}},    {"left arm", {}}, {"right arm", {}},
+                                 {"left leg", {}}, {"right leg", {}}, {"other", {}}};
+  auto has = [](const std::string& name, std::initializer_list<const char*> words) {
+    for (const char* w : words)
+      if (name.find(w) != std::string::npos) return true;
+    return false;
+  };
+  const int reference_root = body_layout(s).reference_root;
+  for (size_t j = 0; j < s.joints.size(); ++j) {
+    const Joint& joint = s.joints[j];
+    bool rotates = false;
+    for (Channel c : joint.channels) rotates |= is_rotation(c);
+    if (!rotates || int(j) == reference_root) continue;
+    const std::string& n = joint.name;
+    const int side = body_side(n);
+    size_t part = 6;
+    if (has(n, {"Head", "Neck", "head", "neck"})) part = 0;
+    else if (has(n, {"Hips", "Spine", "Chest", "Pelvis", "hips", "spine", "chest", "pelvis"})) part = 1;
+    else if (side != 0 && has(n, {"Shoulder", "Arm", "Hand", "Elbow", "Wrist", "Clavicle", "Finger", "Thumb", "arm", "hand"}))
+      part = side < 0 ? 2 : 3;
+    else if (side != 0 && has(n, {"Leg", "Foot", "Toe", "Knee", "Ankle", "Thigh", "leg", "foot", "toe"})) part = side < 0 ? 4 : 5;
+    parts[part].joints.push_back(int(j));
+  }
+  std::vector<BodyPart> used;
+  for (auto& p : parts)
+    if (!p.joints.empty()) used.push_back(std::move(p));
+  return used;
+}
+
+}  // namespace emovae::motion
