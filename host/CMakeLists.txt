@@ -14,7 +14,7 @@ set(EMOVAE_IO_SOURCES io/atomic_file.cpp)
 add_library(emovae_io STATIC ${EMOVAE_IO_SOURCES})
 target_include_directories(emovae_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
-set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/kinematics.cpp motion/dataset.cpp)
+set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/kinematics.cpp motion/dataset.cpp motion/body.cpp)
 # The parser fuzz test builds these with sanitizers.
 set(EMOVAE_FUZZ_SOURCES ${EMOVAE_MOTION_SOURCES} ${EMOVAE_IO_SOURCES} PARENT_SCOPE)
 add_library(emovae_motion STATIC ${EMOVAE_MOTION_SOURCES})
@@ -25,13 +25,14 @@ add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.
             model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
-add_library(emovae_render STATIC render/figure.cpp render/contact_sheet.cpp render/plot.cpp render/web_page.cpp)
+add_library(emovae_render STATIC render/figure.cpp render/contact_sheet.cpp render/plot.cpp render/web_page.cpp render/report_page.cpp)
 target_link_libraries(emovae_render PUBLIC emovae_motion PkgConfig::Cairo)
 emovae_embed_text(emovae_render web_pages ${CMAKE_CURRENT_SOURCE_DIR}/render/web/player.js
-                  ${CMAKE_CURRENT_SOURCE_DIR}/render/web/view.html ${CMAKE_CURRENT_SOURCE_DIR}/render/web/survey.html)
+                  ${CMAKE_CURRENT_SOURCE_DIR}/render/web/view.html ${CMAKE_CURRENT_SOURCE_DIR}/render/web/survey.html
+                  ${CMAKE_CURRENT_SOURCE_DIR}/render/web/report.html)
 
 add_library(emovae_eval STATIC eval/fid.cpp eval/classifier.cpp eval/recognizers.cpp eval/scores.cpp eval/real_clips.cpp
-            eval/evaluation.cpp eval/protocol.cpp eval/sweep.cpp eval/survey.cpp)
+            eval/evaluation.cpp eval/protocol.cpp eval/sweep.cpp eval/survey.cpp eval/report.cpp)
 target_link_libraries(emovae_eval PUBLIC emovae_model emovae_render)
 
 add_executable(emovae cli/main.cpp cli/commands.cpp cli/devices_command.cpp cli/dataset_command.cpp cli/train_command.cpp cli/bench_command.cpp cli/generate_command.cpp cli/render_command.cpp cli/study_command.cpp cli/survey_command.cpp)

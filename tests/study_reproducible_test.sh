@@ -10,4 +10,11 @@ done
 for table in fid.csv results.csv recognition.csv; do
   cmp "$dir/a/$table" "$dir/b/$table" || { echo "FAIL: $table differs between two runs of one seed"; exit 1; }
 done
-echo "two studies from one seed wrote identical tables"
+# report.html: the results tables as HTML, the kick sheets embedded, clips for the player.
+for f in report.html kick_sad.png kick_happy.png; do
+  [ -s "$dir/a/$f" ] || { echo "FAIL: the study wrote no $f"; exit 1; }
+done
+grep -q '<td>generated</td>' "$dir/a/report.html" || { echo "FAIL: report.html holds no results table"; exit 1; }
+grep -q 'src="data:image/png;base64,' "$dir/a/report.html" || { echo "FAIL: report.html embeds no picture"; exit 1; }
+grep -q '"under":' "$dir/a/report.html" || { echo "FAIL: report.html holds no clips over their content"; exit 1; }
+echo "two studies from one seed wrote identical tables, and report.html"

@@ -10,12 +10,14 @@ sweep() {
 }
 sweep first
 grep -q '4 of 4 models left, about' "$dir/first.log" || { cat "$dir/first.log"; echo "FAIL: no estimate before starting"; exit 1; }
-for f in frontier.csv frontier_angles.svg frontier_poses.svg report.md references.json evaluator.safetensors \
+for f in frontier.csv frontier_angles.svg frontier_poses.svg report.md report.html references.json evaluator.safetensors \
   residual-weak-0/seed1/fold0.json residual-weak-0/seed1/fold1.safetensors \
   residual-weak-0-gain1.25/seed1/fold1.json; do
   [ -s "$dir/sweep/$f" ] || { echo "FAIL: no $f"; exit 1; }
 done
 grep -q '<svg' "$dir/sweep/frontier_angles.svg" || { echo "FAIL: the frontier is not SVG"; exit 1; }
+grep -q '<td>residual-weak-0-gain1.25</td>' "$dir/sweep/report.html" || { echo "FAIL: report.html holds no frontier table"; exit 1; }
+grep -q 'src="data:image/svg+xml;base64,' "$dir/sweep/report.html" || { echo "FAIL: report.html embeds no frontier"; exit 1; }
 grep -q '^| residual-weak-0-gain1.25 | 1 |' "$dir/sweep/report.md" || { cat "$dir/sweep/report.md"; echo "FAIL: no row for the gain variant"; exit 1; }
 [ ! -e "$dir/sweep/residual-weak-0-gain1.25/seed1/fold0.safetensors" ] || { echo "FAIL: the gain variant trained models of its own"; exit 1; }
 cmp -s "$dir/sweep/residual-weak-0/seed1/fold0.json" "$dir/sweep/residual-weak-0-gain1.25/seed1/fold0.json" &&

@@ -34,7 +34,7 @@ void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>&
   for (size_t i = 0; i < jobs.size(); ++i)
     csv << jobs[i].content.string() << "," << jobs[i].style.string() << "," << model::emotion_names()[jobs[i].emotion] << ","
         << jobs[i].alpha << "," << motions[i].frame_count << "," << jobs[i].out.filename().string() << "\n";
-  io::write_file_atomically(out_dir / "index.csv", csv.str());
+  io::write_table_atomically(out_dir / "index.csv", csv.str());
 }
 
 // The model of a checkpoint, refusing one that is not a style-transfer model.
@@ -52,7 +52,7 @@ void run_generate(const GenerateArgs& a) {
   for (auto [flag, file] : {std::pair{"--model", &a.model_path}, {"--content", &a.content}, {"--style", &a.style},
                             {"--batch-plan", &a.plan}})
     if (!file->empty() && !fs::is_regular_file(*file)) throw std::runtime_error(*file + " (" + flag + "): no such file");
-  auto backend = nn::make_backend(a.backend);
+  auto backend = open_backend(a.backend);
   run::GenerationSettings settings{a.sample, a.seed, "", a.gain};
   auto model = load_generator_model(*backend, a.model_path, settings.skeleton);
   std::vector<run::GenerationJob> jobs;

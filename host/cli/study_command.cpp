@@ -6,6 +6,7 @@
 
 #include "host/cli/commands.h"
 #include "host/eval/evaluation.h"
+#include "host/eval/report.h"
 #include "host/eval/sweep.h"
 #include "host/motion/dataset.h"
 #include "host/render/contact_sheet.h"
@@ -25,33 +26,6 @@ void print_summary(const std::string& report) {
   std::printf("%s", report.substr(0, report.find("\n# Recognition")).c_str());
 }
 
-// Evaluates each model on the table workload and writes the reports; the references once.
-std::string evaluate_models(nn::Backend& backend, const motion::DatasetIndex& index,
-                            const std::vector<fs::path>& models, const fs::path& evaluator_path, float alpha,
-                            std::optional<float> gain,
-                            const fs::path& dir, const fs::path& clip_dir, const std::string& format) {
-  auto evaluator = run::load_model(backend, evaluator_path).model;
-  if (evaluator->config().kind != model::ModelKind::Evaluator)
-    throw std::runtime_error(evaluator_path.string() + ": is a " + model::to_string(evaluator->config().kind) +
-                             " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
-  std::fprintf(stderr, "reading and describing the real clips\n");
-  const eval::RealClips real(index);
-  const eval::Recognizers recognizers = real.recognizers([](size_t) { return true; });
-  std::vector<eval::EvaluationReport> reports;
-  for (const fs::path& path : models) {
-    std::fprintf(stderr, "generating and scoring the table workload of %s\n", path.c_str());
-    auto [model, state] = run::load_model(backend, path);
-    if (model->config().kind != model::ModelKind::StyleVae)
-      throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
-                               " checkpoint; --model takes the style-transfer model");
-    reports.push_back(eval::evaluate(*model, state.skeleton, *evaluator, real, recognizers,
-                                     {alpha, gain, reports.empty() ? clip_dir : fs::path()}));
-  }
-  std::fprintf(stderr, "references: real emotional takes, and the recognizers' held-out accuracy\n");
-  const eval::Figures real_takes = eval::summarize(eval::real_take_scores(real, *evaluator));
-  return eval::write_reports(dir, reports, real_takes, real.cross_validate(), format);
-}
-
 void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index,
                  const fs::path& dir, const std::string& format) {
   auto kick = index.select({"normal"}, {"kick"});
@@ -63,9 +37,9 @@ void kick_sheets(model::Model& model, const std::string& skeleton, const motion:
     run::GenerationJob job{kick[0].bvh, styles[0].bvh, model::emotion_index(emotion), 0.3f,
                            dir / ("kick_" + std::string(emotion) + ".bvh")};
     auto generated = run::generate(model, {job}, {false, 1, skeleton});
-    render::render_contact_sheet({{kick[0].name() + " (content)", &content},
-                                  {"kick + " + styles[0].name() + " (generated)", &generated[0]}},
-                                 {8, 0.5, 0.0, 150}, dir / ("kick_" + std::string(emotion) + "." + format));
+    render::render_change_sheet({kick[0].name() + " (content)", &content},
+                                {"kick + the style of " + styles[0].name() + " (generated)", &generated[0]}, {8, 0.5, 0.0, 150},
+                                dir / ("kick_" + std::string(emotion) + "." + format));
   }
 }
 
@@ -95,10 +69,10 @@ void add_study_commands(CLI::App& app) {
   evaluate->add_flag("--write-clips", e->clips, "also write the first model's generated BVH files (out-dir/clips)");
   add_backend_options(*evaluate, e->backend);
   evaluate->callback([e] {
-    auto backend = nn::make_backend(e->backend);
+    auto backend = open_backend(e->backend);
     auto index = motion::scan_dataset(motion::data_root(e->data));
     std::vector<fs::path> models(e->models.begin(), e->models.end());
-    print_summary(evaluate_models(*backend, index, models, e->evaluator, e->alpha, e->gain, e->out_dir,
+    print_summary(eval::evaluate_checkpoints(*backend, index, models, e->evaluator, e->alpha, e->gain, e->out_dir,
                                   e->clips ? fs::path(e->out_dir) / "clips" : fs::path(), e->format));
     std::printf("\ntables and pictures in %s (report.md, results, recognition, fid)\n", e->out_dir.c_str());
   });
@@ -109,7 +83,7 @@ void add_study_commands(CLI::App& app) {
     std::optional<std::string> data;
     uint32_t epochs = 200, evaluator_epochs = 200, seeds = 3;
     std::string out_dir = "study", variant = eval::kDefaultVariant, format = "png";
-    nn::BackendOptions backend{"auto"};
+    nn::BackendOptions backend;
   };
   auto s = std::make_shared<StudyArgs>();
   study->add_option("--data", s->data, "data set folder (default: EMOVAE_DATA)");
@@ -130,7 +104,7 @@ void add_study_commands(CLI::App& app) {
     const fs::path dir = s->out_dir;
     fs::create_directories(dir);
     const eval::Variant variant = eval::parse_variants({s->variant}).front();
-    auto backend = nn::make_backend(s->backend);
+    auto backend = open_backend(s->backend);
     auto index = motion::scan_dataset(motion::data_root(s->data));
     std::fprintf(stderr, "study of '%s' on %s: %zu motions, %u seed(s), output in %s\n", variant.name.c_str(),
                  backend->describe().c_str(), index.motions.size(), s->seeds, dir.c_str());
@@ -151,12 +125,21 @@ void add_study_commands(CLI::App& app) {
       render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
     const std::string report =
-        evaluate_models(*backend, index, models, dir / "evaluator.safetensors", 0.3f, {}, dir, {}, s->format);
-    std::fprintf(stderr, "4/4 kick sheets\n");
+        eval::evaluate_checkpoints(*backend, index, models, dir / "evaluator.safetensors", 0.3f, {}, dir, {}, s->format);
+    std::fprintf(stderr, "4/4 kick sheets and report.html\n");
     auto [model, state] = run::load_model(*backend, models.front());
     kick_sheets(*model, state.skeleton, index, dir, s->format);
+    std::vector<render::ReportPicture> pictures;
+    for (const char* emotion : {"happy", "sad"})
+      pictures.push_back({std::string("kick, which has no emotional takes, with the style of a ") + emotion +
+                              " walk (seed 1): the generated skeleton over the content's, and how much each body part changed",
+                          dir / ("kick_" + std::string(emotion) + "." + s->format)});
+    pictures.push_back({"FID per content and emotion (the paper's Table 3), means over seeds", dir / ("fid." + s->format)});
+    pictures.push_back({"training loss, seed 1", dir / ((s->seeds == 1 ? "model" : "model_seed1") + std::string("_loss.") + s->format)});
+    eval::write_report_html(dir / "report.html", "emovae study: " + variant.name, report, pictures, *model, state.skeleton,
+                            index);
     print_summary(report);
-    std::printf("\nreport: %s; kick sheets: %s, %s; study took %.0f s\n", (dir / "report.md").c_str(),
+    std::printf("\nreport: %s (and report.html); kick sheets: %s, %s; study took %.0f s\n", (dir / "report.md").c_str(),
                 (dir / ("kick_happy." + s->format)).c_str(), (dir / ("kick_sad." + s->format)).c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
@@ -169,7 +152,7 @@ void add_study_commands(CLI::App& app) {
     eval::SweepOptions options;
     std::string out_dir = "sweep";
     bool no_table = false;
-    nn::BackendOptions backend{"auto"};
+    nn::BackendOptions backend;
   };
   auto w = std::make_shared<SweepArgs>();
   std::string names;
@@ -190,7 +173,7 @@ void add_study_commands(CLI::App& app) {
     o.variants = eval::parse_variants(w->variants);
     o.out_dir = w->out_dir;
     o.table = !w->no_table;
-    auto backend = nn::make_backend(w->backend);
+    auto backend = open_backend(w->backend);
     auto index = motion::scan_dataset(motion::data_root(w->data));
     eval::run_sweep(*backend, index, o);
     std::printf("frontier: %s; report: %s\n", (o.out_dir / ("frontier_angles." + o.format)).c_str(),

@@ -12,6 +12,7 @@
 #include "host/model/generator.h"
 #include "host/motion/features.h"
 #include "host/render/figure.h"
+#include "host/run/checkpoint.h"
 #include "host/run/workloads.h"
 
 namespace emovae::eval {
@@ -281,8 +282,8 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
     average_range[e] = spread(v);
   }
   fid_row("average", fid.average, &paper.average, &average_range);
-  io::write_file_atomically(dir / "fid.csv", fid_csv.str());
-  io::write_file_atomically(dir / "fid.md", fid_md.str());
+  io::write_table_atomically(dir / "fid.csv", fid_csv.str());
+  io::write_table_atomically(dir / "fid.md", fid_md.str());
   write_heat_map(fid, dir / ("fid." + render::checked_format(format)));
 
   // The results table: the model and the references, each figure's mean and range over seeds.
@@ -318,8 +319,8 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   result_row("generated", generated);
   result_row("reference: real emotional takes", {real_takes});
   result_row("reference: alpha 0, decoded as normal", nothing);
-  io::write_file_atomically(dir / "results.csv", csv.str());
-  io::write_file_atomically(dir / "results.md", md.str());
+  io::write_table_atomically(dir / "results.csv", csv.str());
+  io::write_table_atomically(dir / "results.md", md.str());
 
   // Per target emotion, means over seeds.
   std::ostringstream rcsv, rmd;
@@ -352,8 +353,8 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
     acc << "| " << recognizer_name(r) << " | " << percent(accuracy.emotion[r].clip_accuracy) << " of "
         << accuracy.emotion[r].clips << " clips | " << percent(accuracy.content[r].clip_accuracy) << " of "
         << accuracy.content[r].clips << " clips |\n";
-  io::write_file_atomically(dir / "recognition.csv", rcsv.str());
-  io::write_file_atomically(dir / "recognition.md", rmd.str() + "\n" + acc.str());
+  io::write_table_atomically(dir / "recognition.csv", rcsv.str());
+  io::write_table_atomically(dir / "recognition.md", rmd.str() + "\n" + acc.str());
   const std::string report = "# Results (" + std::to_string(n) + " seed" + (n > 1 ? "s" : "") +
                              ": mean, and the range over seeds in brackets)\n\n" + md.str() +
                              "\nemotion, content: shares of clips in which the recognizer finds the target emotion, "
@@ -361,8 +362,34 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
                              "difference to the content clip; FID: to the content clip, in the evaluator's latent "
                              "space (means over the four emotions).\n\n# Recognition per target emotion\n\n" +
                              rmd.str() + "\n" + acc.str() + "\n# FID (the paper's Table 3)\n\n" + fid_md.str();
-  io::write_file_atomically(dir / "report.md", report);
+  io::write_table_atomically(dir / "report.md", report);
   return report;
+}
+
+// Evaluates each model on the table workload and writes the reports; the references once.
+std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index, const std::vector<fs::path>& models,
+                                 const fs::path& evaluator_path, float alpha, std::optional<float> gain, const fs::path& dir,
+                                 const fs::path& clip_dir, const std::string& format) {
+  auto evaluator = run::load_model(backend, evaluator_path).model;
+  if (evaluator->config().kind != model::ModelKind::Evaluator)
+    throw std::runtime_error(evaluator_path.string() + ": is a " + model::to_string(evaluator->config().kind) +
+                             " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
+  std::fprintf(stderr, "reading and describing the real clips\n");
+  const RealClips real(index);
+  const Recognizers recognizers = real.recognizers([](size_t) { return true; });
+  std::vector<EvaluationReport> reports;
+  for (const fs::path& path : models) {
+    std::fprintf(stderr, "generating and scoring the table workload of %s\n", path.c_str());
+    auto [model, state] = run::load_model(backend, path);
+    if (model->config().kind != model::ModelKind::StyleVae)
+      throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
+                               " checkpoint; --model takes the style-transfer model");
+    reports.push_back(evaluate(*model, state.skeleton, *evaluator, real, recognizers,
+                               {alpha, gain, reports.empty() ? clip_dir : fs::path()}));
+  }
+  std::fprintf(stderr, "references: real emotional takes, and the recognizers' held-out accuracy\n");
+  const Figures real_takes = summarize(real_take_scores(real, *evaluator));
+  return write_reports(dir, reports, real_takes, real.cross_validate(), format);
 }
 
 }  // namespace emovae::eval

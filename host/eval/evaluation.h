@@ -73,4 +73,12 @@ std::vector<std::string> contents_with_emotional_takes(const motion::DatasetInde
 std::string write_reports(const std::filesystem::path& dir, const std::vector<EvaluationReport>& seeds,
                           const Figures& real_takes, const RealClips::Accuracy& accuracy, const std::string& format);
 
+// emovae evaluate: each checkpoint (one per seed) generates and scores the table workload, the
+// references are scored once, and the reports are written into `dir` (clips of the first model
+// into `clip_dir` unless it is empty). Returns report.md's text. Progress goes to stderr.
+std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index,
+                                 const std::vector<std::filesystem::path>& models, const std::filesystem::path& evaluator,
+                                 float alpha, std::optional<float> gain, const std::filesystem::path& dir,
+                                 const std::filesystem::path& clip_dir, const std::string& format);
+
 }  // namespace emovae::eval

@@ -1,5 +1,6 @@
 #include "host/eval/sweep.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -10,6 +11,7 @@
 
 #include "host/eval/evaluation.h"
 #include "host/eval/protocol.h"
+#include "host/eval/report.h"
 #include "host/io/atomic_file.h"
 #include "host/render/figure.h"
 #include "host/render/plot.h"
@@ -330,7 +332,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     if (o.table) csv_row(r.name, "table", r.table);
   }
   csv_row("reference: real emotional takes", "held-out", {result.real_takes_held_out});
-  io::write_file_atomically(o.out_dir / "frontier.csv", csv.str());
+  io::write_table_atomically(o.out_dir / "frontier.csv", csv.str());
 
   const std::string format = render::checked_format(o.format);
   for (int rec = 0; rec < kRecognizers; ++rec) {
@@ -380,7 +382,23 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::snprintf(choice, sizeof choice, "%s (%.1f%%)", best.c_str(), 100 * best_both);
   md << "\nChosen by the rule (most held-out 'both', mean of the two recognizers, with FID below the real takes' "
      << fid_bar << "): " << (best.empty() ? "none qualifies" : choice) << "\n";
-  io::write_file_atomically(o.out_dir / "report.md", md.str());
+  io::write_table_atomically(o.out_dir / "report.md", md.str());
+
+  // report.html: the tables, the frontier pictures, and what the chosen variant's seed-1 model
+  // (trained on all data where the table workload ran, else without the first fold) does on the
+  // contents that have no emotional take.
+  const Variant& shown = *std::find_if(o.variants.begin(), o.variants.end(), [&](const Variant& v) {
+    return v.name == best || (best.empty() && &v == &o.variants.front());
+  });
+  auto [model, state] =
+      run::load_model(backend, o.out_dir / shown.trained_under() / "seed1" / (o.table ? "full.safetensors" : "fold0.safetensors"));
+  std::vector<render::ReportPicture> pictures;
+  for (int rec = 0; rec < kRecognizers; ++rec)
+    pictures.push_back({std::string("held-out contents: emotion against content, ") + recognizer_name(rec) +
+                            " recognizer (means over seeds, ranges as bars)",
+                        o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format)});
+  write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
+                    state.skeleton, index, shown.config.gain);
   return result;
 }
 

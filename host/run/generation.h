@@ -33,6 +33,17 @@ struct GenerationSettings {
 std::vector<motion::Motion> generate(model::Model& model, const std::vector<GenerationJob>& jobs,
                                      const GenerationSettings& settings);
 
+// The same for clips already in memory (the Python API): pairs of indices into `clips`; `names`
+// (one per clip: a file name, or what the caller calls it) name a refused clip. Nothing is written.
+struct ClipPair {
+  size_t content = 0, style = 0;
+  uint32_t emotion = 0;
+  float alpha = 0.3f;
+};
+std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& clips,
+                                     const std::vector<std::string>& names, const std::vector<ClipPair>& pairs,
+                                     const GenerationSettings& settings);
+
 // The emotion of a style clip from its data set file name (dataset-1_{content}_{style}_{id}).
 std::optional<uint32_t> emotion_from_name(const std::filesystem::path& path);
 

@@ -1,0 +1,40 @@
+#include "host/eval/report.h"
+
+#include <algorithm>
+
+#include "host/eval/evaluation.h"
+#include "host/run/generation.h"
+
+namespace emovae::eval {
+
+void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
+                       const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,
+                       const motion::DatasetIndex& index, std::optional<float> gain, size_t contents) {
+  const auto taught = contents_with_emotional_takes(index);
+  std::vector<motion::MotionEntry> shown;
+  for (const auto& entry : index.select({"normal"})) {
+    const bool untaught = std::find(taught.begin(), taught.end(), entry.content) == taught.end();
+    const bool first_of_content = std::none_of(shown.begin(), shown.end(), [&](const auto& e) { return e.content == entry.content; });
+    if (untaught && first_of_content && shown.size() < contents) shown.push_back(entry);
+  }
+  std::vector<run::GenerationJob> jobs;
+  std::vector<std::string> groups, labels;
+  for (const std::string& emotion : motion::paper_emotions()) {
+    auto styles = index.select({emotion}, {"walk"});
+    if (styles.empty()) styles = index.select({emotion});
+    if (styles.empty()) continue;
+    for (const auto& content : shown) {
+      jobs.push_back({content.bvh, styles[0].bvh, model::emotion_index(emotion), 0.3f, {}});
+      groups.push_back(emotion + ", in the style of " + styles[0].name());
+      labels.push_back(content.content + " + " + emotion);
+    }
+  }
+  std::vector<motion::Motion> generated, originals;
+  if (!jobs.empty()) generated = run::generate(model, jobs, {false, 1, skeleton, gain});
+  for (const auto& job : jobs) originals.push_back(motion::read_bvh(job.content));
+  std::vector<render::ReportClip> clips;
+  for (size_t j = 0; j < jobs.size(); ++j) clips.push_back({groups[j], labels[j], &originals[j], &generated[j]});
+  render::write_report_page(out, title, markdown, pictures, clips);
+}
+
+}  // namespace emovae::eval
