@@ -34,12 +34,22 @@ find_path(STB_DIR stb_image.h PATHS /usr/include/stb REQUIRED)  # the tests read
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(Cairo REQUIRED IMPORTED_TARGET cairo cairo-svg)
 find_program(GLSLANG glslangValidator REQUIRED)
+# The Python package links the static libraries into a shared module.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Debian's python3 (with python3-numpy, python3-pytest), before any other on PATH.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG REQUIRED)
 
 include(cmake/EmbedShaders.cmake)
 include(cmake/EmbedText.cmake)
 add_subdirectory(shaders)
 add_subdirectory(compute)
 add_subdirectory(host)
+add_subdirectory(python)
 
 enable_testing()
 add_subdirectory(tests)

@@ -68,3 +68,10 @@ emovae_test(web_test emovae_eval)
 target_include_directories(web_test SYSTEM PRIVATE ${STB_DIR})
 target_compile_definitions(web_test PRIVATE EMOVAE_BINARY="$<TARGET_FILE:emovae>")
 add_dependencies(web_test emovae)
+
+# The Python package (pytest from Debian's python3-pytest), on both backends, against the
+# command line's files; the data set's tests skip, saying so, without EMOVAE_DATA.
+add_test(NAME PythonPackage
+         COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider -rs ${PROJECT_SOURCE_DIR}/python/tests)
+set_tests_properties(PythonPackage PROPERTIES TIMEOUT 600
+                     ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;EMOVAE_BINARY=$<TARGET_FILE:emovae>")

@@ -1,0 +1,240 @@
+"""The Python package against the command line: motions round-trip, bad files raise with the
+command line's messages, and a model's generation through Python equals `emovae generate`'s BVH
+on both backends. Tests that need the data set skip, saying so, without EMOVAE_DATA."""
+import json
+import math
+import os
+import struct
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import emovae
+
+EMOVAE = os.environ.get("EMOVAE_BINARY", "emovae")
+DATA = os.environ.get("EMOVAE_DATA", "")
+needs_data = pytest.mark.skipif(
+    not DATA or not Path(DATA, "data").is_dir(), reason="EMOVAE_DATA is not set to the data set: skipped"
+)
+BACKENDS = ["cpu", "vulkan"]
+
+# Hips with position and rotation channels, a chain of two joints with an end site, and a joint
+# whose channels are in another order.
+SMALL_BVH = """HIERARCHY
+ROOT Hips
+{
+  OFFSET 0 90 0
+  CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation
+  JOINT Spine
+  {
+    OFFSET 0 10 0
+    CHANNELS 3 Zrotation Xrotation Yrotation
+    JOINT Head
+    {
+      OFFSET 0 20 0
+      CHANNELS 3 Yrotation Xrotation Zrotation
+      End Site
+      {
+        OFFSET 0 8 0
+      }
+    }
+  }
+}
+MOTION
+Frames: 3
+Frame Time: 0.0333333
+0 90 0 0 0 0 0 0 0 0 0 0
+1.5 90.25 -2 10 -20 30 5 0 0 0 90 0
+3 91 -4 179.5 -179.5 0.125 -45 12.5 7 1e-05 -0.3 2
+"""
+
+
+def run_cli(*args):
+    return subprocess.run([EMOVAE, *map(str, args)], capture_output=True, text=True)
+
+
+@pytest.fixture
+def small(tmp_path):
+    path = tmp_path / "small.bvh"
+    path.write_text(SMALL_BVH)
+    return path
+
+
+def test_a_motion_reads_as_numpy_and_round_trips(small, tmp_path):
+    m = emovae.read_bvh(small)
+    assert m.frame_count == 3 and abs(m.frame_time - 0.0333333) < 1e-12
+    assert isinstance(m.channels, np.ndarray) and m.channels.dtype == np.float32 and m.channels.shape == (3, 12)
+    assert m.channels[2, 3] == np.float32(179.5) and m.channels[1, 0] == np.float32(1.5)
+    s = m.skeleton
+    assert s.names == ["Hips", "Spine", "Head"] and s.parents == [-1, 0, 1]
+    assert s.offsets.shape == (3, 3) and s.offsets[2, 1] == 20.0
+    assert s.channel_order[2] == ["Yrotation", "Xrotation", "Zrotation"]
+    assert s.end_sites[2] == [0.0, 8.0, 0.0] and s.end_sites[0] is None
+    out = tmp_path / "again.bvh"
+    m.write_bvh(out)
+    again = emovae.read_bvh(out)
+    np.testing.assert_array_equal(again.channels, m.channels)
+    assert again.skeleton.names == s.names and again.frame_time == m.frame_time
+    # Values are kept exactly: writing the re-read motion gives the same bytes.
+    out2 = tmp_path / "twice.bvh"
+    again.write_bvh(out2)
+    assert out2.read_bytes() == out.read_bytes()
+
+
+def test_positions_are_forward_kinematics(small):
+    p = emovae.read_bvh(small).positions()
+    assert p.shape == (3, 3, 3) and p.dtype == np.float32
+    # Frame 0 is a rest pose: the root at its position channels, the others straight up.
+    np.testing.assert_allclose(p[0], [[0, 90, 0], [0, 100, 0], [0, 120, 0]], atol=1e-5)
+    # Frame 1: the root moved, the spine rotated 5 degrees about Z (its first channel).
+    np.testing.assert_allclose(p[1, 0], [1.5, 90.25, -2], atol=1e-5)
+    assert abs(np.linalg.norm(p[1, 2] - p[1, 1]) - 20) < 1e-4  # bones keep their length
+
+
+def test_features_and_their_inverse(small):
+    m = emovae.read_bvh(small)
+    f = emovae.features(m)
+    assert f.shape == (3, 2 * 9) and np.array_equal(f, m.features())
+    np.testing.assert_allclose(f[:, 0::2] ** 2 + f[:, 1::2] ** 2, 1, atol=1e-6)  # (cos, sin) pairs
+    back = emovae.from_features(f, m)
+    rotations = [c for j, order in enumerate(m.skeleton.channel_order) for c in range(len(order)) if "rotation" in order[c]]
+    assert len(rotations) == 9
+    diff = (back.channels - m.channels + 180) % 360 - 180  # on the circle
+    assert np.abs(diff).max() < 1e-3
+    with pytest.raises(ValueError, match=r"\[frames, 18\]"):
+        emovae.from_features(np.zeros((3, 5), np.float32), m)
+
+
+def test_a_motion_from_numpy(small, tmp_path):
+    m = emovae.read_bvh(small)
+    made = emovae.Motion(m.skeleton, np.zeros((5, 12)), 0.05)
+    assert made.frame_count == 5 and made.duration == pytest.approx(0.25)
+    made.channels = np.ones((2, 12), np.float32)
+    assert made.frame_count == 2 and made.channels[1, 11] == 1
+    with pytest.raises(ValueError, match="frames, 12"):
+        made.channels = np.ones((2, 11))
+    with pytest.raises(ValueError, match="not finite"):
+        made.channels = np.full((2, 12), np.nan)
+
+
+@pytest.mark.parametrize(
+    "damage, message",
+    [
+        (lambda t: t.replace("Frames: 3", "Frames: 4"), r":2[0-9]: "),  # a frame missing: named by line
+        (lambda t: t.replace("CHANNELS 3 Yrotation", "CHANNELS 3 Wrotation"), r":13: "),
+        (lambda t: t[: t.index("MOTION")], r"MOTION"),
+    ],
+)
+def test_a_bad_file_raises_what_the_command_line_prints(small, damage, message):
+    small.write_text(damage(SMALL_BVH))
+    with pytest.raises(emovae.BvhError, match=message) as caught:
+        emovae.read_bvh(small)
+    assert str(small) in str(caught.value)
+    cli = run_cli("view", "--bvh", small, "--out", small.with_suffix(".html"))
+    assert cli.returncode == 1
+    assert cli.stderr.strip() == "emovae: " + str(caught.value)
+
+
+def test_a_missing_file_raises(tmp_path):
+    with pytest.raises(emovae.Error, match="missing.bvh"):
+        emovae.read_bvh(tmp_path / "missing.bvh")
+
+
+# --- with the data set: a model trained for one epoch -------------------------------------
+
+@pytest.fixture(scope="module")
+def model_path(tmp_path_factory):
+    if not DATA or not Path(DATA, "data").is_dir():
+        pytest.skip("EMOVAE_DATA is not set to the data set: skipped")
+    path = tmp_path_factory.mktemp("model") / "m.safetensors"
+    seen = []
+    records = emovae.train(path, epochs=1, batch=256, seed=3, backend="cpu", progress=seen.append)
+    assert [r["epoch"] for r in records] == [1] and seen == records
+    assert math.isfinite(records[0]["loss"]) and records[0]["pairs_per_second"] > 0
+    return path
+
+
+def clip(name):
+    return Path(DATA, "data", f"dataset-1_{name}.bvh")
+
+
+@needs_data
+def test_the_data_set(model_path):
+    d = emovae.Dataset(DATA)
+    assert len(d) == 174 and "kick" in d.contents and "normal" in d.styles
+    sad = d.select(["sad"], ["walk"])
+    assert sad and all(c.style == "sad" and c.content == "walk" for c in sad)
+    assert d[0].load().frame_count > 0
+
+
+@needs_data
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_generation_equals_the_command_line(model_path, backend, tmp_path):
+    m = emovae.load_model(model_path, backend=backend)
+    assert m.config["residual"] is True and m.config["gain"] == pytest.approx(1.25)
+    assert m.epochs == 1 and backend in ("cpu", "vulkan")
+    content, style = clip("kick_normal_001"), clip("walk_sad_001")
+    out = tmp_path / "kick_sad.bvh"
+    cli = run_cli("generate", "--model", model_path, "--content", content, "--style", style, "--out", out, "--backend", backend)
+    assert cli.returncode == 0, cli.stderr
+    from_cli = emovae.read_bvh(out)
+    ours = m.generate(content, style)
+    np.testing.assert_array_equal(ours.channels, from_cli.channels)
+    # The same file, byte for byte.
+    ours.write_bvh(tmp_path / "ours.bvh")
+    assert (tmp_path / "ours.bvh").read_bytes() == out.read_bytes()
+    # Motions in memory give the same; the emotion must then be named.
+    kick, walk = emovae.read_bvh(content), emovae.read_bvh(style)
+    np.testing.assert_array_equal(m.generate(kick, walk, emotion="sad").channels, ours.channels)
+    with pytest.raises(ValueError, match="emotion="):
+        m.generate(kick, walk)
+    # Many pairs in one pass: each equals its own call.
+    many = m.generate_many([(content, style), {"content": kick, "style": clip("walk_happy_001"), "emotion": "happy",
+                                               "alpha": 0.5}])
+    np.testing.assert_array_equal(many[0].channels, ours.channels)
+    np.testing.assert_array_equal(many[1].channels, m.generate(content, clip("walk_happy_001"), alpha=0.5).channels)
+    assert not np.array_equal(many[1].channels, ours.channels)
+
+
+@needs_data
+def test_the_backends_agree(model_path):
+    content, style = clip("kick_normal_001"), clip("walk_sad_001")
+    a = emovae.load_model(model_path, backend="cpu").generate(content, style)
+    b = emovae.load_model(model_path, backend="vulkan").generate(content, style)
+    diff = (a.channels - b.channels + 180) % 360 - 180
+    assert np.abs(diff).max() < 0.05  # degrees: float32 sums in another order (generation_test's bound)
+
+
+@needs_data
+def test_errors_name_what_is_wrong(model_path, tmp_path):
+    m = emovae.load_model(model_path, backend="cpu")
+    with pytest.raises(emovae.Error, match="field emotion: unknown emotion 'joyful'"):
+        m.generate(clip("kick_normal_001"), clip("walk_sad_001"), emotion="joyful")
+    with pytest.raises(emovae.Error, match="no such file"):
+        m.generate(tmp_path / "nothing.bvh", clip("walk_sad_001"))
+    with pytest.raises(emovae.Error, match="no such file"):
+        emovae.load_model(tmp_path / "nothing.safetensors")
+
+
+def poison(path, out, tensor):
+    """A copy of a safetensors checkpoint with a NaN as the first value of `tensor`."""
+    raw = bytearray(Path(path).read_bytes())
+    (length,) = struct.unpack_from("<Q", raw, 0)
+    header = json.loads(raw[8 : 8 + length])
+    begin = header[tensor]["data_offsets"][0]
+    struct.pack_into("<f", raw, 8 + length + begin, float("nan"))
+    Path(out).write_bytes(bytes(raw))
+
+
+@needs_data
+def test_a_non_finite_weight_is_refused_naming_the_tensor(model_path, tmp_path):
+    bad = tmp_path / "nan.safetensors"
+    poison(model_path, bad, "decoder.fc0.weight")
+    with pytest.raises(emovae.CheckpointError, match="tensor 'decoder.fc0.weight' holds a non-finite value"):
+        emovae.load_model(bad, backend="cpu")
+    out = tmp_path / "x.bvh"
+    cli = run_cli("generate", "--model", bad, "--content", clip("kick_normal_001"), "--style", clip("walk_sad_001"),
+                  "--out", out)
+    assert cli.returncode == 1 and "decoder.fc0.weight" in cli.stderr and not out.exists()
