@@ -189,30 +189,17 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
 // emovae train / train-evaluator: to `epochs` epochs into `out`, resumed where `out` exists.
 py::list train(const fs::path& out, const std::optional<std::string>& data, const std::optional<std::string>& variant,
                bool evaluator, uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log,
-               const std::vector<std::string>& hold_out, const std::string& backend, const std::string& device, int threads,
-               const std::function<void(py::dict)>& progress) {
+               const std::vector<std::string>& hold_out, const model::ModelOverrides& overrides, const std::string& backend,
+               const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
   auto index = motion::scan_dataset(motion::data_root(data));
   run::TrainingData training = run::load_training_data(index, {hold_out});
   auto chosen = nn::choose_backend({backend, device, false, threads});
-  model::ModelConfig config = evaluator ? model::ModelConfig::evaluator()
-                                        : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config;
+  const model::ModelConfig config = overrides.applied_to(
+      evaluator ? model::ModelConfig::evaluator() : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config);
   if (evaluator && variant) throw py::value_error("variant: the evaluator has no variants");
-  if (fs::exists(out)) {
-    const std::string difference = config.difference(run::checkpoint_config(out));
-    if (!difference.empty())
-      throw std::runtime_error(out.string() + ": resuming a checkpoint whose model differs in " + difference +
-                               " from the one asked for");
-  }
-  run::TrainOptions options;
-  options.epochs = epochs;
-  options.batch = batch;
-  options.seed = seed;
-  options.out = out;
-  options.log = log;
-  options.checkpoint_every = std::max(1u, epochs / 10);
-  if (fs::exists(out)) options.resume = out;
+  // Resuming a checkpoint of another model is refused by the trainer, naming the setting.
   model::Model model(*chosen.backend, config);
-  run::Trainer trainer(model, training, options);
+  run::Trainer trainer(model, training, run::resumable_options(epochs, batch, seed, out, log));
   py::list records;
   bool interrupted_by_python = false;
   trainer.on_epoch = [&](const run::EpochRecord& r) {
@@ -429,12 +416,26 @@ PYBIND11_MODULE(_emovae, m) {
   m.def("load_model", &load_model, "path"_a, "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
         "Load a checkpoint (emovae train) onto a backend: 'auto' (Vulkan on a GPU, else the Eigen CPU reference), "
         "'vulkan' or 'cpu'. A damaged checkpoint raises CheckpointError naming the tensor.");
-  m.def("train", &train, "out"_a, "data"_a = py::none(), "variant"_a = py::none(), "evaluator"_a = false, "epochs"_a = 200,
-        "batch"_a = 256, "seed"_a = 1, "log"_a = py::none(), "hold_out"_a = std::vector<std::string>{}, "backend"_a = "auto",
-        "device"_a = "", "threads"_a = 0, "progress"_a = nullptr,
-        "emovae train (or, with evaluator=True, train-evaluator): to `epochs` epochs into the checkpoint `out`, resuming "
-        "where it exists. `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, terms, "
-        "pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");
+  m.def(
+      "train",
+      [](const fs::path& out, const std::optional<std::string>& data, const std::optional<std::string>& variant, bool evaluator,
+         uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log, const std::vector<std::string>& hold_out,
+         std::optional<std::string> objective, std::optional<float> mixed_weight, std::optional<float> learning_rate,
+         std::optional<float> beta, std::optional<float> alpha, std::optional<uint32_t> window, std::optional<bool> residual,
+         const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
+        return train(out, data, variant, evaluator, epochs, batch, seed, log, hold_out,
+                     {objective, mixed_weight, learning_rate, beta, alpha, window, residual}, backend, device, threads, progress);
+      },
+      "out"_a, "data"_a = py::none(), "variant"_a = py::none(), "evaluator"_a = false, "epochs"_a = 200, "batch"_a = 256,
+      "seed"_a = 1, "log"_a = py::none(), "hold_out"_a = std::vector<std::string>{}, "objective"_a = py::none(),
+      "mixed_weight"_a = py::none(), "learning_rate"_a = py::none(), "beta"_a = py::none(), "alpha"_a = py::none(),
+      "window"_a = py::none(), "residual"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
+      "progress"_a = nullptr,
+      "emovae train (or, with evaluator=True, train-evaluator): to `epochs` epochs into the checkpoint `out`, resuming "
+      "where it exists. `variant` (default: emovae.default_variant) with any of objective, mixed_weight, learning_rate, "
+      "beta, alpha, window, residual set instead of its own, as the command line's flags; hold_out: contents whose "
+      "emotional takes are left out. `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
+      "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");
   m.def("evaluate", &evaluate, "models"_a, "evaluator"_a, "data"_a = py::none(), "out_dir"_a = "evaluation", "alpha"_a = 0.3f,
         "gain"_a = py::none(), "write_clips"_a = false, "format"_a = "png", "backend"_a = "auto", "device"_a = "",
         "threads"_a = 0,

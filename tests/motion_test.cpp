@@ -11,6 +11,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "host/io/atomic_file.h"
 #include "host/motion/bvh.h"
 #include "host/motion/dataset.h"
 #include "host/motion/features.h"
@@ -97,6 +98,39 @@ TEST(BvhTest, WritingAndReadingBackKeepsEverything) {
   EXPECT_EQ(back.values, m.values);  // shortest round-trip formatting: exact
   std::string text = format_bvh(m);
   EXPECT_NE(text.find("Frames: 2\nFrame Time: 0.0333333\n"), std::string::npos);
+}
+
+TEST(BvhTest, NoNonFiniteValueIsWritten) {
+  const fs::path dir = fs::temp_directory_path() / ("emovae_nan_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  Motion m = parse_bvh(kSmall, "small.bvh");
+  const Joint& joint = m.skeleton.joints[1];
+  m.frame(1)[joint.first_channel + 2] = std::nan("");
+  try {
+    write_bvh(m, dir / "nan.bvh");
+    ADD_FAILURE() << "a NaN was written";
+  } catch (const BvhError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find((dir / "nan.bvh").string() + ": refusing to write a non-finite value"), std::string::npos) << what;
+    EXPECT_NE(what.find("frame 2, " + joint.name + " " + channel_name(joint.channels[2])), std::string::npos) << what;
+  }
+  EXPECT_FALSE(fs::exists(dir / "nan.bvh"));
+  m.frame(1)[joint.first_channel + 2] = INFINITY;
+  EXPECT_THROW(format_bvh(m), BvhError);
+  // Tables: a nan or inf field is refused, naming the file and the line; names that merely
+  // contain the letters pass.
+  io::write_table_atomically(dir / "ok.csv", "content,fid\ninflate,0.5\nnanny,1\n");
+  EXPECT_TRUE(fs::exists(dir / "ok.csv"));
+  for (const char* bad : {"a,b\nx,nan\n", "| a | b |\n| x | -inf% |\n", "a\n1 (NaN)\n"}) {
+    try {
+      io::write_table_atomically(dir / "bad.md", bad);
+      ADD_FAILURE() << "written: " << bad;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find((dir / "bad.md").string() + ":2: a non-finite value"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(dir / "bad.md"));
+  }
+  fs::remove_all(dir);
 }
 
 TEST(BvhTest, AtomicWriteLeavesNoPartialFile) {

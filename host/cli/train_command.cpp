@@ -19,10 +19,8 @@ struct TrainArgs {
   uint64_t seed = 1;
   // The style-transfer model: a named variant, then any of its settings overridden.
   // Unset settings come from the checkpoint when resuming, else from the default variant.
-  std::optional<std::string> variant, objective;
-  std::optional<float> mixed_weight, learning_rate, beta, alpha;
-  std::optional<uint32_t> window;
-  std::optional<bool> residual;
+  std::optional<std::string> variant;
+  model::ModelOverrides overrides;
   std::vector<std::string> hold_out;
   nn::BackendOptions backend;
 };
@@ -42,14 +40,7 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto backend = open_backend(a.backend);
   auto configure = [&](model::ModelConfig config) {
     if (a.variant) config = eval::parse_variants({*a.variant}).front().config;
-    if (a.learning_rate) config.learning_rate = *a.learning_rate;
-    if (a.beta) config.beta = *a.beta;
-    if (a.alpha) config.alpha = *a.alpha;
-    if (a.window) config.window = *a.window;
-    if (a.objective) config.objective = model::objective_from_string(*a.objective);
-    if (a.mixed_weight) config.mixed_weight = *a.mixed_weight;
-    if (a.residual) config.residual = *a.residual;
-    return config;
+    return a.overrides.applied_to(config);
   };
   model::ModelConfig config;
   if (a.resume) {
@@ -124,26 +115,26 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
     std::snprintf(text, sizeof text, "%s (default %g)", what, value);
     return std::string(text);
   };
-  command->add_option("--lr", a->learning_rate, with_default("Adam learning rate", paper.learning_rate));
-  command->add_option("--beta", a->beta, with_default("weight of the KL terms", paper.beta));
+  command->add_option("--lr", a->overrides.learning_rate, with_default("Adam learning rate", paper.learning_rate));
+  command->add_option("--beta", a->overrides.beta, with_default("weight of the KL terms", paper.beta));
   if (kind == model::ModelKind::StyleVae) {
-    command->add_option("--alpha", a->alpha, with_default("AdaIN blend in the mixed objective", paper.alpha))
+    command->add_option("--alpha", a->overrides.alpha, with_default("AdaIN blend in the mixed objective", paper.alpha))
         ->check(CLI::Range(0.0f, 1.0f));
     command->add_option("--variant", a->variant,
                         std::string("the model and objective, by the names of emovae sweep (default ") + eval::kDefaultVariant +
                             "; paper: the paper's)");
-    command->add_option("--objective", a->objective,
+    command->add_option("--objective", a->overrides.objective,
                         "instead of the variant's: paper (the paper's mixed term), self (no mixed term) or weak-pairs")
         ->check(CLI::IsMember({"paper", "self", "weak-pairs"}));
-    command->add_option("--mixed-weight", a->mixed_weight, "instead of the variant's: weight of the mixed term's content targets")
+    command->add_option("--mixed-weight", a->overrides.mixed_weight, "instead of the variant's: weight of the mixed term's content targets")
         ->check(CLI::Range(0.0f, 100.0f));
-    command->add_flag_callback("--residual", [a] { a->residual = true; },
+    command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
-    command->add_flag_callback("--no-residual", [a] { a->residual = false; },
+    command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },
                                "instead of the variant's: the decoder outputs the frame itself");
     command->add_option("--hold-out", a->hold_out, "contents whose emotional takes are left out of training")->delimiter(',');
   }
-  command->add_option("--window", a->window, "instead of the variant's: frames each encoder sees (odd; 1: the paper)")
+  command->add_option("--window", a->overrides.window, "instead of the variant's: frames each encoder sees (odd; 1: the paper)")
       ->check([](const std::string& v) { return std::stoul(v) % 2 == 1 ? "" : "the window must be an odd count of frames"; });
   add_backend_options(*command, a->backend);
   command->callback([a, kind] { run_training(*a, kind); });

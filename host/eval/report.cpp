@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "host/data/labels.h"
 #include "host/eval/evaluation.h"
 #include "host/run/generation.h"
 
@@ -10,13 +11,16 @@ namespace emovae::eval {
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
                        const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,
                        const motion::DatasetIndex& index, std::optional<float> gain, size_t contents) {
+  // The paper's table workload's contents first (kick, punch, ...: its use case), then any.
   const auto taught = contents_with_emotional_takes(index);
   std::vector<motion::MotionEntry> shown;
-  for (const auto& entry : index.select({"normal"})) {
-    const bool untaught = std::find(taught.begin(), taught.end(), entry.content) == taught.end();
-    const bool first_of_content = std::none_of(shown.begin(), shown.end(), [&](const auto& e) { return e.content == entry.content; });
-    if (untaught && first_of_content && shown.size() < contents) shown.push_back(entry);
-  }
+  for (bool table_only : {true, false})
+    for (const auto& entry : index.select({"normal"})) {
+      const bool untaught = std::find(taught.begin(), taught.end(), entry.content) == taught.end();
+      const bool in_table = data::paper_table3().row(entry.content) != nullptr;
+      const bool new_content = std::none_of(shown.begin(), shown.end(), [&](const auto& e) { return e.content == entry.content; });
+      if (untaught && (in_table || !table_only) && new_content && shown.size() < contents) shown.push_back(entry);
+    }
   std::vector<run::GenerationJob> jobs;
   std::vector<std::string> groups, labels;
   for (const std::string& emotion : motion::paper_emotions()) {

@@ -13,7 +13,8 @@
 
 namespace emovae::eval {
 
-// `model` generates up to `contents` contents with no emotional take, each with the style of the
+// `model` generates up to `contents` contents with no emotional take (those of the paper's table
+// workload first), each with the style of the
 // first walk (else the first clip) of each emotion; written with the tables of `markdown` and
 // the `pictures` into `out`. `gain`: as run::GenerationSettings (unset: the model's own).
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,

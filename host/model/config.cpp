@@ -97,4 +97,15 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   return "";
 }
 
+ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
+  if (learning_rate) config.learning_rate = *learning_rate;
+  if (beta) config.beta = *beta;
+  if (alpha) config.alpha = *alpha;
+  if (window) config.window = *window;
+  if (objective) config.objective = objective_from_string(*objective);
+  if (mixed_weight) config.mixed_weight = *mixed_weight;
+  if (residual) config.residual = *residual;
+  return config;
+}
+
 }  // namespace emovae::model

@@ -2,6 +2,7 @@
 // Everything that defines a model, with the paper's values as defaults (docs/method.md).
 #include <cstdint>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,6 +58,16 @@ struct ModelConfig {
   static ModelConfig from_json(const nlohmann::json& json);  // throws naming the field
   // Empty when both describe the same network; else the first field that differs.
   std::string difference(const ModelConfig& other) const;
+};
+
+// Settings given on top of a variant (emovae train's flags, emovae.train's keywords); those left
+// unset keep the variant's.
+struct ModelOverrides {
+  std::optional<std::string> objective;  // paper, self, weak-pairs
+  std::optional<float> mixed_weight, learning_rate, beta, alpha;
+  std::optional<uint32_t> window;
+  std::optional<bool> residual;
+  ModelConfig applied_to(ModelConfig config) const;  // throws naming a bad objective
 };
 
 std::string to_string(ModelKind kind);

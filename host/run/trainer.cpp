@@ -230,9 +230,8 @@ void Trainer::log_epoch(const EpochRecord& record) {
   io::write_table_atomically(*options_.log, log_csv_);
 }
 
-bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
-                     uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
-                     const std::function<void(const std::string&)>& report) {
+TrainOptions resumable_options(uint32_t epochs, uint32_t batch, uint64_t seed, const std::filesystem::path& out,
+                               const std::optional<std::filesystem::path>& log) {
   TrainOptions options;
   options.epochs = epochs;
   options.batch = batch;
@@ -241,8 +240,14 @@ bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model
   options.log = log;
   options.checkpoint_every = std::max(1u, epochs / 10);
   if (std::filesystem::exists(out)) options.resume = out;
+  return options;
+}
+
+bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
+                     uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
+                     const std::function<void(const std::string&)>& report) {
   model::Model model(backend, config);
-  Trainer trainer(model, data, options);
+  Trainer trainer(model, data, resumable_options(epochs, batch, seed, out, log));
   if (trainer.state().epoch >= epochs) return false;
   trainer.on_epoch = [&](const EpochRecord& r) {
     if (r.epoch % std::max(1u, epochs / 20) != 0 && r.epoch != epochs) return;

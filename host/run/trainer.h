@@ -110,6 +110,11 @@ class Trainer {
   size_t epoch_batches_ = 0;
 };
 
+// Options that train to `epochs` epochs into `out` with its loss log, resuming `out` where it
+// exists, with ten checkpoints along the way.
+TrainOptions resumable_options(uint32_t epochs, uint32_t batch, uint64_t seed, const std::filesystem::path& out,
+                               const std::optional<std::filesystem::path>& log);
+
 // Trains a model of `config` to `epochs` epochs into the checkpoint `out` (with its loss log):
 // from scratch, or resumed where `out` already exists, or kept where it already has them.
 // Ctrl-C saves and throws, naming the checkpoint to resume. `report` gets one line per few

@@ -100,7 +100,10 @@ class Model:
 def load_model(path: PathLike, backend: str = "auto", device: str = "", threads: int = 0) -> Model: ...
 def train(out: PathLike, data: Optional[str] = None, variant: Optional[str] = None, evaluator: bool = False,
           epochs: int = 200, batch: int = 256, seed: int = 1, log: Optional[PathLike] = None,
-          hold_out: Sequence[str] = ..., backend: str = "auto", device: str = "", threads: int = 0,
+          hold_out: Sequence[str] = ..., objective: Optional[str] = None, mixed_weight: Optional[float] = None,
+          learning_rate: Optional[float] = None, beta: Optional[float] = None, alpha: Optional[float] = None,
+          window: Optional[int] = None, residual: Optional[bool] = None,
+          backend: str = "auto", device: str = "", threads: int = 0,
           progress: Optional[Callable[[dict[str, Any]], None]] = None) -> list[dict[str, Any]]: ...
 def evaluate(models: Sequence[PathLike], evaluator: PathLike, data: Optional[str] = None,
              out_dir: PathLike = "evaluation", alpha: float = 0.3, gain: Optional[float] = None,

@@ -6,6 +6,7 @@ import math
 import os
 import struct
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -142,6 +143,25 @@ def test_a_missing_file_raises(tmp_path):
         emovae.read_bvh(tmp_path / "missing.bvh")
 
 
+def test_pip_installs_the_package_offline(tmp_path, small):
+    """`pip install .` into a virtual environment, with no package index: the installed package
+    reads a BVH file as the build's does."""
+    root = Path(__file__).resolve().parents[2]
+    venv = tmp_path / "venv"
+    made = subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], capture_output=True, text=True)
+    if made.returncode != 0:
+        pytest.skip("no venv module (Debian: python3-venv): " + made.stderr.strip()[-200:])
+    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--no-index", "--no-cache-dir", str(root)],
+                         capture_output=True, text=True)
+    assert pip.returncode == 0, pip.stdout[-2000:] + pip.stderr[-2000:]
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    shown = subprocess.run([str(venv / "bin" / "python"), "-c",
+                            "import emovae, sys; m = emovae.read_bvh(sys.argv[1]); print(emovae.__file__, m.channels.shape)",
+                            str(small)], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert shown.returncode == 0, shown.stderr
+    assert str(venv) in shown.stdout and "(3, 12)" in shown.stdout
+
+
 # --- with the data set: a model trained for one epoch -------------------------------------
 
 @pytest.fixture(scope="module")
@@ -154,6 +174,20 @@ def model_path(tmp_path_factory):
     assert [r["epoch"] for r in records] == [1] and seen == records
     assert math.isfinite(records[0]["loss"]) and records[0]["pairs_per_second"] > 0
     return path
+
+
+@needs_data
+def test_train_takes_the_command_lines_settings(model_path, tmp_path):
+    out = tmp_path / "paper.safetensors"
+    emovae.train(out, variant="paper", epochs=1, mixed_weight=0.5, window=3, backend="cpu")
+    config = emovae.load_model(out, backend="cpu").config
+    assert config["objective"] == "paper" and config["mixed_weight"] == 0.5 and config["window"] == 3
+    assert config["residual"] is False
+    # Resuming a checkpoint of another model is refused, naming the setting.
+    with pytest.raises(emovae.CheckpointError, match="differs in"):
+        emovae.train(model_path, variant="paper", epochs=2, backend="cpu")
+    with pytest.raises(ValueError, match="unknown objective|expected"):
+        emovae.train(tmp_path / "x.safetensors", objective="best", epochs=1, backend="cpu")
 
 
 def clip(name):
@@ -238,3 +272,17 @@ def test_a_non_finite_weight_is_refused_naming_the_tensor(model_path, tmp_path):
     cli = run_cli("generate", "--model", bad, "--content", clip("kick_normal_001"), "--style", clip("walk_sad_001"),
                   "--out", out)
     assert cli.returncode == 1 and "decoder.fc0.weight" in cli.stderr and not out.exists()
+
+
+@needs_data
+def test_evaluate_writes_the_command_lines_tables(model_path, tmp_path):
+    evaluator = tmp_path / "evaluator.safetensors"
+    emovae.train(evaluator, evaluator=True, epochs=1, backend="cpu")
+    report = emovae.evaluate([model_path], evaluator, out_dir=tmp_path / "ours", backend="cpu")
+    assert report.startswith("# Results (1 seed") and "| generated | 1 |" in report
+    cli = run_cli("evaluate", "--model", model_path, "--evaluator", evaluator, "--out-dir", tmp_path / "cli", "--backend", "cpu")
+    assert cli.returncode == 0, cli.stderr
+    for table in ("results.csv", "fid.csv", "recognition.csv", "report.md"):
+        assert (tmp_path / "ours" / table).read_bytes() == (tmp_path / "cli" / table).read_bytes(), table
+    with pytest.raises(emovae.Error, match="evaluator"):
+        emovae.evaluate([model_path], model_path, out_dir=tmp_path / "wrong", backend="cpu")
