@@ -26,6 +26,36 @@ void print_summary(const std::string& report) {
   std::printf("%s", report.substr(0, report.find("\n# Recognition")).c_str());
 }
 
+struct SweepArgs {
+  std::optional<std::string> data;
+  std::vector<std::string> variants;
+  eval::SweepOptions options;
+  std::string out_dir = "sweep";
+  bool no_table = false, list_jobs = false, report_only = false;
+  std::optional<size_t> job;
+  nn::BackendOptions backend;
+};
+
+// The sweep's own command line (this binary, absolute paths, every setting spelled out), to
+// which --list-jobs appends --job N and --report: each line runs anywhere the folder is shared.
+std::string sweep_command(const SweepArgs& w) {
+  auto quoted = [](const std::string& s) {
+    std::string q = "'";
+    for (char c : s) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+    return q + "'";
+  };
+  std::string c = quoted(fs::read_symlink("/proc/self/exe").string()) + " sweep --variants";
+  for (const auto& v : w.variants) c += " " + quoted(v);
+  const eval::SweepOptions& o = w.options;
+  c += " --seeds " + std::to_string(o.seeds) + " --epochs " + std::to_string(o.epochs) + " --evaluator-epochs " +
+       std::to_string(o.evaluator_epochs) + " --folds " + std::to_string(o.folds) + (w.no_table ? " --no-table" : "") +
+       " --format " + o.format + " --out-dir " + quoted(fs::absolute(w.out_dir).string()) + " --data " +
+       quoted(fs::absolute(motion::data_root(w.data)).string()) + " --backend " + w.backend.kind;
+  if (!w.backend.device.empty()) c += " --device " + quoted(w.backend.device);
+  if (w.backend.threads) c += " --threads " + std::to_string(w.backend.threads);
+  return c;
+}
+
 void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index,
                  const fs::path& dir, const std::string& format) {
   auto kick = index.select({"normal"}, {"kick"});
@@ -146,14 +176,6 @@ void add_study_commands(CLI::App& app) {
 
   auto* sweep = app.add_subcommand("sweep", "Model variants x seeds on the held-out protocol and the table workload, and "
                                             "the frontier of emotion against content; resumes when interrupted");
-  struct SweepArgs {
-    std::optional<std::string> data;
-    std::vector<std::string> variants;
-    eval::SweepOptions options;
-    std::string out_dir = "sweep";
-    bool no_table = false;
-    nn::BackendOptions backend;
-  };
   auto w = std::make_shared<SweepArgs>();
   std::string names;
   for (const auto& v : eval::builtin_variants()) names += (names.empty() ? "" : ", ") + v.name;
@@ -167,17 +189,31 @@ void add_study_commands(CLI::App& app) {
   sweep->add_flag("--no-table", w->no_table, "only the held-out protocol (no model trained on all data)");
   sweep->add_option("--out-dir", w->out_dir, "output folder; an existing one is resumed")->capture_default_str();
   sweep->add_option("--format", w->options.format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
+  auto* list = sweep->add_flag("--list-jobs", w->list_jobs,
+                               "print one command line per job (job 0, then 1..N in any order, on any machine sharing "
+                               "--out-dir) and the report's, and exit");
+  auto* job = sweep->add_option("--job", w->job, "run only this job (0: the evaluator and the references; --list-jobs)");
+  auto* report = sweep->add_flag("--report", w->report_only, "only build the report, from the jobs done");
+  list->excludes(job)->excludes(report);
+  job->excludes(report);
   add_backend_options(*sweep, w->backend);
   sweep->callback([w] {
     eval::SweepOptions o = w->options;
     o.variants = eval::parse_variants(w->variants);
     o.out_dir = w->out_dir;
     o.table = !w->no_table;
+    o.step = w->list_jobs ? eval::SweepStep::ListJobs
+             : w->job     ? eval::SweepStep::Job
+             : w->report_only ? eval::SweepStep::Report
+                              : eval::SweepStep::All;
+    o.job = w->job.value_or(0);
+    o.command = sweep_command(*w);
     auto backend = open_backend(w->backend);
     auto index = motion::scan_dataset(motion::data_root(w->data));
     eval::run_sweep(*backend, index, o);
-    std::printf("frontier: %s; report: %s\n", (o.out_dir / ("frontier_angles." + o.format)).c_str(),
-                (o.out_dir / "report.md").c_str());
+    if (o.step == eval::SweepStep::All || o.step == eval::SweepStep::Report)
+      std::printf("frontier: %s; report: %s (and report.html)\n", (o.out_dir / ("frontier_angles." + o.format)).c_str(),
+                  (o.out_dir / "report.md").c_str());
   });
 }
 

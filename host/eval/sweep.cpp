@@ -212,6 +212,22 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       }
     }
 
+  if (o.step == SweepStep::ListJobs) {
+    std::printf("# %zu jobs: job 0 first (the evaluator and the references), then jobs 1..%zu in any order, then the report\n",
+                jobs.size() + 1, jobs.size());
+    std::printf("%s --job 0\n", o.command.c_str());
+    for (size_t i = 0; i < jobs.size(); ++i)
+      std::printf("%s --job %zu   # %s seed %u, %s\n", o.command.c_str(), i + 1, o.variants[jobs[i].variant].name.c_str(),
+                  jobs[i].seed, jobs[i].fold < 0 ? "table workload" : ("fold " + std::to_string(jobs[i].fold)).c_str());
+    std::printf("%s --report\n", o.command.c_str());
+    return {};
+  }
+  if (o.step == SweepStep::Job && o.job > jobs.size())
+    throw std::invalid_argument("--job " + std::to_string(o.job) + ": this sweep has jobs 0.." + std::to_string(jobs.size()) +
+                                " (--list-jobs lists them)");
+  const bool prepare = o.step == SweepStep::All || (o.step == SweepStep::Job && o.job == 0);
+  auto scheduled = [&](size_t i) { return o.step == SweepStep::All || (o.step == SweepStep::Job && o.job == i + 1); };
+
   // How long the rest takes: each variant's step speed, measured now, times the pairs left.
   auto pairs_of_fold = [&](int fold) {
     uint64_t pairs = 0;
@@ -226,7 +242,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   double seconds = 0;
   size_t left = 0;
   std::set<fs::path> trained;
-  for (const Job& j : jobs) {
+  for (size_t i = 0; i < jobs.size() && o.step == SweepStep::All; ++i) {
+    const Job& j = jobs[i];
     if (fs::exists(j.scores)) continue;
     ++left;
     if (!pairs_per_second.count(j.variant))
@@ -236,23 +253,29 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     const uint32_t done = trained.insert(j.checkpoint).second ? std::min(o.epochs, epochs_done(j.checkpoint)) : o.epochs;
     seconds += double(o.epochs - done) * double(pairs_of_fold(j.fold)) / pairs_per_second[j.variant] + 15.0;
   }
-  if (epochs_done(o.out_dir / "evaluator.safetensors") < o.evaluator_epochs)
-    seconds += double(o.evaluator_epochs) * double(all.frame_count()) /
-               (o.batch * 1e3 / run::time_training_step(backend, model::ModelConfig::evaluator(), o.batch, 3).wall_ms);
-  std::fprintf(stderr,
-               "sweep: %zu variants x %u seeds x (%zu held-out folds%s), %u epochs each: %zu of %zu models left, about %s on %s\n",
-               o.variants.size(), o.seeds, folds.size(), o.table ? " + the table workload" : "", o.epochs, left, jobs.size(),
-               duration(seconds).c_str(), backend.describe().c_str());
+  if (o.step == SweepStep::All) {
+    if (epochs_done(o.out_dir / "evaluator.safetensors") < o.evaluator_epochs)
+      seconds += double(o.evaluator_epochs) * double(all.frame_count()) /
+                 (o.batch * 1e3 / run::time_training_step(backend, model::ModelConfig::evaluator(), o.batch, 3).wall_ms);
+    std::fprintf(stderr,
+                 "sweep: %zu variants x %u seeds x (%zu held-out folds%s), %u epochs each: %zu of %zu models left, about %s on %s\n",
+                 o.variants.size(), o.seeds, folds.size(), o.table ? " + the table workload" : "", o.epochs, left, jobs.size(),
+                 duration(seconds).c_str(), backend.describe().c_str());
+  }
   const auto start = std::chrono::steady_clock::now();
   auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
 
-  run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, kEvaluatorSeed,
-                       o.out_dir / "evaluator.safetensors", o.out_dir / "evaluator_loss.csv", say);
-  auto evaluator = run::load_model(backend, o.out_dir / "evaluator.safetensors").model;
+  const fs::path evaluator_path = o.out_dir / "evaluator.safetensors", references = o.out_dir / "references.json";
+  if (prepare)
+    run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, kEvaluatorSeed,
+                         evaluator_path, o.out_dir / "evaluator_loss.csv", say);
+  else if (epochs_done(evaluator_path) < o.evaluator_epochs || !fs::exists(references))
+    throw std::runtime_error(o.out_dir.string() + ": job 0 (the evaluator and the references) is not done: run it first (" +
+                             o.command + " --job 0)");
+  auto evaluator = run::load_model(backend, evaluator_path).model;
   std::fprintf(stderr, "reading and describing the real clips\n");
   const RealClips real(index);
   SweepResult result;
-  const fs::path references = o.out_dir / "references.json";
   if (!fs::exists(references)) save_scores(references, real_take_scores(real, *evaluator));
   result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references));
 
@@ -260,7 +283,11 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::map<int, std::unique_ptr<run::TrainingData>> data;
   for (size_t i = 0; i < jobs.size(); ++i) {
     const Job& j = jobs[i];
-    if (fs::exists(j.scores)) continue;
+    if (!scheduled(i)) continue;
+    if (fs::exists(j.scores)) {
+      if (o.step == SweepStep::Job) std::fprintf(stderr, "job %zu is done already (%s)\n", i + 1, j.scores.c_str());
+      continue;
+    }
     const Variant& v = o.variants[j.variant];
     std::fprintf(stderr, "[%zu/%zu] %s seed %u, %s\n", i + 1, jobs.size(), v.name.c_str(), j.seed,
                  j.fold < 0 ? "all data (table workload)" : ("fold " + std::to_string(j.fold)).c_str());
@@ -283,19 +310,29 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   if (left)
     std::fprintf(stderr, "sweep: %zu models in %s\n", left,
                  duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()).c_str());
+  if (o.step == SweepStep::Job) return result;
+  size_t done = 0;
+  for (const Job& j : jobs) done += fs::exists(j.scores);
 
   // Figures per variant and seed: the held-out folds' clips together, and the table's.
   for (size_t v = 0; v < o.variants.size(); ++v) {
     VariantResult r{o.variants[v].name, {}, {}};
     for (uint32_t s = 1; s <= o.seeds; ++s) {
+      // A seed counts where all its jobs are done: a held-out figure needs every fold.
       std::vector<ClipScore> held, table;
+      bool held_done = true, table_done = true;
       for (const Job& j : jobs)
         if (j.variant == v && j.seed == s) {
+          bool& complete = j.fold < 0 ? table_done : held_done;
+          if (!fs::exists(j.scores)) {
+            complete = false;
+            continue;
+          }
           auto scores = scores_from(j.scores);
           (j.fold < 0 ? table : held).insert((j.fold < 0 ? table : held).end(), scores.begin(), scores.end());
         }
-      r.held_out.push_back(summarize(held));
-      if (o.table) r.table.push_back(summarize(table));
+      if (held_done) r.held_out.push_back(summarize(held));
+      if (o.table && table_done) r.table.push_back(summarize(table));
     }
     result.variants.push_back(std::move(r));
   }
@@ -328,8 +365,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     row("reference: real emotional takes", {held_out ? result.real_takes_held_out : result.real_takes_table});
   };
   for (const auto& r : result.variants) {
-    csv_row(r.name, "held-out", r.held_out);
-    if (o.table) csv_row(r.name, "table", r.table);
+    if (!r.held_out.empty()) csv_row(r.name, "held-out", r.held_out);
+    if (o.table && !r.table.empty()) csv_row(r.name, "table", r.table);
   }
   csv_row("reference: real emotional takes", "held-out", {result.real_takes_held_out});
   io::write_table_atomically(o.out_dir / "frontier.csv", csv.str());
@@ -338,6 +375,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   for (int rec = 0; rec < kRecognizers; ++rec) {
     std::vector<render::RangePoint> points;
     for (const auto& r : result.variants) {
+      if (r.held_out.empty()) continue;
       std::vector<double> e, c;
       for (const auto& f : r.held_out) {
         e.push_back(100 * mean_of(f.emotion[rec]));
@@ -363,6 +401,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     md << "}";
   }
   md << ".\nEach figure: mean over seeds, range in brackets; shares are means over the four target emotions.\n";
+  if (done < jobs.size())
+    md << "\nPartial: " << done << " of " << jobs.size() << " model jobs done; a seed's figures count once all its jobs are.\n";
   md_table("Held-out contents (the figures that choose a model)", true);
   if (o.table) md_table("The paper's table workload (in-sample for the 10 contents with emotional takes)", false);
   // The choice: the most held-out "both" (mean of the two recognizers) among the variants whose
@@ -371,6 +411,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   std::string best;
   double best_both = -1;
   for (const auto& r : result.variants) {
+    if (r.held_out.empty()) continue;
     const auto sp = figure_spreads(r.held_out);
     const double both = (sp[2].mean + sp[5].mean) / 2, fid = sp.back().mean;
     if (fid < fid_bar && both > best_both) {
@@ -390,15 +431,19 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   const Variant& shown = *std::find_if(o.variants.begin(), o.variants.end(), [&](const Variant& v) {
     return v.name == best || (best.empty() && &v == &o.variants.front());
   });
-  auto [model, state] =
-      run::load_model(backend, o.out_dir / shown.trained_under() / "seed1" / (o.table ? "full.safetensors" : "fold0.safetensors"));
+  const fs::path shown_model = o.out_dir / shown.trained_under() / "seed1" / (o.table ? "full.safetensors" : "fold0.safetensors");
   std::vector<render::ReportPicture> pictures;
   for (int rec = 0; rec < kRecognizers; ++rec)
     pictures.push_back({std::string("held-out contents: emotion against content, ") + recognizer_name(rec) +
                             " recognizer (means over seeds, ranges as bars)",
                         o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format)});
-  write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
-                    state.skeleton, index, shown.config.gain);
+  if (fs::exists(shown_model)) {
+    auto [model, state] = run::load_model(backend, shown_model);
+    write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
+                      state.skeleton, index, shown.config.gain);
+  } else {
+    render::write_report_page(o.out_dir / "report.html", "emovae sweep", md.str(), pictures, {});  // its job is not done yet
+  }
   return result;
 }
 

@@ -32,8 +32,23 @@ constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // and from=OTHER (generate with OTHER's trained models: its configuration, this gain).
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
 
+// A sweep is independent jobs that share out_dir: job 0 trains the evaluator and scores the
+// real takes (the references); jobs 1..N each train and score one model (a variant, a seed, and
+// a held-out fold or the table workload), in any order once job 0 is done, as separate
+// processes on as many machines as share the folder (a Slurm job array, GNU parallel); the
+// report is then built from the jobs that are done.
+enum class SweepStep {
+  All,       // every job not yet done, then the report
+  ListJobs,  // print one command line per job, and the report's
+  Job,       // only job `job`
+  Report,    // only the report, from the jobs done
+};
+
 struct SweepOptions {
   std::vector<Variant> variants;
+  SweepStep step = SweepStep::All;
+  size_t job = 0;
+  std::string command;  // this sweep's command line, to which ListJobs appends --job N / --report
   uint32_t seeds = 3, epochs = 200, evaluator_epochs = 200, folds = 5, batch = 256;
   float alpha = 0.3f;
   bool table = true;  // also train each variant on all data and score the paper's table workload
