@@ -59,6 +59,9 @@ set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 
 # emovae sweep estimates its time, draws its frontier, and resumes.
 add_test(NAME SweepResumes COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(SweepResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+# emovae dataset on the second data set's subset (labels of another prefix, seven styles).
+add_test(NAME SecondDataSetIsCounted COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/second_dataset_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(SecondDataSetIsCounted PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
 # The same sweep as separate job processes (--list-jobs, --job N, --report): the same report.
 add_test(NAME SweepAsSeparateJobs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_jobs_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(SweepAsSeparateJobs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

@@ -254,6 +254,42 @@ TEST(DatasetTest, IndexesNamesWithHyphensAndSelects) {
   EXPECT_EQ(load_motions(index.motions).size(), 2u);
 }
 
+TEST(DatasetTest, LabelsOfAnyPrefixAndTheirErrors) {
+  FakeDataset d;
+  d.write("cfg/content_label.txt", "dataset-2_walk\ndataset-2_walk-turn-left\n");
+  d.write("cfg/style_label.txt", "dataset-2_normal\ndataset-2_active\n");
+  d.motion("dataset-2_walk-turn-left_active_001", R"({"content": 1, "style": 1})");
+  d.motion("dataset-1_walk_normal_001", R"({"content": 0, "style": 0})");  // another data set's name
+  try {
+    scan_dataset(d.root());
+    FAIL() << "no error";
+  } catch (const DatasetError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("1 bad file(s)"), std::string::npos) << what;
+    EXPECT_NE(what.find("dataset-1_walk_normal_001.bvh: the name does not follow dataset-2_{content}_{style}_{id}.bvh"),
+              std::string::npos) << what;
+  }
+  fs::remove(d.root() / "data" / "dataset-1_walk_normal_001.bvh");
+  fs::remove(d.root() / "data" / "dataset-1_walk_normal_001.json");
+  const DatasetIndex index = scan_dataset(d.root());
+  EXPECT_EQ(index.prefix, "dataset-2_");
+  EXPECT_EQ(index.contents, (std::vector<std::string>{"walk", "walk-turn-left"}));
+  ASSERT_EQ(index.motions.size(), 1u);
+  EXPECT_EQ(index.motions[0].content, "walk-turn-left");
+  EXPECT_EQ(index.motions[0].style, "active");
+  // A label of another prefix, or without one, is named by its line.
+  for (const auto& [labels, words] : {std::pair{"dataset-2_normal\ndataset-3_active\n", ":2: expected a label 'dataset-2_NAME'"},
+                                      {"dataset-2_normal\nactive\n", ":2: expected a label PREFIX_NAME"}}) {
+    d.write("cfg/style_label.txt", labels);
+    try {
+      scan_dataset(d.root());
+      ADD_FAILURE() << "no error for " << labels;
+    } catch (const DatasetError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("style_label.txt") + words), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(DatasetTest, EveryBadFileIsNamed) {
   FakeDataset d;
   d.motion("dataset-1_walk_normal_001", R"({"content": 1, "style": 0})");      // JSON disagrees

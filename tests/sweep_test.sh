@@ -10,7 +10,7 @@ sweep() {
 }
 sweep first
 grep -q '4 of 4 models left, about' "$dir/first.log" || { cat "$dir/first.log"; echo "FAIL: no estimate before starting"; exit 1; }
-for f in frontier.csv frontier_angles.svg frontier_poses.svg report.md report.html references.json evaluator.safetensors \
+for f in frontier.csv frontier_angles.svg frontier_poses.svg report.md report.html kick_sad.svg kick_happy.svg references.json evaluator.safetensors \
   residual-weak-0/seed1/fold0.json residual-weak-0/seed1/fold1.safetensors \
   residual-weak-0-gain1.25/seed1/fold1.json; do
   [ -s "$dir/sweep/$f" ] || { echo "FAIL: no $f"; exit 1; }

@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <map>
 #include <random>
+#include <sys/resource.h>
 #include <thread>
 
 #include "host/cli/commands.h"
+#include "host/motion/dataset.h"
 #include "host/run/step_timing.h"
 
 namespace emovae::cli {
@@ -77,10 +79,44 @@ class BusyThreads {
 
 }  // namespace
 
+// emovae bench load: reading and parsing a whole data set (what every command that trains or
+// evaluates does first), median of a few runs, and the process's peak memory after it.
+void add_bench_load(CLI::App& bench) {
+  auto* command = bench.add_subcommand("load", "Seconds to read and parse every BVH file of a data set (median of 3)");
+  auto data = std::make_shared<std::optional<std::string>>();
+  auto repeats = std::make_shared<int>(3);
+  command->add_option("--data", *data, "data set folder (default: EMOVAE_DATA)");
+  command->add_option("--repeats", *repeats, "timed loads (the median is reported)")->capture_default_str()->check(CLI::Range(1, 100));
+  command->callback([data, repeats] {
+    const auto index = motion::scan_dataset(motion::data_root(*data));
+    uintmax_t bytes = 0;
+    for (const auto& m : index.motions) bytes += std::filesystem::file_size(m.bvh);
+    std::vector<double> seconds;
+    size_t frames = 0;
+    for (int r = 0; r < *repeats; ++r) {
+      const auto start = std::chrono::steady_clock::now();
+      const auto motions = motion::load_motions(index.motions);
+      seconds.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+      frames = 0;
+      for (const auto& m : motions) frames += m.frame_count;
+    }
+    std::sort(seconds.begin(), seconds.end());
+    const double median = seconds[seconds.size() / 2];
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    std::printf("| data set | files | MB | frames | threads | seconds (median of %d) | MB/s | peak resident MB |\n"
+                "|---|---|---|---|---|---|---|---|\n| %s | %zu | %.1f | %zu | %u | %.3f | %.0f | %.0f |\n",
+                *repeats, index.root.c_str(), index.motions.size(), double(bytes) / 1e6, frames,
+                std::max(1u, std::thread::hardware_concurrency()), median, double(bytes) / 1e6 / median,
+                double(usage.ru_maxrss) / 1024.0);
+  });
+}
+
 void add_bench_command(CLI::App& app) {
   auto* bench = app.add_subcommand("bench", "Benchmarks");
   bench->require_subcommand(1);
   add_bench_generate(*bench);
+  add_bench_load(*bench);
   auto* train = bench->add_subcommand("train", "Pairs per second of the training step, both backends, batch 64/256/1024");
   auto options = std::make_shared<nn::BackendOptions>();
   auto repeats = std::make_shared<int>(15);

@@ -1,6 +1,7 @@
 // emovae dataset: what the data set folder holds, per style and per content, and the paper's split.
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <map>
 
 #include "host/cli/commands.h"
@@ -32,23 +33,36 @@ void add_dataset_command(CLI::App& app) {
         c->frames += motions[i].frame_count;
       }
     }
-    auto table = [](const char* title, const std::vector<std::string>& order, std::map<std::string, Count>& counts) {
-      std::printf("\n| %-14s | motions | frames |\n|%s|---------|--------|\n", title, std::string(16, '-').c_str());
+    size_t width = 14;  // the label column fits the longest label
+    for (const auto* labels : {&index.styles, &index.contents})
+      for (const auto& name : *labels) width = std::max(width, name.size());
+    auto table = [width](const char* title, const std::vector<std::string>& order, std::map<std::string, Count>& counts) {
+      std::printf("\n| %-*s | motions | frames |\n|%s|---------|--------|\n", int(width), title, std::string(width + 2, '-').c_str());
       for (const auto& name : order)
-        if (counts.count(name)) std::printf("| %-14s | %7zu | %6zu |\n", name.c_str(), counts[name].motions, counts[name].frames);
+        if (counts.count(name))
+          std::printf("| %-*s | %7zu | %6zu |\n", int(width), name.c_str(), counts[name].motions, counts[name].frames);
     };
     std::printf("data set: %s\n", root.c_str());
     table("style", index.styles, by_style);
     table("content", index.contents, by_content);
-    Count emotions;
-    for (const auto& e : motion::paper_emotions()) {
-      emotions.motions += by_style[e].motions;
-      emotions.frames += by_style[e].frames;
+    // The paper's split where the data set has its four emotions; else the neutral style and the others.
+    const bool paper = std::all_of(motion::paper_emotions().begin(), motion::paper_emotions().end(), [&](const std::string& e) {
+      return std::count(index.styles.begin(), index.styles.end(), e) > 0;
+    });
+    std::vector<std::string> styled;
+    for (const auto& s : paper ? motion::paper_emotions() : index.styles)
+      if (s != "normal") styled.push_back(s);
+    Count styled_count;
+    std::string styled_names;
+    for (const auto& e : styled) {
+      styled_count.motions += by_style[e].motions;
+      styled_count.frames += by_style[e].frames;
+      styled_names += (styled_names.empty() ? "" : ", ") + e;
     }
     std::printf("\nall: %zu motions / %zu frames\n", all.motions, all.frames);
-    std::printf("paper split: content set (normal) %zu motions / %zu frames; style set (angry, happy, sad, tired) "
-                "%zu motions / %zu frames\n",
-                by_style["normal"].motions, by_style["normal"].frames, emotions.motions, emotions.frames);
+    std::printf("%s: content set (normal) %zu motions / %zu frames; style set (%s) %zu motions / %zu frames\n",
+                paper ? "paper split" : "split", by_style["normal"].motions, by_style["normal"].frames, styled_names.c_str(),
+                styled_count.motions, styled_count.frames);
     for (const auto& note : index.notes) std::printf("note: %s\n", note.c_str());
     std::printf("read and parsed in %.2f s\n", seconds);
     if (!check.problems.empty()) {

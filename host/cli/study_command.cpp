@@ -9,7 +9,6 @@
 #include "host/eval/report.h"
 #include "host/eval/sweep.h"
 #include "host/motion/dataset.h"
-#include "host/render/contact_sheet.h"
 #include "host/render/figure.h"
 #include "host/render/plot.h"
 #include "host/run/checkpoint.h"
@@ -54,23 +53,6 @@ std::string sweep_command(const SweepArgs& w) {
   if (!w.backend.device.empty()) c += " --device " + quoted(w.backend.device);
   if (w.backend.threads) c += " --threads " + std::to_string(w.backend.threads);
   return c;
-}
-
-void kick_sheets(model::Model& model, const std::string& skeleton, const motion::DatasetIndex& index,
-                 const fs::path& dir, const std::string& format) {
-  auto kick = index.select({"normal"}, {"kick"});
-  if (kick.empty()) return;
-  motion::Motion content = motion::read_bvh(kick[0].bvh);
-  for (const char* emotion : {"happy", "sad"}) {
-    auto styles = index.select({emotion}, {"walk"});
-    if (styles.empty()) styles = index.select({emotion});
-    run::GenerationJob job{kick[0].bvh, styles[0].bvh, model::emotion_index(emotion), 0.3f,
-                           dir / ("kick_" + std::string(emotion) + ".bvh")};
-    auto generated = run::generate(model, {job}, {false, 1, skeleton});
-    render::render_change_sheet({kick[0].name() + " (content)", &content},
-                                {"kick + the style of " + styles[0].name() + " (generated)", &generated[0]}, {8, 0.5, 0.0, 150},
-                                dir / ("kick_" + std::string(emotion) + "." + format));
-  }
 }
 
 }  // namespace
@@ -158,12 +140,7 @@ void add_study_commands(CLI::App& app) {
         eval::evaluate_checkpoints(*backend, index, models, dir / "evaluator.safetensors", 0.3f, {}, dir, {}, s->format);
     std::fprintf(stderr, "4/4 kick sheets and report.html\n");
     auto [model, state] = run::load_model(*backend, models.front());
-    kick_sheets(*model, state.skeleton, index, dir, s->format);
-    std::vector<render::ReportPicture> pictures;
-    for (const char* emotion : {"happy", "sad"})
-      pictures.push_back({std::string("kick, which has no emotional takes, with the style of a ") + emotion +
-                              " walk (seed 1): the generated skeleton over the content's, and how much each body part changed",
-                          dir / ("kick_" + std::string(emotion) + "." + s->format)});
+    std::vector<render::ReportPicture> pictures = eval::draw_kick_sheets(*model, state.skeleton, index, dir, s->format);
     pictures.push_back({"FID per content and emotion (the paper's Table 3), means over seeds", dir / ("fid." + s->format)});
     pictures.push_back({"training loss, seed 1", dir / ((s->seeds == 1 ? "model" : "model_seed1") + std::string("_loss.") + s->format)});
     eval::write_report_html(dir / "report.html", "emovae study: " + variant.name, report, pictures, *model, state.skeleton,

@@ -4,9 +4,34 @@
 
 #include "host/data/labels.h"
 #include "host/eval/evaluation.h"
+#include "host/render/contact_sheet.h"
 #include "host/run/generation.h"
 
 namespace emovae::eval {
+
+std::vector<render::ReportPicture> draw_kick_sheets(model::Model& model, const std::string& skeleton,
+                                                    const motion::DatasetIndex& index, const std::filesystem::path& dir,
+                                                    const std::string& format, std::optional<float> gain) {
+  std::vector<render::ReportPicture> pictures;
+  auto kick = index.select({"normal"}, {"kick"});
+  if (kick.empty()) return pictures;
+  const motion::Motion content = motion::read_bvh(kick[0].bvh);
+  for (const std::string emotion : {"happy", "sad"}) {
+    auto styles = index.select({emotion}, {"walk"});
+    if (styles.empty()) styles = index.select({emotion});
+    if (styles.empty()) continue;
+    run::GenerationJob job{kick[0].bvh, styles[0].bvh, model::emotion_index(emotion), 0.3f, dir / ("kick_" + emotion + ".bvh")};
+    auto generated = run::generate(model, {job}, {false, 1, skeleton, gain});
+    const auto sheet = dir / ("kick_" + emotion + "." + format);
+    render::render_change_sheet({kick[0].name() + " (content)", &content},
+                                {"kick + the style of " + styles[0].name() + " (generated)", &generated[0]}, {8, 0.5, 0.0, 150},
+                                sheet);
+    pictures.push_back({"kick, which has no emotional takes, with the style of " + styles[0].name() +
+                            ": the generated skeleton over the content's, and how much each body part changed",
+                        sheet});
+  }
+  return pictures;
+}
 
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
                        const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,

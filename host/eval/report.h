@@ -13,6 +13,13 @@
 
 namespace emovae::eval {
 
+// The kick sheets: kick (no emotional takes) generated with the style of a happy and of a sad walk,
+// kick_happy.bvh / kick_sad.bvh and their change sheets (render_change_sheet) in `dir`; the
+// pictures, captioned, for report.html (none where the data set has no kick).
+std::vector<render::ReportPicture> draw_kick_sheets(model::Model& model, const std::string& skeleton,
+                                                    const motion::DatasetIndex& index, const std::filesystem::path& dir,
+                                                    const std::string& format, std::optional<float> gain = {});
+
 // `model` generates up to `contents` contents with no emotional take (those of the paper's table
 // workload first), each with the style of the
 // first walk (else the first clip) of each emotion; written with the tables of `markdown` and

@@ -439,6 +439,8 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
                         o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format)});
   if (fs::exists(shown_model)) {
     auto [model, state] = run::load_model(backend, shown_model);
+    const auto sheets = draw_kick_sheets(*model, state.skeleton, index, o.out_dir, format, shown.config.gain);
+    pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
     write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
                       state.skeleton, index, shown.config.gain);
   } else {

@@ -15,9 +15,9 @@ namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::string_view kPrefix = "dataset-1_";
-
-std::vector<std::string> read_labels(const fs::path& path) {
+// Labels are PREFIX_NAME (dataset-1_walk, dataset-2_walk-turn-left): the prefix is the first
+// label's text up to its underscore, and every label of the data set must share it.
+std::vector<std::string> read_labels(const fs::path& path, std::string& prefix) {
   std::ifstream in(path);
   if (!in) throw DatasetError(path.string() + ": cannot open the label list");
   std::vector<std::string> labels;
@@ -27,10 +27,17 @@ std::vector<std::string> read_labels(const fs::path& path) {
     ++number;
     while (!line.empty() && std::isspace(static_cast<unsigned char>(line.back()))) line.pop_back();
     if (line.empty()) continue;
-    if (line.rfind(kPrefix, 0) != 0)
-      throw DatasetError(path.string() + ":" + std::to_string(number) + ": expected a label 'dataset-1_NAME', found '" +
-                         line + "'");
-    labels.push_back(line.substr(kPrefix.size()));
+    const size_t underscore = line.find('_');
+    if (underscore == 0 || underscore == std::string::npos || underscore + 1 == line.size() ||
+        line.find('_', underscore + 1) != std::string::npos)
+      throw DatasetError(path.string() + ":" + std::to_string(number) +
+                         ": expected a label PREFIX_NAME (one underscore, e.g. dataset-1_walk), found '" + line + "'");
+    const std::string own = line.substr(0, underscore + 1);
+    if (prefix.empty()) prefix = own;
+    if (own != prefix)
+      throw DatasetError(path.string() + ":" + std::to_string(number) + ": expected a label '" + prefix +
+                         "NAME' (the data set's prefix), found '" + line + "'");
+    labels.push_back(line.substr(prefix.size()));
   }
   if (labels.empty()) throw DatasetError(path.string() + ": the label list is empty");
   return labels;
@@ -38,17 +45,16 @@ std::vector<std::string> read_labels(const fs::path& path) {
 
 }  // namespace
 
-// "dataset-1_walk-back_not-confident_001.bvh" -> content, style, id. Labels hold hyphens, never
-// underscores, so the name splits into exactly four parts at its underscores.
+// "dataset-1_walk-back_not-confident_001.bvh" -> prefix, content, style, id. Labels hold
+// hyphens, never underscores, so the name splits into exactly four parts at its underscores.
 std::optional<MotionEntry> parse_motion_name(const fs::path& path) {
-  std::string stem = path.stem().string();
-  if (stem.rfind(kPrefix, 0) != 0) return std::nullopt;
   std::vector<std::string> parts;
-  std::stringstream ss(stem.substr(kPrefix.size()));
+  std::stringstream ss(path.stem().string());
   std::string part;
   while (std::getline(ss, part, '_')) parts.push_back(part);
-  if (parts.size() != 3 || parts[0].empty() || parts[1].empty() || parts[2].empty()) return std::nullopt;
-  return MotionEntry{path, parts[0], parts[1], parts[2]};
+  if (parts.size() != 4 || std::any_of(parts.begin(), parts.end(), [](const std::string& p) { return p.empty(); }))
+    return std::nullopt;
+  return MotionEntry{path, parts[1], parts[2], parts[3], parts[0] + "_"};
 }
 
 namespace {
@@ -84,8 +90,8 @@ DatasetIndex index_folder(const fs::path& root, std::vector<std::string>& proble
   index.root = root;
   if (!fs::is_directory(root / "data"))
     throw DatasetError(root.string() + ": expected a data set folder holding data/ and cfg/ (no data/ folder there)");
-  index.contents = read_labels(root / "cfg" / "content_label.txt");
-  index.styles = read_labels(root / "cfg" / "style_label.txt");
+  index.contents = read_labels(root / "cfg" / "content_label.txt", index.prefix);
+  index.styles = read_labels(root / "cfg" / "style_label.txt", index.prefix);
 
   std::vector<fs::path> json_files;
   for (const auto& item : fs::directory_iterator(root / "data")) {
@@ -98,8 +104,8 @@ DatasetIndex index_folder(const fs::path& root, std::vector<std::string>& proble
 
   for (const fs::path& path : bvh_files) {
     auto entry = parse_motion_name(path);
-    if (!entry) {
-      problems.push_back(path.string() + ": the name does not follow dataset-1_{content}_{style}_{id}.bvh");
+    if (!entry || entry->prefix != index.prefix) {
+      problems.push_back(path.string() + ": the name does not follow " + index.prefix + "{content}_{style}_{id}.bvh");
       continue;
     }
     auto content = std::find(index.contents.begin(), index.contents.end(), entry->content);

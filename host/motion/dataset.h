@@ -1,7 +1,8 @@
 #pragma once
-// The Bandai-Namco-Research-Motiondataset-1 folder: data/dataset-1_{content}_{style}_{id}.bvh
-// with a JSON side file {"content": i, "style": j} indexing cfg/content_label.txt and
-// cfg/style_label.txt. The label in the file name and the JSON must agree.
+// A Bandai-Namco-Research-Motiondataset folder (1 or 2, or any of their layout):
+// data/{prefix}{content}_{style}_{id}.bvh with a JSON side file {"content": i, "style": j}
+// indexing cfg/content_label.txt and cfg/style_label.txt, whose labels are {prefix}NAME
+// ("dataset-1_" for the first data set). The label in the file name and the JSON must agree.
 #include <filesystem>
 #include <optional>
 #include <stdexcept>
@@ -23,12 +24,14 @@ struct MotionEntry {
   std::string content;  // e.g. "walk-back"
   std::string style;    // e.g. "not-confident"
   std::string id;       // e.g. "001"
+  std::string prefix;   // e.g. "dataset-1_"
   std::string name() const { return content + "_" + style + "_" + id; }
 };
 
 struct DatasetIndex {
   std::filesystem::path root;
-  std::vector<std::string> contents;  // cfg/content_label.txt, without the "dataset-1_" prefix
+  std::string prefix;                 // of every label and file name, e.g. "dataset-1_"
+  std::vector<std::string> contents;  // cfg/content_label.txt, without the prefix
   std::vector<std::string> styles;    // cfg/style_label.txt, likewise
   std::vector<MotionEntry> motions;   // sorted by file name
   std::vector<std::string> notes;     // things skipped on purpose (a JSON without its BVH)
@@ -37,7 +40,7 @@ struct DatasetIndex {
                                   const std::vector<std::string>& contents = {}) const;
 };
 
-// content, style and id from a data set file name, when it follows the scheme.
+// prefix, content, style and id from a data set file name, when it follows the scheme.
 std::optional<MotionEntry> parse_motion_name(const std::filesystem::path& path);
 
 // --data DIR if given, else EMOVAE_DATA; throws a DatasetError saying where to get the data.

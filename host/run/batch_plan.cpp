@@ -18,7 +18,7 @@ uint32_t style_emotion(const std::string& path, const std::string& given, const 
   }
   if (auto e = emotion_from_name(path)) return *e;
   throw std::runtime_error(where + ": the emotion of " + path +
-                           " cannot be told from its name (dataset-1_{content}_{style}_{id}.bvh with style angry, "
+                           " cannot be told from its name ({prefix}{content}_{style}_{id}.bvh with style angry, "
                            "happy, sad, tired or normal): give --emotion");
 }
 

@@ -44,7 +44,7 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
                                      const std::vector<std::string>& names, const std::vector<ClipPair>& pairs,
                                      const GenerationSettings& settings);
 
-// The emotion of a style clip from its data set file name (dataset-1_{content}_{style}_{id}).
+// The emotion of a style clip from its data set file name ({prefix}{content}_{style}_{id}, e.g. dataset-1_walk_sad_001).
 std::optional<uint32_t> emotion_from_name(const std::filesystem::path& path);
 
 }  // namespace emovae::run
