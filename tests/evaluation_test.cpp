@@ -182,6 +182,9 @@ TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   EXPECT_EQ(report.generated.clips[0] + report.generated.clips[1] + report.generated.clips[2] + report.generated.clips[3],
             14u * 44u);
   EXPECT_EQ(report.reconstruction.clips, report.generated.clips);
+  // The workload's contents without any emotional take, each with every style motion (44).
+  EXPECT_EQ(report.untaught_contents, (std::vector<std::string>{"kick", "punch", "respond", "slash"}));
+  EXPECT_EQ(report.untaught.clips[0] + report.untaught.clips[1] + report.untaught.clips[2] + report.untaught.clips[3], 4u * 44u);
 
   // Real takes against their normal take: the 44 emotional takes of the 10 contents that have them.
   auto contents = contents_with_emotional_takes(index);

@@ -1,5 +1,6 @@
 #include "host/eval/evaluation.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -124,6 +125,16 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
 
   EvaluationReport r;
   r.generated = summarize(scores);
+  const auto taught = contents_with_emotional_takes(real.index());
+  std::vector<ClipScore> untaught;
+  for (size_t j = 0; j < table.size(); ++j) {
+    const std::string& content = table[j].content.content;
+    if (std::find(taught.begin(), taught.end(), content) != taught.end()) continue;
+    untaught.push_back(scores[j]);
+    if (std::find(r.untaught_contents.begin(), r.untaught_contents.end(), content) == r.untaught_contents.end())
+      r.untaught_contents.push_back(content);
+  }
+  r.untaught = summarize(untaught);
   r.fid.contents = run::table_contents();
   r.fid.cells.assign(r.fid.contents.size(), {0, 0, 0, 0});
   std::vector<std::array<size_t, 4>> counts(r.fid.contents.size(), {0, 0, 0, 0});
@@ -311,12 +322,18 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
     csv << "\n";
     md << " |\n";
   };
-  std::vector<Figures> generated, nothing;
+  std::vector<Figures> generated, untaught, nothing;
   for (const auto& s : seeds) {
     generated.push_back(s.generated);
+    untaught.push_back(s.untaught);
     nothing.push_back(s.reconstruction);
   }
   result_row("generated", generated);
+  if (!seeds[0].untaught_contents.empty()) {
+    std::string names;
+    for (const auto& c : seeds[0].untaught_contents) names += (names.empty() ? "" : "/") + c;  // no comma: a CSV cell
+    result_row("generated: contents without emotional takes (" + names + ")", untaught);
+  }
   result_row("reference: real emotional takes", {real_takes});
   result_row("reference: alpha 0, decoded as normal", nothing);
   io::write_table_atomically(dir / "results.csv", csv.str());

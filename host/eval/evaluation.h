@@ -29,6 +29,10 @@ struct FidTable {
 struct EvaluationReport {
   FidTable fid;
   Figures generated;       // the model on the table workload
+  // The same for the workload's contents that have no emotional take at all (kick, punch,
+  // respond, slash in Bandai-Namco-1): what a user's new motion meets, the paper's use case.
+  Figures untaught;
+  std::vector<std::string> untaught_contents;
   Figures reconstruction;  // alpha 0, decoded as normal
 };
 
