@@ -213,7 +213,6 @@ py::list train(const fs::path& out, const std::optional<std::string>& data, cons
       run::Trainer::request_stop();
     }
   };
-  run::Trainer::clear_stop();
   trainer.run();
   if (interrupted_by_python) throw py::error_already_set();  // KeyboardInterrupt, the checkpoint saved
   return records;

@@ -16,4 +16,15 @@ done
 sum=$(awk -F'|' '/^\| (active|elderly|exhausted|feminine|masculine|normal|youthful) /{s+=$4} END{print s}' "$dir/out.txt")
 [ "$sum" -eq 22005 ] || { echo "FAIL: the styles' frames add up to $sum"; exit 1; }
 grep -q '^split: content set (normal) 20 motions' "$dir/out.txt" || { cat "$dir/out.txt"; echo "FAIL: the split"; exit 1; }
-echo "Bandai-Namco-2's subset: 140 motions / 22,005 frames, 7 styles x 20, 10 contents x 14"
+# The evaluator (all frames, no conditioning) trains on it; the style-transfer model, conditioned
+# on the paper's four emotions, which this data set lacks, refuses to train on nothing.
+"$emovae" train-evaluator --backend cpu --data "$subset" --epochs 1 --out "$dir/evaluator.safetensors" >"$dir/ev.log" 2>&1 ||
+  { cat "$dir/ev.log"; echo "FAIL: the evaluator on the second data set"; exit 1; }
+grep -q '22005 pairs per epoch' "$dir/ev.log" || { cat "$dir/ev.log"; echo "FAIL: the evaluator's pairs"; exit 1; }
+if "$emovae" train --backend cpu --data "$subset" --epochs 1 --out "$dir/m.safetensors" >"$dir/train.log" 2>&1; then
+  echo "FAIL: a style model trained on no pairs"; exit 1
+fi
+grep -q 'nothing to train: the data has no pairs of a normal take and a take in angry, happy, sad, tired' "$dir/train.log" ||
+  { cat "$dir/train.log"; echo "FAIL: unclear refusal"; exit 1; }
+[ ! -e "$dir/m.safetensors" ] || { echo "FAIL: a checkpoint was written"; exit 1; }
+echo "Bandai-Namco-2's subset: 140 motions / 22,005 frames, 7 styles x 20, 10 contents x 14; the evaluator trains on it"

@@ -51,13 +51,20 @@ std::string read_log_rows(const std::filesystem::path& path, uint32_t epochs, si
 }  // namespace
 
 void Trainer::request_stop() { g_stop = true; }
-void Trainer::clear_stop() { g_stop = false; }
 
 Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions options)
     : model_(model), data_(data), options_(std::move(options)), memory_(model.backend()) {
   if (data.feature_count != model.config().features)
     throw TrainingError("the data has " + std::to_string(data.feature_count) + " features per frame, the model takes " +
                         std::to_string(model.config().features));
+  // A style-transfer model pairs normal frames with takes in its emotions: a data set without
+  // any (Bandai-Namco-2's styles are others) would train on nothing, silently.
+  if (pairs_per_epoch(data, model.config().kind) == 0) {
+    std::string emotions;
+    for (size_t e = 1; e < model::emotion_names().size(); ++e) emotions += (e > 1 ? ", " : "") + model::emotion_names()[e];
+    throw TrainingError("nothing to train: the data has no pairs of a normal take and a take in " + emotions +
+                        " (the styles the model is conditioned on; other styles are not supported yet)");
+  }
   if (options_.resume) {
     state_ = load_checkpoint(*options_.resume, model);
     if (!state_.has_adam) throw TrainingError(options_.resume->string() + ": has no Adam state to resume from");

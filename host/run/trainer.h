@@ -68,8 +68,6 @@ class Trainer {
 
   // Asks a running trainer to stop after the current step (signal-safe).
   static void request_stop();
-  // Forgets an earlier request, for a process that trains again after an interruption (Python).
-  static void clear_stop();
 
  private:
   // A submitted step whose losses the host has not read yet.
