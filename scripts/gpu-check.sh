@@ -6,7 +6,8 @@
 #   3. emovae bench train --profile (pairs/s of both backends, the time of each op);
 #   4. the GEMM benchmarks (each checks its product before timing);
 #   5. one epoch at --batch 4096 on the real data set (when EMOVAE_DATA points at it);
-#   6. the generation of a 1,000,000-frame clip (emovae bench generate).
+#   6. the generation of a 1,000,000-frame clip (emovae bench generate);
+#   7. the Python package's tests (numpy results equal the command line's on the GPU too).
 # Usage: scripts/gpu-check.sh [BUILD_DIR] [OUT_DIR]    (defaults: build, gpu-check)
 # It builds BUILD_DIR with CMake if there is none (that needs the Debian packages of
 # scripts/setup.sh); a build made elsewhere (same processor architecture) can be brought along
@@ -42,6 +43,7 @@ if [ -n "${EMOVAE_DATA:-}" ] && [ -d "$EMOVAE_DATA/data" ]; then
   step batch-4096 "$emovae" train --backend vulkan --batch 4096 --epochs 1 --out "$out/batch4096.safetensors"
 fi
 step generate-1M "$emovae" bench generate --backends vulkan --frames 1000000
+step python ctest --test-dir "$build" --output-on-failure -R '^PythonPackage$'
 
 {
   echo "gpu-check on $(hostname), $(date -u +%Y-%m-%dT%H:%MZ)"
