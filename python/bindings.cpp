@@ -220,7 +220,8 @@ py::list train(const fs::path& out, const std::optional<std::string>& data, cons
 
 std::string evaluate(const std::vector<fs::path>& models, const fs::path& evaluator, const std::optional<std::string>& data,
                      const fs::path& out_dir, float alpha, std::optional<float> gain, bool write_clips, const std::string& format,
-                     const std::string& backend, const std::string& device, int threads) {
+                     const std::string& backend, const std::string& device, int threads,
+                     const std::function<void(const std::string&)>& progress) {
   if (models.empty()) throw py::value_error("models: give at least one style-transfer checkpoint");
   for (const auto& m : models)
     if (!fs::is_regular_file(m)) throw std::runtime_error(m.string() + ": no such file");
@@ -228,7 +229,8 @@ std::string evaluate(const std::vector<fs::path>& models, const fs::path& evalua
   auto chosen = nn::choose_backend({backend, device, false, threads});
   auto index = motion::scan_dataset(motion::data_root(data));
   return eval::evaluate_checkpoints(*chosen.backend, index, models, evaluator, alpha, gain, out_dir,
-                                    write_clips ? out_dir / "clips" : fs::path(), format);
+                                    write_clips ? out_dir / "clips" : fs::path(), format,
+                                    progress ? progress : [](const std::string&) {});
 }
 
 }  // namespace
@@ -437,9 +439,10 @@ PYBIND11_MODULE(_emovae, m) {
       "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");
   m.def("evaluate", &evaluate, "models"_a, "evaluator"_a, "data"_a = py::none(), "out_dir"_a = "evaluation", "alpha"_a = 0.3f,
         "gain"_a = py::none(), "write_clips"_a = false, "format"_a = "png", "backend"_a = "auto", "device"_a = "",
-        "threads"_a = 0,
+        "threads"_a = 0, "progress"_a = nullptr,
         "emovae evaluate: each model (one per seed) generates and scores the paper's table workload; writes the reports "
-        "into out_dir and returns report.md's text (results.csv holds the figures).");
+        "into out_dir and returns report.md's text (results.csv holds the figures). `progress(line)` is called at each "
+        "stage (reading the real clips, each model, the references).");
   m.def("emotion_names", &model::emotion_names, "the emotion labels of the models' conditioning, in order");
   m.def("variants", [] {
     std::vector<std::string> v;

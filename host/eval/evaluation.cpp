@@ -386,17 +386,22 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
 // Evaluates each model on the table workload and writes the reports; the references once.
 std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index, const std::vector<fs::path>& models,
                                  const fs::path& evaluator_path, float alpha, std::optional<float> gain, const fs::path& dir,
-                                 const fs::path& clip_dir, const std::string& format) {
+                                 const fs::path& clip_dir, const std::string& format,
+                                 const std::function<void(const std::string&)>& progress) {
+  auto say = [&](const std::string& line) {
+    if (progress) progress(line);
+    else std::fprintf(stderr, "%s\n", line.c_str());
+  };
   auto evaluator = run::load_model(backend, evaluator_path).model;
   if (evaluator->config().kind != model::ModelKind::Evaluator)
     throw std::runtime_error(evaluator_path.string() + ": is a " + model::to_string(evaluator->config().kind) +
                              " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
-  std::fprintf(stderr, "reading and describing the real clips\n");
+  say("reading and describing the real clips");
   const RealClips real(index);
   const Recognizers recognizers = real.recognizers([](size_t) { return true; });
   std::vector<EvaluationReport> reports;
   for (const fs::path& path : models) {
-    std::fprintf(stderr, "generating and scoring the table workload of %s\n", path.c_str());
+    say("generating and scoring the table workload of " + path.string());
     auto [model, state] = run::load_model(backend, path);
     if (model->config().kind != model::ModelKind::StyleVae)
       throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
@@ -404,7 +409,7 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
     reports.push_back(evaluate(*model, state.skeleton, *evaluator, real, recognizers,
                                {alpha, gain, reports.empty() ? clip_dir : fs::path()}));
   }
-  std::fprintf(stderr, "references: real emotional takes, and the recognizers' held-out accuracy\n");
+  say("references: real emotional takes, and the recognizers' held-out accuracy");
   const Figures real_takes = summarize(real_take_scores(real, *evaluator));
   return write_reports(dir, reports, real_takes, real.cross_validate(), format);
 }

@@ -9,6 +9,7 @@
 // normal (what doing nothing scores).
 #include <array>
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -79,10 +80,12 @@ std::string write_reports(const std::filesystem::path& dir, const std::vector<Ev
 
 // emovae evaluate: each checkpoint (one per seed) generates and scores the table workload, the
 // references are scored once, and the reports are written into `dir` (clips of the first model
-// into `clip_dir` unless it is empty). Returns report.md's text. Progress goes to stderr.
+// into `clip_dir` unless it is empty). Returns report.md's text. `progress` gets a line per
+// stage (default: stderr).
 std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index,
                                  const std::vector<std::filesystem::path>& models, const std::filesystem::path& evaluator,
                                  float alpha, std::optional<float> gain, const std::filesystem::path& dir,
-                                 const std::filesystem::path& clip_dir, const std::string& format);
+                                 const std::filesystem::path& clip_dir, const std::string& format,
+                                 const std::function<void(const std::string&)>& progress = {});
 
 }  // namespace emovae::eval

@@ -278,7 +278,9 @@ def test_a_non_finite_weight_is_refused_naming_the_tensor(model_path, tmp_path):
 def test_evaluate_writes_the_command_lines_tables(model_path, tmp_path):
     evaluator = tmp_path / "evaluator.safetensors"
     emovae.train(evaluator, evaluator=True, epochs=1, backend="cpu")
-    report = emovae.evaluate([model_path], evaluator, out_dir=tmp_path / "ours", backend="cpu")
+    stages = []
+    report = emovae.evaluate([model_path], evaluator, out_dir=tmp_path / "ours", backend="cpu", progress=stages.append)
+    assert stages[0] == "reading and describing the real clips" and str(model_path) in stages[1] and len(stages) == 3
     assert report.startswith("# Results (1 seed") and "| generated | 1 |" in report
     cli = run_cli("evaluate", "--model", model_path, "--evaluator", evaluator, "--out-dir", tmp_path / "cli", "--backend", "cpu")
     assert cli.returncode == 0, cli.stderr
