@@ -443,14 +443,15 @@ ChosenBackend choose_backend(const BackendOptions& options) {
       chosen.kind = "vulkan";
       why = "auto: a Vulkan device was named (--device or EMOVAE_DEVICE)";
     } else {
-      std::string gpu, cpu_only;
+      std::string gpu, cpu_only, failure;
       try {
         for (const auto& d : compute::Context::list_devices()) (d.is_cpu ? cpu_only : gpu) = d.name;
       } catch (const std::exception& e) {
-        cpu_only = std::string("none usable: ") + e.what();
+        failure = e.what();
       }
       chosen.kind = gpu.empty() ? "cpu" : "vulkan";
       why = !gpu.empty()       ? "auto: the Vulkan device " + gpu + " is a GPU"
+            : !failure.empty() ? "auto: no usable Vulkan device (" + failure + ")"
             : cpu_only.empty() ? "auto: no Vulkan device"
                                : "auto: the only Vulkan device is a CPU driver (" + cpu_only +
                                      "), which Eigen on the same cores outruns; --backend vulkan runs it anyway";
