@@ -8,7 +8,6 @@
 #include <pybind11/stl.h>
 #include <pybind11/stl/filesystem.h>
 
-#include <csignal>
 #include <cstdio>
 
 #include "host/eval/evaluation.h"
@@ -82,18 +81,12 @@ motion::Motion from_features(const FloatArray& features, const motion::Motion& t
   return motion::motion_from_features(values, size_t(features.shape(0)), trajectory, layout);
 }
 
-// A clip argument: a Motion, or the path of a BVH file (str or os.PathLike). `name` is what
-// errors call it.
-motion::Motion clip_argument(const py::handle& clip, std::string& name, const char* what) {
-  if (py::isinstance<motion::Motion>(clip)) {
-    name = std::string("the ") + what + " Motion";
-    return clip.cast<motion::Motion>();
-  }
-  if (py::isinstance<py::str>(clip) || py::hasattr(clip, "__fspath__")) {
-    name = py::str(py::module_::import("os").attr("fspath")(clip)).cast<std::string>();
-    if (!fs::is_regular_file(name)) throw std::runtime_error(name + " (" + what + "): no such file");
-    return motion::read_bvh(name);
-  }
+// A clip argument is a Motion or the path of a BVH file (str or os.PathLike): its path, or none
+// for a Motion; anything else is refused.
+std::optional<std::string> clip_path(const py::handle& clip, const char* what) {
+  if (py::isinstance<motion::Motion>(clip)) return std::nullopt;
+  if (py::isinstance<py::str>(clip) || py::hasattr(clip, "__fspath__"))
+    return py::str(py::module_::import("os").attr("fspath")(clip)).cast<std::string>();
   throw py::type_error(std::string(what) + ": expected an emovae.Motion or the path of a BVH file");
 }
 
@@ -150,20 +143,25 @@ Request request_of(const py::handle& item, size_t k) {
 
 std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, float default_alpha, std::optional<float> gain,
                                           bool sample, uint64_t seed) {
+  if (m.model->config().kind != model::ModelKind::StyleVae)
+    throw std::runtime_error(m.path.string() + ": is an " + model::to_string(m.model->config().kind) +
+                             " checkpoint; generation needs a style-transfer model (emovae train)");
   std::vector<motion::Motion> clips;
-  std::vector<std::string> names;
+  std::vector<std::string> names;  // what errors call each clip: its path, or "the content Motion"
   std::vector<run::ClipPair> pairs;
   std::map<std::string, size_t> by_path;  // a file given twice is read once
   auto add = [&](const py::object& clip, const char* what) {
-    std::string name;
-    if (!py::isinstance<motion::Motion>(clip))
-      if (auto it = by_path.find(py::str(py::module_::import("os").attr("fspath")(clip)).cast<std::string>());
-          it != by_path.end())
-        return it->second;
-    clips.push_back(clip_argument(clip, name, what));
-    names.push_back(name);
-    if (!py::isinstance<motion::Motion>(clip)) by_path[name] = clips.size() - 1;
-    return clips.size() - 1;
+    const auto path = clip_path(clip, what);
+    if (!path) {
+      clips.push_back(clip.cast<motion::Motion>());
+      names.push_back(std::string("the ") + what + " Motion");
+      return clips.size() - 1;
+    }
+    if (auto it = by_path.find(*path); it != by_path.end()) return it->second;
+    if (!fs::is_regular_file(*path)) throw std::runtime_error(*path + " (" + what + "): no such file");
+    clips.push_back(motion::read_bvh(*path));
+    names.push_back(*path);
+    return by_path[*path] = clips.size() - 1;
   };
   size_t k = 0;
   for (const auto& item : items) {
@@ -180,9 +178,6 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     pairs.push_back(pair);
   }
   if (pairs.empty()) throw py::value_error("generate_many: no pairs");
-  if (m.model->config().kind != model::ModelKind::StyleVae)
-    throw std::runtime_error(m.path.string() + ": is an " + model::to_string(m.model->config().kind) +
-                             " checkpoint; generation needs a style-transfer model (emovae train)");
   return run::generate(*m.model, clips, names, pairs, {sample, seed, m.state.skeleton, gain});
 }
 
@@ -191,12 +186,12 @@ py::list train(const fs::path& out, const std::optional<std::string>& data, cons
                bool evaluator, uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log,
                const std::vector<std::string>& hold_out, const model::ModelOverrides& overrides, const std::string& backend,
                const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
+  if (evaluator && variant) throw py::value_error("variant: the evaluator has no variants");
+  const model::ModelConfig config = overrides.applied_to(
+      evaluator ? model::ModelConfig::evaluator() : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config);
   auto index = motion::scan_dataset(motion::data_root(data));
   run::TrainingData training = run::load_training_data(index, {hold_out});
   auto chosen = nn::choose_backend({backend, device, false, threads});
-  const model::ModelConfig config = overrides.applied_to(
-      evaluator ? model::ModelConfig::evaluator() : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config);
-  if (evaluator && variant) throw py::value_error("variant: the evaluator has no variants");
   // Resuming a checkpoint of another model is refused by the trainer, naming the setting.
   model::Model model(*chosen.backend, config);
   run::Trainer trainer(model, training, run::resumable_options(epochs, batch, seed, out, log));

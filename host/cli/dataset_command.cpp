@@ -1,7 +1,7 @@
 // emovae dataset: what the data set folder holds, per style and per content, and the paper's split.
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <algorithm>
 #include <map>
 
 #include "host/cli/commands.h"

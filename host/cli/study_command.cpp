@@ -142,7 +142,7 @@ void add_study_commands(CLI::App& app) {
     auto [model, state] = run::load_model(*backend, models.front());
     std::vector<render::ReportPicture> pictures = eval::draw_kick_sheets(*model, state.skeleton, index, dir, s->format);
     pictures.push_back({"FID per content and emotion (the paper's Table 3), means over seeds", dir / ("fid." + s->format)});
-    pictures.push_back({"training loss, seed 1", dir / ((s->seeds == 1 ? "model" : "model_seed1") + std::string("_loss.") + s->format)});
+    pictures.push_back({"training loss, seed 1", dir / (models.front().stem().string() + "_loss." + s->format)});
     eval::write_report_html(dir / "report.html", "emovae study: " + variant.name, report, pictures, *model, state.skeleton,
                             index);
     print_summary(report);

@@ -160,18 +160,17 @@ std::vector<SurveyAnswer> read_answers(const std::vector<fs::path>& files) {
       if (a.participant.empty()) throw std::runtime_error(where + ": field participant: expected a name, found nothing");
       if (a.clip.empty()) throw std::runtime_error(where + ": field clip: expected a clip id (c001...), found nothing");
       // The page's own bookkeeping, checked where present: a positive trial number, seconds >= 0.
-      for (const char* numeric : {"trial", "seconds"})
-        if (const int c = t.column(numeric); c >= 0) {
-          const std::string& text = f[c];
-          char* end = nullptr;
-          const double value = std::strtod(text.c_str(), &end);
-          const bool trial = std::string(numeric) == "trial";
-          if (text.empty() || *end != '\0' || !std::isfinite(value) || value < (trial ? 1 : 0) ||
-              (trial && value != std::floor(value)))
-            throw std::runtime_error(where + ": field " + numeric + ": expected " +
-                                     (trial ? "a trial number (1, 2, ...)" : "seconds (a number >= 0)") + ", got '" +
-                                     text + "'");
-        }
+      auto check_number = [&](const char* field, double least, bool whole, const char* expected) {
+        const int c = t.column(field);
+        if (c < 0) return;
+        const std::string& text = f[c];
+        char* end = nullptr;
+        const double value = std::strtod(text.c_str(), &end);
+        if (text.empty() || *end != '\0' || !std::isfinite(value) || value < least || (whole && value != std::floor(value)))
+          throw std::runtime_error(where + ": field " + field + ": expected " + expected + ", got '" + text + "'");
+      };
+      check_number("trial", 1, true, "a trial number (1, 2, ...)");
+      check_number("seconds", 0, false, "seconds (a number >= 0)");
       try {
         model::emotion_index(a.emotion);
       } catch (const std::invalid_argument& e) {

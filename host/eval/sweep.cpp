@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -175,7 +176,13 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   if (o.variants.empty()) throw std::invalid_argument("sweep: no variants");
   fs::create_directories(o.out_dir);
   const auto folds = held_out_folds(index, o.folds);
-  const run::TrainingData all = run::load_training_data(index);
+  // Every take's training data, read only where a step needs it (the time estimate, the
+  // evaluator, the table's models): --list-jobs, --report and a fold's job never do.
+  std::optional<run::TrainingData> all_data;
+  auto all = [&]() -> const run::TrainingData& {
+    if (!all_data) all_data = run::load_training_data(index);
+    return *all_data;
+  };
 
   // A variant's name stands for its configuration: a changed configuration under an old name
   // is refused rather than mixed with the old runs.
@@ -231,7 +238,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   // How long the rest takes: each variant's step speed, measured now, times the pairs left.
   auto pairs_of_fold = [&](int fold) {
     uint64_t pairs = 0;
-    for (const run::Clip& clip : all.clips) {
+    for (const run::Clip& clip : all().clips) {
       const bool emotional = std::count(motion::paper_emotions().begin(), motion::paper_emotions().end(), clip.style);
       const bool held = fold >= 0 && std::count(folds[fold].contents.begin(), folds[fold].contents.end(), clip.content);
       if (emotional && !held) pairs += clip.count;
@@ -255,7 +262,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   }
   if (o.step == SweepStep::All) {
     if (epochs_done(o.out_dir / "evaluator.safetensors") < o.evaluator_epochs)
-      seconds += double(o.evaluator_epochs) * double(all.frame_count()) /
+      seconds += double(o.evaluator_epochs) * double(all().frame_count()) /
                  (o.batch * 1e3 / run::time_training_step(backend, model::ModelConfig::evaluator(), o.batch, 3).wall_ms);
     std::fprintf(stderr,
                  "sweep: %zu variants x %u seeds x (%zu held-out folds%s), %u epochs each: %zu of %zu models left, about %s on %s\n",
@@ -267,49 +274,52 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
 
   const fs::path evaluator_path = o.out_dir / "evaluator.safetensors", references = o.out_dir / "references.json";
   if (prepare)
-    run::train_or_resume(backend, all, model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, kEvaluatorSeed,
+    run::train_or_resume(backend, all(), model::ModelConfig::evaluator(), o.evaluator_epochs, o.batch, kEvaluatorSeed,
                          evaluator_path, o.out_dir / "evaluator_loss.csv", say);
   else if (epochs_done(evaluator_path) < o.evaluator_epochs || !fs::exists(references))
     throw std::runtime_error(o.out_dir.string() + ": job 0 (the evaluator and the references) is not done: run it first (" +
                              o.command + " --job 0)");
-  auto evaluator = run::load_model(backend, evaluator_path).model;
-  std::fprintf(stderr, "reading and describing the real clips\n");
-  const RealClips real(index);
-  SweepResult result;
-  if (!fs::exists(references)) save_scores(references, real_take_scores(real, *evaluator));
-  result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references));
+  // The jobs themselves; the report alone needs none of their inputs (evaluator, real clips).
+  if (o.step != SweepStep::Report) {
+    auto evaluator = run::load_model(backend, evaluator_path).model;
+    std::fprintf(stderr, "reading and describing the real clips\n");
+    const RealClips real(index);
+    if (!fs::exists(references)) save_scores(references, real_take_scores(real, *evaluator));
 
-  std::map<int, std::unique_ptr<Recognizers>> recognizers;  // by fold (-1: every clip)
-  std::map<int, std::unique_ptr<run::TrainingData>> data;
-  for (size_t i = 0; i < jobs.size(); ++i) {
-    const Job& j = jobs[i];
-    if (!scheduled(i)) continue;
-    if (fs::exists(j.scores)) {
-      if (o.step == SweepStep::Job) std::fprintf(stderr, "job %zu is done already (%s)\n", i + 1, j.scores.c_str());
-      continue;
+    std::map<int, std::unique_ptr<Recognizers>> recognizers;  // by fold (-1: every clip)
+    std::map<int, std::unique_ptr<run::TrainingData>> data;
+    for (size_t i = 0; i < jobs.size(); ++i) {
+      const Job& j = jobs[i];
+      if (!scheduled(i)) continue;
+      if (fs::exists(j.scores)) {
+        if (o.step == SweepStep::Job) std::fprintf(stderr, "job %zu is done already (%s)\n", i + 1, j.scores.c_str());
+        continue;
+      }
+      const Variant& v = o.variants[j.variant];
+      std::fprintf(stderr, "[%zu/%zu] %s seed %u, %s\n", i + 1, jobs.size(), v.name.c_str(), j.seed,
+                   j.fold < 0 ? "all data (table workload)" : ("fold " + std::to_string(j.fold)).c_str());
+      if (!data[j.fold])
+        data[j.fold] = std::make_unique<run::TrainingData>(
+            j.fold < 0 ? all() : run::load_training_data(index, {folds[j.fold].contents}));
+      run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, o.batch, j.seed, j.checkpoint, j.log, say);
+      auto [model, state] = run::load_model(backend, j.checkpoint);
+      if (!recognizers[j.fold])
+        recognizers[j.fold] = std::make_unique<Recognizers>(
+            j.fold < 0 ? real.recognizers([](size_t) { return true; })
+                       : real.recognizers([&](size_t k) { return !withheld(real, k, folds[j.fold]); }));
+      std::vector<run::GenerationJob> work;
+      if (j.fold < 0)
+        for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
+      else
+        work = held_out_jobs(index, folds[j.fold], o.alpha);
+      save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.config.gain));
     }
-    const Variant& v = o.variants[j.variant];
-    std::fprintf(stderr, "[%zu/%zu] %s seed %u, %s\n", i + 1, jobs.size(), v.name.c_str(), j.seed,
-                 j.fold < 0 ? "all data (table workload)" : ("fold " + std::to_string(j.fold)).c_str());
-    if (!data[j.fold])
-      data[j.fold] = std::make_unique<run::TrainingData>(
-          j.fold < 0 ? all : run::load_training_data(index, {folds[j.fold].contents}));
-    run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, o.batch, j.seed, j.checkpoint, j.log, say);
-    auto [model, state] = run::load_model(backend, j.checkpoint);
-    if (!recognizers[j.fold])
-      recognizers[j.fold] = std::make_unique<Recognizers>(
-          j.fold < 0 ? real.recognizers([](size_t) { return true; })
-                     : real.recognizers([&](size_t k) { return !withheld(real, k, folds[j.fold]); }));
-    std::vector<run::GenerationJob> work;
-    if (j.fold < 0)
-      for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
-    else
-      work = held_out_jobs(index, folds[j.fold], o.alpha);
-    save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.config.gain));
+    if (left)
+      std::fprintf(stderr, "sweep: %zu models in %s\n", left,
+                   duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()).c_str());
   }
-  if (left)
-    std::fprintf(stderr, "sweep: %zu models in %s\n", left,
-                 duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()).c_str());
+  SweepResult result;
+  result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references));
   if (o.step == SweepStep::Job) return result;
   size_t done = 0;
   for (const Job& j : jobs) done += fs::exists(j.scores);
@@ -324,12 +334,13 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       for (const Job& j : jobs)
         if (j.variant == v && j.seed == s) {
           bool& complete = j.fold < 0 ? table_done : held_done;
+          std::vector<ClipScore>& into = j.fold < 0 ? table : held;
           if (!fs::exists(j.scores)) {
             complete = false;
             continue;
           }
-          auto scores = scores_from(j.scores);
-          (j.fold < 0 ? table : held).insert((j.fold < 0 ? table : held).end(), scores.begin(), scores.end());
+          const auto scores = scores_from(j.scores);
+          into.insert(into.end(), scores.begin(), scores.end());
         }
       if (held_done) r.held_out.push_back(summarize(held));
       if (o.table && table_done) r.table.push_back(summarize(table));

@@ -1,5 +1,7 @@
 #include "host/motion/body.h"
 
+#include <cctype>
+
 namespace emovae::motion {
 
 int body_side(const std::string& name) {
@@ -23,9 +25,10 @@ BodyLayout body_layout(const Skeleton& s) {
 std::vector<BodyPart> body_parts(const Skeleton& s) {
   std::vector<BodyPart> parts = {{"head", {}},     {"torso", {}},    {"left arm", {}}, {"right arm", {}},
                                  {"left leg", {}}, {"right leg", {}}, {"other", {}}};
-  auto has = [](const std::string& name, std::initializer_list<const char*> words) {
+  // Words of joint names, matched in lower case (UpperArm_L, upperarm_l, Left_Hand_L alike).
+  auto has = [](const std::string& lower, std::initializer_list<const char*> words) {
     for (const char* w : words)
-      if (name.find(w) != std::string::npos) return true;
+      if (lower.find(w) != std::string::npos) return true;
     return false;
   };
   const int reference_root = body_layout(s).reference_root;
@@ -34,14 +37,14 @@ std::vector<BodyPart> body_parts(const Skeleton& s) {
     bool rotates = false;
     for (Channel c : joint.channels) rotates |= is_rotation(c);
     if (!rotates || int(j) == reference_root) continue;
-    const std::string& n = joint.name;
-    const int side = body_side(n);
+    std::string n;
+    for (char c : joint.name) n += char(std::tolower(static_cast<unsigned char>(c)));
+    const int side = body_side(joint.name);
     size_t part = 6;
-    if (has(n, {"Head", "Neck", "head", "neck"})) part = 0;
-    else if (has(n, {"Hips", "Spine", "Chest", "Pelvis", "hips", "spine", "chest", "pelvis"})) part = 1;
-    else if (side != 0 && has(n, {"Shoulder", "Arm", "Hand", "Elbow", "Wrist", "Clavicle", "Finger", "Thumb", "arm", "hand"}))
-      part = side < 0 ? 2 : 3;
-    else if (side != 0 && has(n, {"Leg", "Foot", "Toe", "Knee", "Ankle", "Thigh", "leg", "foot", "toe"})) part = side < 0 ? 4 : 5;
+    if (has(n, {"head", "neck"})) part = 0;
+    else if (has(n, {"hips", "spine", "chest", "pelvis"})) part = 1;
+    else if (side != 0 && has(n, {"shoulder", "arm", "hand", "elbow", "wrist", "clavicle", "finger", "thumb"})) part = side < 0 ? 2 : 3;
+    else if (side != 0 && has(n, {"leg", "foot", "toe", "knee", "ankle", "thigh"})) part = side < 0 ? 4 : 5;
     parts[part].joints.push_back(int(j));
   }
   std::vector<BodyPart> used;

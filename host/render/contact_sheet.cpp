@@ -135,6 +135,9 @@ void draw_panels(Figure& canvas, const Crop& c, double x0, double y0, const std:
   }
 }
 
+// The step between a tick list's values, for their labels' decimals.
+double tick_step(const std::vector<double>& ticks) { return ticks.size() > 1 ? ticks[1] - ticks[0] : 1; }
+
 double wrapped_degrees(double a, double b) {
   double d = std::fmod(std::abs(a - b), 360.0);
   return d > 180 ? 360 - d : d;
@@ -241,8 +244,7 @@ void render_change_sheet(const SheetClip& content, const SheetClip& generated, c
     if (t > seconds) continue;
     const double x = strip_left + t / seconds * strip_w;
     canvas.line(x, strip_top + strip_h, x, strip_top + strip_h + 4, {90, 90, 90});
-    canvas.text(x, axis_y, tick_label(t, time_ticks.size() > 1 ? time_ticks[1] - time_ticks[0] : 1) + " s", 9, {90, 90, 90},
-                Align::Centre);
+    canvas.text(x, axis_y, tick_label(t, tick_step(time_ticks)) + " s", 9, {90, 90, 90}, Align::Centre);
   }
   // The colour scale.
   const double scale_x = strip_left, scale_y = axis_y + 12, scale_w = 200;
@@ -250,8 +252,8 @@ void render_change_sheet(const SheetClip& content, const SheetClip& generated, c
     canvas.rect(scale_x + i * scale_w / 100, scale_y, scale_w / 100 + 0.6, 10, shade(top_degrees * i / 99.0));
   for (double d : ticks)
     if (d <= top_degrees)
-      canvas.text(scale_x + d / top_degrees * scale_w, scale_y + 22, tick_label(d, ticks.size() > 1 ? ticks[1] - ticks[0] : 1),
-                  9, {60, 60, 60}, Align::Centre);
+      canvas.text(scale_x + d / top_degrees * scale_w, scale_y + 22, tick_label(d, tick_step(ticks)), 9, {60, 60, 60},
+                  Align::Centre);
   char mean_text[96];
   double total = 0;
   size_t count = 0;

@@ -65,9 +65,12 @@ std::string markdown_html(const std::string& markdown) {
   std::istringstream in(markdown);
   std::string line, html, paragraph;
   std::vector<std::string> table;
-  auto flush = [&] {
+  auto flush_paragraph = [&] {
     if (!paragraph.empty()) html += "<p>" + inline_html(paragraph) + "</p>\n";
     paragraph.clear();
+  };
+  auto flush = [&] {
+    flush_paragraph();
     if (table.empty()) return;
     html += "<table>\n";
     for (size_t r = 0; r < table.size(); ++r) {
@@ -82,10 +85,7 @@ std::string markdown_html(const std::string& markdown) {
   };
   while (std::getline(in, line)) {
     if (line.starts_with("|")) {
-      if (!paragraph.empty()) {
-        html += "<p>" + inline_html(paragraph) + "</p>\n";
-        paragraph.clear();
-      }
+      flush_paragraph();
       table.push_back(line);
       continue;
     }
@@ -117,13 +117,16 @@ void write_report_page(const std::filesystem::path& out, const std::string& titl
   if (!figures.empty()) figures = "<h2>Pictures</h2>\n" + figures;
   nlohmann::json groups = nlohmann::json::array();
   std::map<std::string, size_t> group_at;
+  std::map<const motion::Motion*, nlohmann::json> unders;  // a content under several clips: its frames once
   for (const auto& c : clips) {
     if (!group_at.count(c.group)) {
       group_at[c.group] = groups.size();
       groups.push_back({{"name", c.group}, {"clips", nlohmann::json::array()}});
     }
     nlohmann::json clip = player_clip(*c.generated, c.label);
-    clip["under"] = player_clip(*c.content, "");
+    auto under = unders.find(c.content);
+    if (under == unders.end()) under = unders.emplace(c.content, player_clip(*c.content, "")).first;
+    clip["under"] = under->second;
     groups[group_at[c.group]]["clips"].push_back(std::move(clip));
   }
   io::write_file_atomically(out, fill_page("report", {{"TITLE", html_escaped(title)},

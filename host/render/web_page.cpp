@@ -84,12 +84,13 @@ std::string view_page(const std::vector<PageClip>& clips, const std::string& tit
   nlohmann::json data = nlohmann::json::array();
   for (const auto& c : clips)
     if (c.motion->frame_count == 0) throw std::invalid_argument(c.label + ": the clip has no frames");
+  const nlohmann::json under = overlay ? player_clip(*clips[0].motion, clips[0].label) : nlohmann::json();
   for (size_t i = overlay ? 1 : 0; i < clips.size(); ++i) {
     data.push_back(player_clip(*clips[i].motion, clips[i].label));
     if (overlay) {
       if (!clips[0].motion->skeleton.same_layout(clips[i].motion->skeleton))
         throw std::invalid_argument(clips[i].label + ": another skeleton than " + clips[0].label + "'s: it cannot be overlaid");
-      data.back()["under"] = player_clip(*clips[0].motion, clips[0].label);
+      data.back()["under"] = under;
       data.back()["label"] = clips[i].label + " over " + clips[0].label + " (faint)";
     }
   }

@@ -5,17 +5,21 @@
 // centre: the point the camera follows, hidden: a point not drawn (-1: none), points:
 // [frame][point][x, y, z] flattened, in centimetres, Y up; optionally under: another clip of
 // the same skeleton drawn faint beneath it (the content clip under its generated version)}.
-// The camera follows the centre (the hips) across the ground (marks every metre show the
+// The camera follows the centre (the hips) across the ground (a grid a metre apart shows the
 // travel) and looks at the body orthographically, from the front-left at first; dragging on a
 // canvas (or the arrow keys) turns it about the body and tilts it, for every canvas at once.
 "use strict";
 const Player = (() => {
   const AZIMUTH = -0.6, ELEVATION = 0.12;  // radians: about the vertical axis, above the ground
+  // A number the page's address gives after #key= (or &key=), else `fallback`.
+  function fromHash(hash, key, fallback) {
+    const m = new RegExp("(?:^|[#&])" + key + "=(-?[0-9.]+)").exec(hash || "");
+    return m ? parseFloat(m[1]) : fallback;
+  }
   function point(clip, f, p) {
     const i = (f * clip.count + p) * 3;
     return [clip.points[i], clip.points[i + 1], clip.points[i + 2]];
   }
-  // One scale per clip: its tallest frame fits the canvas.
   // One scale per clip (with the clip under it): its tallest frame fits the canvas.
   function prepare(clip) {
     let low = Infinity, high = -Infinity, wide = 1;
@@ -78,13 +82,13 @@ const Player = (() => {
     // The ground: a square grid a metre apart around the body, moving as the root travels.
     g.strokeStyle = "#c8c8d4";
     g.lineWidth = 1;
-    const r0 = [Math.round(root[0] / 100) * 100, Math.round(root[2] / 100) * 100];
+    const r0 = [Math.round(root[0] / 100) * 100, clip.ground, Math.round(root[2] / 100) * 100];
     for (let k = -3; k <= 3; ++k)
-      for (const axis of [0, 2]) {
-        const a = [0, clip.ground, 0], b = [0, clip.ground, 0], other = axis === 0 ? 2 : 0;
-        a[axis] = b[axis] = r0[axis === 0 ? 0 : 1] + k * 100;
-        a[other] = r0[other === 0 ? 0 : 1] - 300;
-        b[other] = r0[other === 0 ? 0 : 1] + 300;
+      for (const [axis, other] of [[0, 2], [2, 0]]) {
+        const a = r0.slice(), b = r0.slice();
+        a[axis] = b[axis] = r0[axis] + k * 100;
+        a[other] -= 300;
+        b[other] += 300;
         const p = screen(a), q = screen(b);
         g.beginPath();
         g.moveTo(p[0], p[1]);
@@ -98,11 +102,7 @@ const Player = (() => {
   // The camera of one player, turned by dragging on any of its canvases or by the arrow keys;
   // `hash` may hold az=RADIANS and el=RADIANS.
   function camera(canvases, hash, redraw) {
-    const number = (key, fallback) => {
-      const m = new RegExp("(?:^|[#&])" + key + "=(-?[0-9.]+)").exec(hash || "");
-      return m ? parseFloat(m[1]) : fallback;
-    };
-    const cam = { azimuth: number("az", AZIMUTH), elevation: number("el", ELEVATION) };
+    const cam = { azimuth: fromHash(hash, "az", AZIMUTH), elevation: fromHash(hash, "el", ELEVATION) };
     const turn = (da, de) => {
       cam.azimuth += da;
       cam.elevation = Math.max(-0.2, Math.min(1.5, cam.elevation + de));
@@ -140,8 +140,9 @@ const Player = (() => {
     const button = bar.querySelector(".play"), slider = bar.querySelector(".time"), clock = bar.querySelector(".clock");
     const speed = bar.querySelector(".speed");
     slider.max = duration;
-    const start = /(?:^|[#&])t=([0-9.]+)/.exec(hash || "");
-    let time = start ? Math.min(duration, parseFloat(start[1])) : 0, playing = !start || /(?:^|[#&])play/.test(hash || "");
+    const start = fromHash(hash, "t", null);
+    let time = start === null ? 0 : Math.min(duration, Math.max(0, start));
+    let playing = start === null || /(?:^|[#&])play/.test(hash || "");
     let last = null;
     const cam = camera(canvases, hash, () => render());
     function render() {
