@@ -6,7 +6,7 @@ set_source_files_properties(nn/philox.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contr
 # GCC 12 reports uninitialised lanes inside its own AVX-512 intrinsics when Eigen inlines them.
 target_compile_options(emovae_nn PUBLIC $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
-add_library(emovae_data STATIC data/labels.cpp)
+add_library(emovae_data STATIC data/labels.cpp data/styles.cpp)
 target_include_directories(emovae_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 emovae_embed_text(emovae_data data_tables ${PROJECT_SOURCE_DIR}/data/emotions.txt ${PROJECT_SOURCE_DIR}/data/table3.csv)
 

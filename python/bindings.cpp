@@ -173,7 +173,7 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     const std::string emotion = r.emotion.is_none() ? "" : py::str(r.emotion).cast<std::string>();
     if (emotion.empty() && py::isinstance<motion::Motion>(r.style))
       throw py::value_error(where + ": give emotion= when the style is a Motion (its emotion is read from a file's name)");
-    pair.emotion = run::style_emotion(names[pair.style], emotion, where);
+    pair.emotion = run::style_emotion(names[pair.style], emotion, where, m.model->config().styles);
     pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
     pairs.push_back(pair);
   }
@@ -184,16 +184,20 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
 // emovae train / train-evaluator: to `epochs` epochs into `out`, resumed where `out` exists.
 py::list train(const fs::path& out, const std::optional<std::string>& data, const std::optional<std::string>& variant,
                bool evaluator, uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log,
-               const std::vector<std::string>& hold_out, const model::ModelOverrides& overrides, const std::string& backend,
-               const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
+               const std::vector<std::string>& hold_out, const std::vector<std::string>& styles, const std::string& neutral,
+               const model::ModelOverrides& overrides, const std::string& backend, const std::string& device, int threads,
+               const std::function<void(py::dict)>& progress) {
   if (evaluator && variant) throw py::value_error("variant: the evaluator has no variants");
   const model::ModelConfig config = overrides.applied_to(
       evaluator ? model::ModelConfig::evaluator() : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config);
   auto index = motion::scan_dataset(motion::data_root(data));
-  run::TrainingData training = run::load_training_data(index, {hold_out});
+  // A resumed style model keeps its own styles unless told others (which the trainer refuses).
+  const bool stored_styles = !evaluator && fs::exists(out) && styles.empty() && neutral == "normal";
+  run::TrainingData training = run::load_training_data(
+      index, {stored_styles ? run::checkpoint_config(out).styles : motion::choose_styles(index, styles, neutral), hold_out});
   auto chosen = nn::choose_backend({backend, device, false, threads});
   // Resuming a checkpoint of another model is refused by the trainer, naming the setting.
-  model::Model model(*chosen.backend, config);
+  model::Model model(*chosen.backend, run::conditioned_on(config, training));
   run::Trainer trainer(model, training, run::resumable_options(epochs, batch, seed, out, log));
   py::list records;
   bool interrupted_by_python = false;
@@ -388,6 +392,8 @@ PYBIND11_MODULE(_emovae, m) {
       .def_property_readonly("skeleton_signature", [](const Model& mo) { return mo.state.skeleton; },
                              "the skeleton it was trained on (joint names, parents, channels, as JSON text)")
       .def_property_readonly("epochs", [](const Model& mo) { return mo.state.epoch; }, "epochs trained")
+      .def_property_readonly("styles", [](const Model& mo) { return mo.model->config().styles; },
+                             "the labels it is conditioned on, the neutral style first (empty for the evaluator)")
       .def(
           "generate",
           [](Model& mo, py::object content, py::object style, py::object emotion, float alpha, std::optional<float> gain,
@@ -416,29 +422,32 @@ PYBIND11_MODULE(_emovae, m) {
       "train",
       [](const fs::path& out, const std::optional<std::string>& data, const std::optional<std::string>& variant, bool evaluator,
          uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log, const std::vector<std::string>& hold_out,
-         std::optional<std::string> objective, std::optional<float> mixed_weight, std::optional<float> learning_rate,
+         const std::vector<std::string>& styles, const std::string& neutral, std::optional<std::string> objective, std::optional<float> mixed_weight, std::optional<float> learning_rate,
          std::optional<float> beta, std::optional<float> alpha, std::optional<uint32_t> window, std::optional<bool> residual,
          const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
-        return train(out, data, variant, evaluator, epochs, batch, seed, log, hold_out,
+        return train(out, data, variant, evaluator, epochs, batch, seed, log, hold_out, styles, neutral,
                      {objective, mixed_weight, learning_rate, beta, alpha, window, residual}, backend, device, threads, progress);
       },
       "out"_a, "data"_a = py::none(), "variant"_a = py::none(), "evaluator"_a = false, "epochs"_a = 200, "batch"_a = 256,
-      "seed"_a = 1, "log"_a = py::none(), "hold_out"_a = std::vector<std::string>{}, "objective"_a = py::none(),
+      "seed"_a = 1, "log"_a = py::none(), "hold_out"_a = std::vector<std::string>{}, "styles"_a = std::vector<std::string>{},
+      "neutral"_a = "normal", "objective"_a = py::none(),
       "mixed_weight"_a = py::none(), "learning_rate"_a = py::none(), "beta"_a = py::none(), "alpha"_a = py::none(),
       "window"_a = py::none(), "residual"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
       "progress"_a = nullptr,
       "emovae train (or, with evaluator=True, train-evaluator): to `epochs` epochs into the checkpoint `out`, resuming "
       "where it exists. `variant` (default: emovae.default_variant) with any of objective, mixed_weight, learning_rate, "
       "beta, alpha, window, residual set instead of its own, as the command line's flags; hold_out: contents whose "
-      "emotional takes are left out. `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
+      "styled takes are left out; styles, neutral: the labels the model is conditioned on, as --styles and --neutral "
+      "(default: the paper's four emotions on Bandai-Namco-1, else all the data set's styles). `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
       "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");
   m.def("evaluate", &evaluate, "models"_a, "evaluator"_a, "data"_a = py::none(), "out_dir"_a = "evaluation", "alpha"_a = 0.3f,
         "gain"_a = py::none(), "write_clips"_a = false, "format"_a = "png", "backend"_a = "auto", "device"_a = "",
         "threads"_a = 0, "progress"_a = nullptr,
-        "emovae evaluate: each model (one per seed) generates and scores the paper's table workload; writes the reports "
+        "emovae evaluate: each model (one per seed) generates and scores the table workload (Bandai-Namco-1: the paper's); writes the reports "
         "into out_dir and returns report.md's text (results.csv holds the figures). `progress(line)` is called at each "
         "stage (reading the real clips, each model, the references).");
-  m.def("emotion_names", &model::emotion_names, "the emotion labels of the models' conditioning, in order");
+  m.def("emotion_names", &data::paper_styles,
+        "the paper's labels (normal, angry, happy, sad, tired), those of Bandai-Namco-1's models; a model's own: Model.styles");
   m.def("variants", [] {
     std::vector<std::string> v;
     for (const auto& x : eval::builtin_variants()) v.push_back(x.name);

@@ -45,7 +45,7 @@ add_executable(motion_fuzz_test motion_fuzz_test.cpp ${fuzz_sources})
 target_include_directories(motion_fuzz_test PRIVATE ${PROJECT_SOURCE_DIR} ${GLM_DIR})
 target_compile_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE} -O1)
 target_link_options(motion_fuzz_test PRIVATE ${EMOVAE_SANITIZE})
-target_link_libraries(motion_fuzz_test PRIVATE nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main)
+target_link_libraries(motion_fuzz_test PRIVATE emovae_data nlohmann_json::nlohmann_json Threads::Threads GTest::gtest_main)
 gtest_discover_tests(motion_fuzz_test DISCOVERY_TIMEOUT 60)
 emovae_vulkan_test(training_test emovae_model)
 
@@ -59,9 +59,13 @@ set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 
 # emovae sweep estimates its time, draws its frontier, and resumes.
 add_test(NAME SweepResumes COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(SweepResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
-# emovae dataset on the second data set's subset (labels of another prefix, seven styles).
-add_test(NAME SecondDataSetIsCounted COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/second_dataset_test.sh $<TARGET_FILE:emovae>)
-set_tests_properties(SecondDataSetIsCounted PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 120)
+# The second data set's subset: counted (labels of another prefix, seven styles); models
+# conditioned on its styles train, generate and refuse styles they lack by name.
+add_test(NAME SecondDataSetTrainsOnItsStyles COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/second_dataset_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(SecondDataSetTrainsOnItsStyles PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# emovae study and the held-out sweep on it, a few epochs each: tables per style and pictures.
+add_test(NAME SecondDataSetStudyAndSweep COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/second_dataset_study_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(SecondDataSetStudyAndSweep PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 # The same sweep as separate job processes (--list-jobs, --job N, --report): the same report.
 add_test(NAME SweepAsSeparateJobs COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_jobs_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(SweepAsSeparateJobs PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

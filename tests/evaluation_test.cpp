@@ -119,7 +119,8 @@ TEST(ScoresTest, FiguresCountBothOnlyWhereEmotionAndContentAreRecognisedTogether
   clips[3].emotion = 3;
   clips[3].closeness = 4;
   for (auto& c : clips) c.fid = 1;
-  const Figures f = summarize(clips);
+  const Figures f = summarize(clips, 4);
+  ASSERT_EQ(f.clips.size(), 4u);
   EXPECT_EQ(f.clips[0], 2u);
   EXPECT_EQ(f.emotion[0][0], 1.0);
   EXPECT_EQ(f.content[0][0], 0.5);
@@ -172,7 +173,8 @@ TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   };
   auto model = train(model::ModelConfig{}, 2, "model.safetensors");
   auto evaluator = train(model::ModelConfig::evaluator(), 1, "evaluator.safetensors");
-  const RealClips real(index);
+  ASSERT_EQ(data.styles, data::paper_styles());  // Bandai-Namco-1's default: the paper's
+  const RealClips real(index, data.styles);
   ASSERT_EQ(real.size(), index.motions.size());
   const Recognizers recognizers = real.recognizers([](size_t) { return true; });
   auto report = evaluate(*model, data.skeleton, *evaluator, real, recognizers, {.alpha = 0.3f});
@@ -187,11 +189,11 @@ TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   EXPECT_EQ(report.untaught.clips[0] + report.untaught.clips[1] + report.untaught.clips[2] + report.untaught.clips[3], 4u * 44u);
 
   // Real takes against their normal take: the 44 emotional takes of the 10 contents that have them.
-  auto contents = contents_with_emotional_takes(index);
+  auto contents = contents_with_styled_takes(index, data.styles);
   EXPECT_EQ(contents.size(), 10u);
   const auto takes = real_take_scores(real, *evaluator);
   EXPECT_EQ(takes.size(), 44u);
-  const Figures t = summarize(takes);
+  const Figures t = summarize(takes, 4);
   EXPECT_GT(mean_of(t.emotion[0]), 0.5);  // chance is 0.2
   EXPECT_GT(mean_of(t.content[1]), 0.3);  // chance is 1/16
   EXPECT_GT(mean_of(t.closeness), 1.0);
@@ -202,12 +204,12 @@ TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   for (int r = 0; r < kRecognizers; ++r) EXPECT_GT(accuracy.emotion[r].clip_accuracy, 0.4) << recognizer_name(r);
 
   // Held-out folds cover each content with emotional takes once; their jobs use no withheld take.
-  const auto folds = held_out_folds(index, 5);
+  const auto folds = held_out_folds(index, data.styles, 5);
   ASSERT_EQ(folds.size(), 5u);
   std::vector<std::string> covered;
   for (const auto& f : folds) {
     covered.insert(covered.end(), f.contents.begin(), f.contents.end());
-    for (const auto& job : held_out_jobs(index, f, 0.3f)) {
+    for (const auto& job : held_out_jobs(index, data.styles, f, 0.3f)) {
       EXPECT_FALSE(withheld(real, real.find(job.style), f)) << job.style;
       EXPECT_NE(std::find(f.contents.begin(), f.contents.end(), real.entry(real.find(job.content)).content), f.contents.end());
     }

@@ -301,8 +301,8 @@ TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
   expect_refused(j, "other_skeleton.bvh: another skeleton than the model was trained on: 21 joints, the model expects 22");
   expect_refused(job(1.5f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
   expect_refused(job(-0.1f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
-  expect_refused(job(0.3f, 9, "refused.bvh"), "emotion index 9 is unknown");
-  EXPECT_THROW(model::emotion_index("joyful"), std::invalid_argument);
+  expect_refused(job(0.3f, 9, "refused.bvh"), "style index 9 is not one of the model's 5 labels");
+  EXPECT_THROW(model::ModelConfig{}.style_index("joyful"), std::invalid_argument);
   model::Model evaluator(testing::cpu(), run::checkpoint_config(dir_ / "evaluator.safetensors"));
   run::load_checkpoint(dir_ / "evaluator.safetensors", evaluator);
   try {
@@ -323,17 +323,17 @@ TEST(BatchPlanTest, ReadsPairsAndNamesTheLineAndFieldOfBadOnes) {
   };
   auto jobs = run::read_batch_plan(plan("content,style,emotion,alpha,out\na.bvh,dataset-1_walk_sad_001.bvh,,,\n"
                                         "a.bvh,b.bvh,happy,0.5,x.bvh\n"),
-                                   "outdir", 0.3f, "");
+                                   "outdir", 0.3f, "", data::paper_styles());
   ASSERT_EQ(jobs.size(), 2u);
-  EXPECT_EQ(jobs[0].emotion, model::emotion_index("sad"));  // from the style's file name
-  EXPECT_EQ(jobs[0].alpha, 0.3f);                           // the default
-  EXPECT_EQ(jobs[1].emotion, model::emotion_index("happy"));
+  EXPECT_EQ(jobs[0].emotion, 3u);  // sad, from the style's file name
+  EXPECT_EQ(jobs[0].alpha, 0.3f);  // the default
+  EXPECT_EQ(jobs[1].emotion, 2u);  // happy
   EXPECT_EQ(jobs[1].alpha, 0.5f);
   EXPECT_EQ(jobs[1].out, fs::path("outdir") / "x.bvh");
   EXPECT_EQ(jobs[1].content, dir / "a.bvh");  // relative to the plan's folder
   auto expect_error = [&](const std::string& text, const std::string& words) {
     try {
-      run::read_batch_plan(plan(text), "outdir", 0.3f, "");
+      run::read_batch_plan(plan(text), "outdir", 0.3f, "", data::paper_styles());
       ADD_FAILURE() << "no error, expected " << words;
     } catch (const std::exception& e) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
@@ -341,17 +341,22 @@ TEST(BatchPlanTest, ReadsPairsAndNamesTheLineAndFieldOfBadOnes) {
   };
   expect_error("style,emotion\nb.bvh,sad\n", "plan.csv:1: the header must name columns content and style");
   expect_error("content,style,alpha\na.bvh,b.bvh\n", "plan.csv:2: expected 3 fields");
-  expect_error("content,style,emotion\na.bvh,b.bvh,sad\na.bvh,b.bvh,joyful\n", "plan.csv:3: field emotion: unknown emotion 'joyful'");
+  expect_error("content,style,emotion\na.bvh,b.bvh,sad\na.bvh,b.bvh,joyful\n", "plan.csv:3: field emotion: unknown style 'joyful': the model is conditioned on angry, happy, sad, tired (neutral: normal)");
   expect_error("content,style,emotion,alpha\na.bvh,b.bvh,sad,1.5\n", "plan.csv:2: field alpha: expected a number in [0, 1]");
-  expect_error("content,style\na.bvh,b.bvh\n", "plan.csv:2: the emotion of");
+  expect_error("content,style\na.bvh,b.bvh\n", "plan.csv:2: the style of");
   expect_error("content,style\n", "lists no pairs");
   fs::remove_all(dir);
 }
 
-TEST(EmotionFromName, ReadsTheDataSetScheme) {
-  EXPECT_EQ(run::emotion_from_name("x/dataset-1_walk-back_sad_003.bvh"), std::optional<uint32_t>(3));
-  EXPECT_EQ(run::emotion_from_name("x/dataset-1_walk_not-confident_003.bvh"), std::nullopt);
-  EXPECT_EQ(run::emotion_from_name("walk.bvh"), std::nullopt);
+TEST(StyleFromName, ReadsTheDataSetSchemeAgainstTheModelsStyles) {
+  const auto& paper = data::paper_styles();
+  EXPECT_EQ(run::style_from_name("x/dataset-1_walk-back_sad_003.bvh", paper), std::optional<uint32_t>(3));
+  EXPECT_EQ(run::style_from_name("x/dataset-1_walk_not-confident_003.bvh", paper), std::nullopt);
+  EXPECT_EQ(run::style_from_name("walk.bvh", paper), std::nullopt);
+  // A model of Bandai-Namco-2's styles reads its own labels, and not the paper's.
+  const data::StyleNames bn2{"normal", "active", "elderly"};
+  EXPECT_EQ(run::style_from_name("x/dataset-2_run_elderly_017.bvh", bn2), std::optional<uint32_t>(2));
+  EXPECT_EQ(run::style_from_name("x/dataset-1_walk-back_sad_003.bvh", bn2), std::nullopt);
 }
 
 }  // namespace

@@ -290,6 +290,41 @@ TEST(DatasetTest, LabelsOfAnyPrefixAndTheirErrors) {
   }
 }
 
+// The styles a model is conditioned on: the paper's four where the data set has them, else all
+// but the neutral one; a choice of the user's is checked against cfg/style_label.txt by name.
+TEST(DatasetTest, ChoosesTheStylesAModelIsConditionedOn) {
+  FakeDataset d;
+  d.write("cfg/content_label.txt", "dataset-2_walk\n");
+  d.write("cfg/style_label.txt", "dataset-2_active\ndataset-2_normal\ndataset-2_elderly\n");
+  d.motion("dataset-2_walk_active_001", R"({"content": 0, "style": 0})");
+  const DatasetIndex bn2 = scan_dataset(d.root());
+  EXPECT_EQ(choose_styles(bn2), (data::StyleNames{"normal", "active", "elderly"}));
+  EXPECT_EQ(choose_styles(bn2, {"elderly"}), (data::StyleNames{"normal", "elderly"}));
+  EXPECT_EQ(choose_styles(bn2, {}, "active"), (data::StyleNames{"active", "normal", "elderly"}));
+  auto refused = [&](const std::vector<std::string>& styles, const std::string& neutral, const std::string& words) {
+    try {
+      choose_styles(bn2, styles, neutral);
+      ADD_FAILURE() << "no error, expected " << words;
+    } catch (const DatasetError& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused({"elderly", "sad"}, "normal", "style 'sad' is not a style of the data set at " + d.root().string() +
+                                            " (cfg/style_label.txt: active, normal, elderly)");
+  refused({}, "calm", "the neutral style 'calm' is not a style of the data set");
+  refused({"elderly", "elderly"}, "normal", "style 'elderly' is named twice");
+  refused({"normal"}, "normal", "style 'normal' is the neutral style");
+
+  d.write("cfg/style_label.txt", "dataset-2_normal\ndataset-2_angry\ndataset-2_happy\ndataset-2_sad\ndataset-2_tired\n"
+                                 "dataset-2_proud\n");
+  d.write("data/dataset-2_walk_active_001.json", R"({"content": 0, "style": 1})");
+  fs::rename(d.root() / "data" / "dataset-2_walk_active_001.bvh", d.root() / "data" / "dataset-2_walk_angry_001.bvh");
+  fs::rename(d.root() / "data" / "dataset-2_walk_active_001.json", d.root() / "data" / "dataset-2_walk_angry_001.json");
+  const DatasetIndex with_emotions = scan_dataset(d.root());
+  EXPECT_EQ(choose_styles(with_emotions), data::paper_styles());  // proud is left out: the paper's split
+  EXPECT_EQ(choose_styles(with_emotions, {"proud", "sad"}), (data::StyleNames{"normal", "proud", "sad"}));
+}
+
 TEST(DatasetTest, EveryBadFileIsNamed) {
   FakeDataset d;
   d.motion("dataset-1_walk_normal_001", R"({"content": 1, "style": 0})");      // JSON disagrees

@@ -1,7 +1,8 @@
 #!/bin/sh
 # emovae dataset on Bandai-Namco-Research-Motiondataset-2 (its subset in shared/, beside the
 # first data set): labels of another prefix and seven styles, counted exactly as SUBSET.md
-# gives them (takes 001 and 002 of 10 contents x 7 styles: 140 motions, 22,005 frames).
+# gives them (takes 001 and 002 of 10 contents x 7 styles: 140 motions, 22,005 frames); models
+# conditioned on its styles train and generate, and refuse styles they do not have by name.
 emovae="$1"
 . "$(dirname "$0")/with_data_set.sh"
 subset="$EMOVAE_DATA/../bandai-namco-2-subset"
@@ -16,15 +17,44 @@ done
 sum=$(awk -F'|' '/^\| (active|elderly|exhausted|feminine|masculine|normal|youthful) /{s+=$4} END{print s}' "$dir/out.txt")
 [ "$sum" -eq 22005 ] || { echo "FAIL: the styles' frames add up to $sum"; exit 1; }
 grep -q '^split: content set (normal) 20 motions' "$dir/out.txt" || { cat "$dir/out.txt"; echo "FAIL: the split"; exit 1; }
-# The evaluator (all frames, no conditioning) trains on it; the style-transfer model, conditioned
-# on the paper's four emotions, which this data set lacks, refuses to train on nothing.
+# The evaluator (all frames, no conditioning) trains on it; so does a style-transfer model,
+# conditioned by default on all its styles but the neutral one, and stores them.
 "$emovae" train-evaluator --backend cpu --data "$subset" --epochs 1 --out "$dir/evaluator.safetensors" >"$dir/ev.log" 2>&1 ||
   { cat "$dir/ev.log"; echo "FAIL: the evaluator on the second data set"; exit 1; }
 grep -q '22005 pairs per epoch' "$dir/ev.log" || { cat "$dir/ev.log"; echo "FAIL: the evaluator's pairs"; exit 1; }
-if "$emovae" train --backend cpu --data "$subset" --epochs 1 --out "$dir/m.safetensors" >"$dir/train.log" 2>&1; then
-  echo "FAIL: a style model trained on no pairs"; exit 1
+"$emovae" train --backend cpu --data "$subset" --epochs 1 --out "$dir/m.safetensors" >"$dir/train.log" 2>&1 ||
+  { cat "$dir/train.log"; echo "FAIL: a style model on the second data set"; exit 1; }
+grep -q 'conditioned on active, elderly, exhausted, feminine, masculine, youthful (neutral: normal)' "$dir/train.log" ||
+  { cat "$dir/train.log"; echo "FAIL: the default styles"; exit 1; }
+# Styled frames: the 120 takes that are not normal.
+styled=$(awk -F'|' '/^\| (active|elderly|exhausted|feminine|masculine|youthful) /{s+=$4} END{print s}' "$dir/out.txt")
+grep -q " $styled pairs per epoch" "$dir/train.log" || { cat "$dir/train.log"; echo "FAIL: not $styled pairs"; exit 1; }
+grep -qF '\"styles\":[\"normal\",\"active\",\"elderly\",\"exhausted\",\"feminine\",\"masculine\",\"youthful\"]' "$dir/m.safetensors" ||
+  { echo "FAIL: the checkpoint does not hold its styles"; exit 1; }
+# A chosen subset of the styles; an unknown one is refused by name, and nothing is written.
+"$emovae" train --backend cpu --data "$subset" --styles elderly,youthful --epochs 1 --out "$dir/two.safetensors" >"$dir/two.log" 2>&1 ||
+  { cat "$dir/two.log"; echo "FAIL: --styles elderly,youthful"; exit 1; }
+grep -q 'conditioned on elderly, youthful (neutral: normal)' "$dir/two.log" || { cat "$dir/two.log"; echo "FAIL: two styles"; exit 1; }
+if "$emovae" train --backend cpu --data "$subset" --styles elderly,sad --epochs 1 --out "$dir/bad.safetensors" >"$dir/bad.log" 2>&1; then
+  echo "FAIL: an unknown style trained"; exit 1
 fi
-grep -q 'nothing to train: the data has no pairs of a normal take and a take in angry, happy, sad, tired' "$dir/train.log" ||
-  { cat "$dir/train.log"; echo "FAIL: unclear refusal"; exit 1; }
-[ ! -e "$dir/m.safetensors" ] || { echo "FAIL: a checkpoint was written"; exit 1; }
-echo "Bandai-Namco-2's subset: 140 motions / 22,005 frames, 7 styles x 20, 10 contents x 14; the evaluator trains on it"
+grep -q "style 'sad' is not a style of the data set at $subset (cfg/style_label.txt: active, elderly, exhausted, feminine, masculine, normal, youthful)" "$dir/bad.log" ||
+  { cat "$dir/bad.log"; echo "FAIL: unclear refusal of an unknown style"; exit 1; }
+[ ! -e "$dir/bad.safetensors" ] || { echo "FAIL: a checkpoint was written"; exit 1; }
+# Generation reads the style from the clip's name against the model's own styles; a style the
+# model was not trained on is refused by name.
+walk="$subset/data/dataset-2_walk_normal_001.bvh"
+"$emovae" generate --backend cpu --model "$dir/two.safetensors" --content "$walk" \
+  --style "$subset/data/dataset-2_run_elderly_001.bvh" --out "$dir/elderly.bvh" >"$dir/gen.log" 2>&1 ||
+  { cat "$dir/gen.log"; echo "FAIL: generate with a Bandai-Namco-2 model"; exit 1; }
+[ -s "$dir/elderly.bvh" ] || { echo "FAIL: no clip generated"; exit 1; }
+for args in "--style $subset/data/dataset-2_run_active_001.bvh" "--style $subset/data/dataset-2_run_elderly_001.bvh --emotion sad"; do
+  # shellcheck disable=SC2086
+  if "$emovae" generate --backend cpu --model "$dir/two.safetensors" --content "$walk" $args --out "$dir/no.bvh" >"$dir/no.log" 2>&1; then
+    echo "FAIL: generated a style the model lacks ($args)"; exit 1
+  fi
+  grep -Eq "style .active., which the model was not trained on: it is conditioned on elderly, youthful|unknown style .sad.: the model is conditioned on elderly, youthful" "$dir/no.log" ||
+    { cat "$dir/no.log"; echo "FAIL: unclear refusal ($args)"; exit 1; }
+done
+[ ! -e "$dir/no.bvh" ] || { echo "FAIL: a refused clip was written"; exit 1; }
+echo "Bandai-Namco-2's subset: 140 motions / 22,005 frames, 7 styles x 20, 10 contents x 14; models train on its styles"

@@ -62,7 +62,7 @@ run::TrainingData synthetic_data(uint32_t per_emotion, uint32_t features = 132) 
   run::TrainingData data;
   data.feature_count = features;
   add_clips(data, "normal", per_emotion + 13, 1);
-  for (uint32_t e = 1; e < 5; ++e) add_clips(data, model::emotion_names()[e], per_emotion + 7 * e, 10 + e);
+  for (uint32_t e = 1; e < 5; ++e) add_clips(data, data::paper_styles()[e], per_emotion + 7 * e, 10 + e);
   run::align_weak_pairs(data);  // clips of one content name pair up across styles
   return data;
 }
@@ -95,7 +95,7 @@ TEST(TrainingTest, EpochsVisitEveryStyleFrameOnceInSingleEmotionBatches) {
     ASSERT_GE(b.emotion, 1u);
     ASSERT_EQ(b.content_rows.size(), b.style_rows.size());
     for (uint32_t r : b.style_rows) {
-      ASSERT_EQ(data.clips[data.clip_of[r]].style, model::emotion_names()[b.emotion]);
+      ASSERT_EQ(data.clips[data.clip_of[r]].style, data::paper_styles()[b.emotion]);
       seen[r]++;
     }
     for (uint32_t r : b.content_rows) ASSERT_EQ(data.clips[data.clip_of[r]].style, "normal");
@@ -253,7 +253,7 @@ TEST(TrainingTest, WeakPairsTargetAlignedFramesOfTheSameContent) {
       } else {
         EXPECT_NE(std::find(takes.begin(), takes.end(), b.mixed_targets[r]), takes.end());
         const run::Clip& take = data.clips[data.clip_of[b.mixed_targets[r]]];
-        EXPECT_EQ(take.style, model::emotion_names()[b.emotion]);
+        EXPECT_EQ(take.style, data::paper_styles()[b.emotion]);
         EXPECT_EQ(take.content, data.clips[data.clip_of[b.content_rows[r]]].content);
         EXPECT_EQ(b.mixed_weights[r], 1.0f);
         ++aligned;

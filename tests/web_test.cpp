@@ -224,10 +224,12 @@ TEST_F(WebTest, SurveyRoundTripsThroughAScriptedParticipant) {
   }
   EXPECT_EQ(rows, 6);
 
-  const auto clips = eval::read_manifest(dir_ / "survey");
-  const auto read = eval::read_answers({dir_ / "answers.csv"});
+  const auto styles = eval::read_survey_styles(dir_ / "survey");
+  EXPECT_EQ(styles, data::paper_styles());  // as the survey wrote them
+  const auto clips = eval::read_manifest(dir_ / "survey", styles);
+  const auto read = eval::read_answers({dir_ / "answers.csv"}, styles);
   ASSERT_EQ(read.size(), 6u);
-  const std::string table = eval::tabulate_survey(clips, read, nullptr, {});
+  const std::string table = eval::tabulate_survey(clips, read, styles, nullptr, {});
   EXPECT_NE(table.find("6 answers from 1 participant(s)"), std::string::npos) << table;
   // And through the command: the same table.
   ASSERT_EQ(std::system((kEmovae + " survey-results --survey " + (dir_ / "survey").string() + " " + (dir_ / "answers.csv").string() +
@@ -390,7 +392,7 @@ TEST(SurveyTest, WilsonIntervalsAndAnswersThatNameTheirLine) {
   const fs::path bad = fs::temp_directory_path() / ("emovae_answers_" + std::to_string(::getpid()) + ".csv");
   std::ofstream(bad) << "participant,trial,clip,answer_emotion,still_content,seconds\np,1,c001,joyful,yes,2\n";
   try {
-    eval::read_answers({bad});
+    eval::read_answers({bad}, data::paper_styles());
     ADD_FAILURE() << "no error";
   } catch (const std::exception& e) {
     EXPECT_NE(std::string(e.what()).find(":2: field answer_emotion"), std::string::npos) << e.what();

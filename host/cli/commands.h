@@ -1,6 +1,7 @@
 #pragma once
 #include <CLI/CLI.hpp>
 
+#include "host/motion/dataset.h"
 #include "host/nn/backend.h"
 
 namespace emovae::cli {
@@ -13,6 +14,17 @@ void add_backend_options(CLI::App& command, nn::BackendOptions& options);
 // The backend the options name (auto: Vulkan on a GPU, else Eigen); says on stderr which one
 // runs and why.
 std::unique_ptr<nn::Backend> open_backend(const nn::BackendOptions& options);
+
+// --styles and --neutral: the labels a style model is conditioned on.
+struct StyleArgs {
+  std::vector<std::string> styles;  // empty: the data set's default
+  std::string neutral = "normal";
+  bool given() const { return !styles.empty() || neutral != "normal"; }
+};
+void add_style_options(CLI::App& command, StyleArgs& args);
+// The labels the options choose from the data set (motion::choose_styles: throws naming a style
+// the data set lacks).
+data::StyleNames chosen_styles(const StyleArgs& args, const motion::DatasetIndex& index);
 
 void add_devices_command(CLI::App& app);
 void add_dataset_command(CLI::App& app);

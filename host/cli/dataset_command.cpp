@@ -13,8 +13,10 @@ void add_dataset_command(CLI::App& app) {
   auto* command = app.add_subcommand("dataset", "Summarise the motion data set (motions and frames), and name every "
                                                 "problem in it (exit status 1 if there is any)");
   auto data = std::make_shared<std::optional<std::string>>();
+  auto styles = std::make_shared<StyleArgs>();
   command->add_option("--data", *data, "data set folder (default: EMOVAE_DATA)");
-  command->callback([data] {
+  add_style_options(*command, *styles);
+  command->callback([data, styles] {
     auto root = motion::data_root(*data);
     auto start = std::chrono::steady_clock::now();
     // Every problem of the folder at once: names, JSON side files and BVH files together.
@@ -45,24 +47,18 @@ void add_dataset_command(CLI::App& app) {
     std::printf("data set: %s\n", root.c_str());
     table("style", index.styles, by_style);
     table("content", index.contents, by_content);
-    // The paper's split where the data set has its four emotions; else the neutral style and the others.
-    const bool paper = std::all_of(motion::paper_emotions().begin(), motion::paper_emotions().end(), [&](const std::string& e) {
-      return std::count(index.styles.begin(), index.styles.end(), e) > 0;
-    });
-    std::vector<std::string> styled;
-    for (const auto& s : paper ? motion::paper_emotions() : index.styles)
-      if (s != "normal") styled.push_back(s);
+    // The split a style model trains on: the neutral style's takes and those of its styles (by
+    // default the paper's four emotions where the data set has them).
+    const data::StyleNames labels = chosen_styles(*styles, index);
     Count styled_count;
-    std::string styled_names;
-    for (const auto& e : styled) {
+    for (const auto& e : data::styled(labels)) {
       styled_count.motions += by_style[e].motions;
       styled_count.frames += by_style[e].frames;
-      styled_names += (styled_names.empty() ? "" : ", ") + e;
     }
     std::printf("\nall: %zu motions / %zu frames\n", all.motions, all.frames);
-    std::printf("%s: content set (normal) %zu motions / %zu frames; style set (%s) %zu motions / %zu frames\n",
-                paper ? "paper split" : "split", by_style["normal"].motions, by_style["normal"].frames, styled_names.c_str(),
-                styled_count.motions, styled_count.frames);
+    std::printf("%s: content set (%s) %zu motions / %zu frames; style set (%s) %zu motions / %zu frames\n",
+                data::are_paper_styles(labels) ? "paper split" : "split", labels[0].c_str(), by_style[labels[0]].motions,
+                by_style[labels[0]].frames, data::styled_list(labels).c_str(), styled_count.motions, styled_count.frames);
     for (const auto& note : index.notes) std::printf("note: %s\n", note.c_str());
     std::printf("read and parsed in %.2f s\n", seconds);
     if (!check.problems.empty()) {

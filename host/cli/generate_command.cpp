@@ -28,11 +28,11 @@ struct GenerateArgs {
 };
 
 void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>& jobs,
-                 const std::vector<motion::Motion>& motions) {
+                 const std::vector<motion::Motion>& motions, const data::StyleNames& styles) {
   std::ostringstream csv;
   csv << "content,style,emotion,alpha,frames,file\n";
   for (size_t i = 0; i < jobs.size(); ++i)
-    csv << jobs[i].content.string() << "," << jobs[i].style.string() << "," << model::emotion_names()[jobs[i].emotion] << ","
+    csv << jobs[i].content.string() << "," << jobs[i].style.string() << "," << styles[jobs[i].emotion] << ","
         << jobs[i].alpha << "," << motions[i].frame_count << "," << jobs[i].out.filename().string() << "\n";
   io::write_table_atomically(out_dir / "index.csv", csv.str());
 }
@@ -62,21 +62,22 @@ void run_generate(const GenerateArgs& a) {
     out_dir = a.out_dir;
     fs::create_directories(out_dir);
     if (a.table) {
-      for (auto& t : run::table_workload(motion::scan_dataset(motion::data_root(a.data)), out_dir, a.alpha)) jobs.push_back(t.job);
+      const auto index = motion::scan_dataset(motion::data_root(a.data));
+      for (auto& t : run::table_workload(index, model->config().styles, out_dir, a.alpha)) jobs.push_back(t.job);
     } else {
-      jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion, a.clips_dir);
+      jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion, model->config().styles, a.clips_dir);
     }
   } else {
     if (a.content.empty() || a.style.empty() || a.out.empty())
       throw std::runtime_error("give --content, --style and --out (or --batch-plan / --table with --out-dir)");
-    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, "--style"), a.alpha, a.out});
+    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, "--style", model->config().styles), a.alpha, a.out});
   }
   auto start = std::chrono::steady_clock::now();
   auto motions = run::generate(*model, jobs, settings);
   double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   size_t frames = 0;
   for (const auto& m : motions) frames += m.frame_count;
-  if (!out_dir.empty()) write_index(out_dir, jobs, motions);
+  if (!out_dir.empty()) write_index(out_dir, jobs, motions, model->config().styles);
   std::fprintf(stderr, "%zu clip(s), %zu frames generated in %.2f s on %s%s\n", motions.size(), frames, seconds,
                backend->describe().c_str(), out_dir.empty() ? "" : (", index: " + (out_dir / "index.csv").string()).c_str());
 }
@@ -89,8 +90,9 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--model", a->model_path, "style-transfer checkpoint (emovae train)")->required();
   command->add_option("--content", a->content, "the motion to keep (BVH)");
   command->add_option("--style", a->style, "an example of the emotion (BVH)");
-  command->add_option("--emotion", a->emotion, "the style's emotion (default: from the style file's name)")
-      ->check(CLI::IsMember(model::emotion_names()));
+  command->add_option("--emotion", a->emotion,
+                      "the style's label, one of the model's styles (Bandai-Namco-1: its emotions; default: from the "
+                      "style file's name)");
   command->add_option("--alpha", a->alpha, "AdaIN blend: 0 keeps the content's latents, 1 takes the style's statistics")
       ->capture_default_str()
       ->check(CLI::Range(0.0f, 1.0f));
@@ -103,7 +105,8 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--batch-plan", a->plan,
                      "CSV of pairs with a header: content,style[,emotion][,alpha][,out] (empty fields take the flags' values)");
   command->add_option("--clips-dir", a->clips_dir, "where the batch plan's relative paths start (default: the plan's folder)");
-  command->add_flag("--table", a->table, "the paper's Table 3 workload: 14 contents x every angry/happy/sad/tired motion");
+  command->add_flag("--table", a->table, "the data set's table workload: on Bandai-Namco-1 the paper's Table 3 (14 contents x every "
+                    "angry/happy/sad/tired motion), elsewhere each content's first neutral take x every take in the model's styles");
   command->add_option("--data", a->data, "data set folder, for --table (default: EMOVAE_DATA)");
   command->add_option("--out-dir", a->out_dir, "output folder for --batch-plan / --table (BVH files and index.csv)");
   add_backend_options(*command, a->backend);

@@ -32,6 +32,7 @@ struct SweepArgs {
   std::string out_dir = "sweep";
   bool no_table = false, list_jobs = false, report_only = false;
   std::optional<size_t> job;
+  StyleArgs styles;
   nn::BackendOptions backend;
 };
 
@@ -50,6 +51,11 @@ std::string sweep_command(const SweepArgs& w) {
        std::to_string(o.evaluator_epochs) + " --folds " + std::to_string(o.folds) + (w.no_table ? " --no-table" : "") +
        " --format " + o.format + " --out-dir " + quoted(fs::absolute(w.out_dir).string()) + " --data " +
        quoted(fs::absolute(motion::data_root(w.data)).string()) + " --backend " + w.backend.kind;
+  if (!w.styles.styles.empty()) {
+    c += " --styles ";
+    for (size_t i = 0; i < w.styles.styles.size(); ++i) c += (i ? "," : "") + quoted(w.styles.styles[i]);
+  }
+  if (w.styles.neutral != "normal") c += " --neutral " + quoted(w.styles.neutral);
   if (!w.backend.device.empty()) c += " --device " + quoted(w.backend.device);
   if (w.backend.threads) c += " --threads " + std::to_string(w.backend.threads);
   return c;
@@ -90,11 +96,12 @@ void add_study_commands(CLI::App& app) {
   });
 
   auto* study = app.add_subcommand("study", "The whole study: train the model (over seeds) and the evaluator, generate "
-                                            "the table workload, evaluate, draw the kick sheets");
+                                            "the table workload, evaluate, draw the change sheets (kick on Bandai-Namco-1)");
   struct StudyArgs {
     std::optional<std::string> data;
     uint32_t epochs = 200, evaluator_epochs = 200, seeds = 3;
     std::string out_dir = "study", variant = eval::kDefaultVariant, format = "png";
+    StyleArgs styles;
     nn::BackendOptions backend;
   };
   auto s = std::make_shared<StudyArgs>();
@@ -110,6 +117,7 @@ void add_study_commands(CLI::App& app) {
       ->capture_default_str();
   study->add_option("--out-dir", s->out_dir, "output folder; an existing one is resumed")->capture_default_str();
   study->add_option("--format", s->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
+  add_style_options(*study, s->styles);
   add_backend_options(*study, s->backend);
   study->callback([s] {
     auto start = std::chrono::steady_clock::now();
@@ -120,7 +128,7 @@ void add_study_commands(CLI::App& app) {
     auto index = motion::scan_dataset(motion::data_root(s->data));
     std::fprintf(stderr, "study of '%s' on %s: %zu motions, %u seed(s), output in %s\n", variant.name.c_str(),
                  backend->describe().c_str(), index.motions.size(), s->seeds, dir.c_str());
-    auto data = run::load_training_data(index);
+    auto data = run::load_training_data(index, {chosen_styles(s->styles, index), {}});
     auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
     std::vector<fs::path> models;
     for (uint32_t seed = 1; seed <= s->seeds; ++seed) {
@@ -138,16 +146,19 @@ void add_study_commands(CLI::App& app) {
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
     const std::string report =
         eval::evaluate_checkpoints(*backend, index, models, dir / "evaluator.safetensors", 0.3f, {}, dir, {}, s->format);
-    std::fprintf(stderr, "4/4 kick sheets and report.html\n");
+    std::fprintf(stderr, "4/4 change sheets and report.html\n");
     auto [model, state] = run::load_model(*backend, models.front());
-    std::vector<render::ReportPicture> pictures = eval::draw_kick_sheets(*model, state.skeleton, index, dir, s->format);
-    pictures.push_back({"FID per content and emotion (the paper's Table 3), means over seeds", dir / ("fid." + s->format)});
+    std::vector<render::ReportPicture> pictures = eval::draw_change_sheets(*model, state.skeleton, index, dir, s->format);
+    std::string sheets;
+    for (const auto& p : pictures) sheets += (sheets.empty() ? "; change sheets: " : ", ") + p.file.string();
+    pictures.push_back({data::are_paper_styles(data.styles) ? "FID per content and emotion (the paper's Table 3), means over seeds"
+                                                            : "FID per content and style, means over seeds",
+                        dir / ("fid." + s->format)});
     pictures.push_back({"training loss, seed 1", dir / (models.front().stem().string() + "_loss." + s->format)});
     eval::write_report_html(dir / "report.html", "emovae study: " + variant.name, report, pictures, *model, state.skeleton,
                             index);
     print_summary(report);
-    std::printf("\nreport: %s (and report.html); kick sheets: %s, %s; study took %.0f s\n", (dir / "report.md").c_str(),
-                (dir / ("kick_happy." + s->format)).c_str(), (dir / ("kick_sad." + s->format)).c_str(),
+    std::printf("\nreport: %s (and report.html)%s; study took %.0f s\n", (dir / "report.md").c_str(), sheets.c_str(),
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   });
 
@@ -173,6 +184,7 @@ void add_study_commands(CLI::App& app) {
   auto* report = sweep->add_flag("--report", w->report_only, "only build the report, from the jobs done");
   list->excludes(job)->excludes(report);
   job->excludes(report);
+  add_style_options(*sweep, w->styles);
   add_backend_options(*sweep, w->backend);
   sweep->callback([w] {
     eval::SweepOptions o = w->options;
@@ -187,6 +199,7 @@ void add_study_commands(CLI::App& app) {
     o.command = sweep_command(*w);
     auto backend = open_backend(w->backend);
     auto index = motion::scan_dataset(motion::data_root(w->data));
+    o.styles = chosen_styles(w->styles, index);
     eval::run_sweep(*backend, index, o);
     if (o.step == eval::SweepStep::All || o.step == eval::SweepStep::Report)
       std::printf("frontier: %s; report: %s (and report.html)\n", (o.out_dir / ("frontier_angles." + o.format)).c_str(),

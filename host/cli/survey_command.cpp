@@ -14,6 +14,7 @@ void add_survey_commands(CLI::App& app) {
                                               "and whether it is still its content; answers as CSV");
   auto o = std::make_shared<eval::SurveyOptions>();
   auto data = std::make_shared<std::optional<std::string>>();
+  auto styles = std::make_shared<StyleArgs>();
   survey->add_option("--from", o->from, "generated clips: a folder written by emovae generate --out-dir (its index.csv)")
       ->required();
   survey->add_option("--out", o->out, "the survey folder to write (index.html, manifest.csv, clips/)")->required();
@@ -21,13 +22,20 @@ void add_survey_commands(CLI::App& app) {
   survey->add_option("--controls", o->controls, "real emotional takes shown among them, as controls")->capture_default_str();
   survey->add_option("--seed", o->seed, "seed of the choice and the order of the clips")->capture_default_str();
   survey->add_option("--title", o->title, "the page's title")->capture_default_str();
-  survey->add_option("--data", *data, "data set folder, for the controls (default: EMOVAE_DATA)");
-  survey->callback([o, data] {
+  survey->add_option("--data", *data, "data set folder, for the controls and the styles (default: EMOVAE_DATA)");
+  add_style_options(*survey, *styles);
+  survey->callback([o, data, styles] {
     std::unique_ptr<motion::DatasetIndex> index;
     std::unique_ptr<eval::RealClips> real;
-    if (o->controls > 0) {
+    const char* env = std::getenv("EMOVAE_DATA");
+    if (o->controls > 0 || (*data && !(*data)->empty()) || (env && *env)) {
       index = std::make_unique<motion::DatasetIndex>(motion::scan_dataset(motion::data_root(*data)));
-      real = std::make_unique<eval::RealClips>(*index);
+      o->styles = chosen_styles(*styles, *index);
+      if (o->controls > 0) real = std::make_unique<eval::RealClips>(*index, o->styles);
+    } else if (styles->given()) {
+      o->styles = {styles->neutral};
+      if (styles->styles.empty()) throw std::runtime_error("--styles: without a data set, name the styles");
+      o->styles.insert(o->styles.end(), styles->styles.begin(), styles->styles.end());
     }
     const auto trials = eval::build_survey(*o, real.get());
     std::fprintf(stderr, "wrote %s: %zu clips in a seeded order; send participants index.html (it holds everything; "
@@ -51,19 +59,20 @@ void add_survey_commands(CLI::App& app) {
                                          "people only)");
   results->add_option("--out", r->out, "also write the table (Markdown) here");
   results->callback([r] {
-    const auto clips = eval::read_manifest(r->survey);
-    const auto answers = eval::read_answers(r->answers);
+    const data::StyleNames styles = eval::read_survey_styles(r->survey);
+    const auto clips = eval::read_manifest(r->survey, styles);
+    const auto answers = eval::read_answers(r->answers, styles);
     std::unique_ptr<motion::DatasetIndex> index;
     std::unique_ptr<eval::RealClips> real;
     std::unique_ptr<eval::Recognizers> recognizers;
     const char* env = std::getenv("EMOVAE_DATA");
     if ((r->data && !r->data->empty()) || (env && *env)) {
       index = std::make_unique<motion::DatasetIndex>(motion::scan_dataset(motion::data_root(r->data)));
-      real = std::make_unique<eval::RealClips>(*index);
+      real = std::make_unique<eval::RealClips>(*index, styles);
       recognizers = std::make_unique<eval::Recognizers>(real->recognizers([](size_t) { return true; }));
     }
     const std::string table =
-        eval::tabulate_survey(clips, answers, recognizers.get(), index ? index->contents : std::vector<std::string>{});
+        eval::tabulate_survey(clips, answers, styles, recognizers.get(), index ? index->contents : std::vector<std::string>{});
     std::printf("%s", table.c_str());
     if (!r->out.empty()) io::write_table_atomically(r->out, table);
   });

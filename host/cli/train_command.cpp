@@ -22,6 +22,7 @@ struct TrainArgs {
   std::optional<std::string> variant;
   model::ModelOverrides overrides;
   std::vector<std::string> hold_out;
+  StyleArgs styles;
   nn::BackendOptions backend;
 };
 
@@ -36,7 +37,10 @@ std::string duration_text(double seconds) {
 void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto root = motion::data_root(a.data);
   auto index = motion::scan_dataset(root);
-  run::TrainingData data = run::load_training_data(index, {a.hold_out});
+  // A resumed style model keeps its own styles unless told others (which the trainer refuses).
+  const bool stored_styles = a.resume && kind == model::ModelKind::StyleVae && !a.styles.given();
+  run::TrainingData data = run::load_training_data(
+      index, {stored_styles ? run::checkpoint_config(*a.resume).styles : chosen_styles(a.styles, index), a.hold_out});
   auto backend = open_backend(a.backend);
   auto configure = [&](model::ModelConfig config) {
     if (a.variant) config = eval::parse_variants({*a.variant}).front().config;
@@ -53,8 +57,10 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
                                  ", the command line asks for " + value.dump());
     config = stored;
   } else {
-    config = configure(kind == model::ModelKind::StyleVae ? eval::parse_variants({eval::kDefaultVariant}).front().config
-                                                          : model::ModelConfig::evaluator());
+    config = run::conditioned_on(configure(kind == model::ModelKind::StyleVae
+                                               ? eval::parse_variants({eval::kDefaultVariant}).front().config
+                                               : model::ModelConfig::evaluator()),
+                                 data);
   }
   model::Model model(*backend, config);
   run::TrainOptions options;
@@ -70,6 +76,8 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
                model::to_string(config.kind).c_str(), backend->describe().c_str(), model.parameters().count(),
                (unsigned long long)run::pairs_per_epoch(data, config.kind), trainer.state().batch,
                trainer.state().epoch + 1, a.epochs);
+  if (kind == model::ModelKind::StyleVae)
+    std::fprintf(stderr, "conditioned on %s (neutral: %s)\n", data::styled_list(config.styles).c_str(), config.styles[0].c_str());
 
   const bool terminal = ::isatty(STDERR_FILENO);
   const uint64_t epoch_pairs = run::pairs_per_epoch(data, config.kind);
@@ -132,7 +140,9 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },
                                "instead of the variant's: the decoder outputs the frame itself");
-    command->add_option("--hold-out", a->hold_out, "contents whose emotional takes are left out of training")->delimiter(',');
+    command->add_option("--hold-out", a->hold_out, "contents whose styled (Bandai-Namco-1: emotional) takes are left out of training")
+        ->delimiter(',');
+    add_style_options(*command, a->styles);
   }
   command->add_option("--window", a->overrides.window, "instead of the variant's: frames each encoder sees (odd; 1: the paper)")
       ->check([](const std::string& v) { return std::stoul(v) % 2 == 1 ? "" : "the window must be an odd count of frames"; });

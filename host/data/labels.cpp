@@ -28,11 +28,6 @@ const std::vector<std::string>& emotion_names() {
   return names;
 }
 
-const std::vector<std::string>& emotions() {
-  static const std::vector<std::string> names(emotion_names().begin() + 1, emotion_names().end());
-  return names;
-}
-
 const std::array<double, 4>* PaperTable::row(const std::string& content) const {
   for (size_t i = 0; i < contents.size(); ++i)
     if (contents[i] == content) return &fid[i];

@@ -11,8 +11,6 @@ namespace emovae::data {
 
 // normal, angry, happy, sad, tired: the first is the content motions' label.
 const std::vector<std::string>& emotion_names();
-// The emotions a style brings: every label but the first (the paper's four).
-const std::vector<std::string>& emotions();
 
 struct PaperTable {
   std::vector<std::string> contents;           // rows, without the average

@@ -102,11 +102,11 @@ std::vector<ClipScore> generate_and_score(model::Model& generator, const std::st
   return score_clips(clips, contents, targets, labels, recognizers, evaluator);
 }
 
-std::vector<std::string> contents_with_emotional_takes(const motion::DatasetIndex& index) {
+std::vector<std::string> contents_with_styled_takes(const motion::DatasetIndex& index, const data::StyleNames& styles) {
   std::vector<std::string> out;
   for (const auto& content : index.contents) {
-    bool all = !index.select({"normal"}, {content}).empty();
-    for (const auto& e : motion::paper_emotions()) all = all && !index.select({e}, {content}).empty();
+    bool all = true;
+    for (const auto& s : styles) all = all && !index.select({s}, {content}).empty();
     if (all) out.push_back(content);
   }
   return out;
@@ -117,15 +117,21 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   if (evaluator.config().kind != model::ModelKind::Evaluator)
     throw std::runtime_error("the evaluator checkpoint is a " + model::to_string(evaluator.config().kind) +
                              " model; FID needs the evaluator VAE (emovae train-evaluator)");
+  const data::StyleNames& styles = generator.config().styles;
+  if (styles != real.styles())
+    throw std::invalid_argument("evaluate: the recognizers tell apart " + data::styled_list(real.styles()) +
+                                ", the model is conditioned on " + data::styled_list(styles));
   if (!options.clip_dir.empty()) fs::create_directories(options.clip_dir);
-  const auto table = run::table_workload(real.index(), options.clip_dir, options.alpha);
+  const auto table = run::table_workload(real.index(), styles, options.clip_dir, options.alpha);
   std::vector<run::GenerationJob> jobs;
   for (const auto& t : table) jobs.push_back(t.job);
   const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers, options.gain);
 
   EvaluationReport r;
-  r.generated = summarize(scores);
-  const auto taught = contents_with_emotional_takes(real.index());
+  r.styles = styles;
+  const size_t targets = styles.size() - 1;
+  r.generated = summarize(scores, targets);
+  const auto taught = contents_with_styled_takes(real.index(), styles);
   std::vector<ClipScore> untaught;
   for (size_t j = 0; j < table.size(); ++j) {
     const std::string& content = table[j].content.content;
@@ -134,22 +140,23 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
     if (std::find(r.untaught_contents.begin(), r.untaught_contents.end(), content) == r.untaught_contents.end())
       r.untaught_contents.push_back(content);
   }
-  r.untaught = summarize(untaught);
-  r.fid.contents = run::table_contents();
-  r.fid.cells.assign(r.fid.contents.size(), {0, 0, 0, 0});
-  std::vector<std::array<size_t, 4>> counts(r.fid.contents.size(), {0, 0, 0, 0});
+  r.untaught = summarize(untaught, targets);
+  r.fid.contents = run::table_contents(real.index(), styles);
+  r.fid.cells.assign(r.fid.contents.size(), std::vector<double>(targets, 0.0));
+  r.fid.average.assign(targets, 0.0);
+  std::vector<std::vector<size_t>> counts(r.fid.contents.size(), std::vector<size_t>(targets, 0));
   for (size_t j = 0; j < table.size(); ++j) {
     const size_t row = std::find(r.fid.contents.begin(), r.fid.contents.end(), table[j].content.content) - r.fid.contents.begin();
     r.fid.cells[row][jobs[j].emotion - 1] += scores[j].fid;
     counts[row][jobs[j].emotion - 1] += 1;
   }
   for (size_t c = 0; c < r.fid.contents.size(); ++c)
-    for (size_t e = 0; e < 4; ++e) {
+    for (size_t e = 0; e < targets; ++e) {
       r.fid.cells[c][e] /= double(std::max<size_t>(1, counts[c][e]));
       r.fid.average[e] += r.fid.cells[c][e] / double(r.fid.contents.size());
     }
 
-  // Doing nothing: each content clip at alpha 0 decoded as normal (one clip per content, the
+  // Doing nothing: each content clip at alpha 0 decoded as neutral (one clip per content, the
   // style does not matter), scored against every target of the workload.
   std::vector<run::GenerationJob> still;
   std::map<fs::path, size_t> still_of;
@@ -165,19 +172,20 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   std::vector<ClipScore> nothing;
   for (const auto& job : jobs)
     nothing.push_back(scored(measured[still_of[job.content]], job.emotion, real.content(real.find(job.content))));
-  r.reconstruction = summarize(nothing);
+  r.reconstruction = summarize(nothing, targets);
   return r;
 }
 
 std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& evaluator,
                                         const std::vector<std::string>& only) {
   const auto& index = real.index();
-  const std::vector<std::string> contents = only.empty() ? contents_with_emotional_takes(index) : only;
-  std::vector<size_t> takes, normals;  // clip indices: each emotional take and its content's first normal take
+  const data::StyleNames& styles = real.styles();
+  const std::vector<std::string> contents = only.empty() ? contents_with_styled_takes(index, styles) : only;
+  std::vector<size_t> takes, normals;  // clip indices: each styled take and its content's first neutral take
   for (const auto& content : contents) {
-    const auto normal = index.select({"normal"}, {content});
+    const auto normal = index.select({styles.at(0)}, {content});
     if (normal.empty()) continue;
-    for (const auto& take : index.select(motion::paper_emotions(), {content})) {
+    for (const auto& take : index.select(data::styled(styles), {content})) {
       takes.push_back(real.find(take.bvh));
       normals.push_back(real.find(normal.front().bvh));
     }
@@ -221,31 +229,34 @@ std::string formatted(const char* format, double v) {
 std::string percent(double v) { return formatted("%.1f%%", 100 * v); }
 
 
-void write_heat_map(const FidTable& t, const fs::path& out) {
+void write_heat_map(const FidTable& t, const data::StyleNames& styles, const fs::path& out) {
+  const auto columns = data::styled(styles);
   const double cell_w = 110, cell_h = 26, left = 120, top = 70;
   const size_t rows = t.contents.size() + 1;
-  render::Figure f(left + 4 * cell_w + 20, top + rows * cell_h + 50);
+  render::Figure f(left + columns.size() * cell_w + 20, top + rows * cell_h + 50);
   f.text(12, 26, "FID to the content clip (evaluator latent space)", 15, {0, 0, 0}, render::Align::Left, true);
   double high = 1e-9;
   for (const auto& row : t.cells)
     for (double v : row) high = std::max(high, v);
-  for (int e = 0; e < 4; ++e)
-    f.text(left + e * cell_w + cell_w / 2, top - 10, model::emotion_names()[e + 1], 12, {0, 0, 0}, render::Align::Centre, true);
+  for (size_t e = 0; e < columns.size(); ++e)
+    f.text(left + e * cell_w + cell_w / 2, top - 10, columns[e], 12, {0, 0, 0}, render::Align::Centre, true);
   for (size_t r = 0; r < rows; ++r) {
     const bool average = r == t.contents.size();
     const double y = top + r * cell_h + (average ? 6 : 0);
     f.text(12, y + 17, average ? "average" : t.contents[r], 12, {0, 0, 0}, render::Align::Left, average);
-    for (int e = 0; e < 4; ++e) {
+    for (size_t e = 0; e < columns.size(); ++e) {
       const double v = average ? t.average[e] : t.cells[r][e];
       const double k = std::min(1.0, v / high);
       f.rect(left + e * cell_w, y, cell_w - 2, cell_h - 2, {255, uint8_t(255 - 200 * k), uint8_t(255 - 220 * k)});
       f.text(left + e * cell_w + cell_w / 2, y + 17, formatted("%.3f", v), 12, {0, 0, 0}, render::Align::Centre);
     }
   }
-  std::string paper = "paper's averages:";
-  for (int e = 0; e < 4; ++e)
-    paper += (e ? ", " : " ") + model::emotion_names()[e + 1] + " " + formatted("%.3f", data::paper_table3().average[e]);
-  f.text(12, top + rows * cell_h + 34, paper, 11, {80, 80, 80});
+  if (data::are_paper_styles(styles)) {
+    std::string paper = "paper's averages:";
+    for (size_t e = 0; e < columns.size(); ++e)
+      paper += (e ? ", " : " ") + columns[e] + " " + formatted("%.3f", data::paper_table3().average[e]);
+    f.text(12, top + rows * cell_h + 34, paper, 11, {80, 80, 80});
+  }
   f.save(out);
 }
 
@@ -256,49 +267,65 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   if (seeds.empty()) throw std::invalid_argument("write_reports: no evaluated model");
   fs::create_directories(dir);
   const size_t n = seeds.size();
-  // The paper's table, means over seeds.
+  const data::StyleNames& styles = seeds[0].styles;
+  const auto columns = data::styled(styles);
+  const size_t targets = columns.size();
+  // The paper's table sits beside ours where the model has the paper's labels (Bandai-Namco-1).
+  const bool paper_labels = data::are_paper_styles(styles);
+  const std::string target = data::target_word(styles), styled_takes = paper_labels ? "emotional takes" : "styled takes";
+  // The FID table, means over seeds.
   FidTable fid = seeds[0].fid;
   for (size_t c = 0; c < fid.contents.size(); ++c)
-    for (size_t e = 0; e < 4; ++e) {
+    for (size_t e = 0; e < targets; ++e) {
       fid.cells[c][e] = 0;
       for (const auto& s : seeds) fid.cells[c][e] += s.fid.cells[c][e] / double(n);
     }
-  for (size_t e = 0; e < 4; ++e) {
+  for (size_t e = 0; e < targets; ++e) {
     fid.average[e] = 0;
     for (const auto& s : seeds) fid.average[e] += s.fid.average[e] / double(n);
   }
   // Ours beside the paper's (data/table3.csv), cell by cell.
   const data::PaperTable& paper = data::paper_table3();
   std::ostringstream fid_csv, fid_md;
-  fid_csv << "content,angry,happy,sad,tired,paper angry,paper happy,paper sad,paper tired\n";
-  fid_md << "| content | angry (paper) | happy (paper) | sad (paper) | tired (paper) |\n|---|---|---|---|---|\n";
-  auto fid_row = [&](const std::string& name, const std::array<double, 4>& v, const std::array<double, 4>* theirs,
-                     const std::array<Spread, 4>* range) {
+  fid_csv << "content";
+  for (const auto& c : columns) fid_csv << "," << c;
+  if (paper_labels)
+    for (const auto& c : columns) fid_csv << ",paper " << c;
+  fid_csv << "\n";
+  fid_md << "| content";
+  for (const auto& c : columns) fid_md << " | " << c << (paper_labels ? " (paper)" : "");
+  fid_md << " |\n|---|";
+  for (size_t e = 0; e < targets; ++e) fid_md << "---|";
+  fid_md << "\n";
+  auto fid_row = [&](const std::string& name, const std::vector<double>& v, const std::array<double, 4>* theirs,
+                     const std::vector<Spread>* range) {
     fid_csv << name;
     fid_md << "| " << name;
-    for (size_t e = 0; e < 4; ++e) {
+    for (size_t e = 0; e < targets; ++e) {
       fid_csv << "," << formatted("%.4f", v[e]);
       fid_md << " | " << (range ? spread_text((*range)[e], false) : formatted("%.3f", v[e]))
              << (theirs ? " (" + formatted("%.3f", (*theirs)[e]) + ")" : "");
     }
-    for (size_t e = 0; e < 4; ++e) fid_csv << "," << (theirs ? formatted("%.4f", (*theirs)[e]) : "");
+    if (paper_labels)
+      for (size_t e = 0; e < targets; ++e) fid_csv << "," << (theirs ? formatted("%.4f", (*theirs)[e]) : "");
     fid_csv << "\n";
     fid_md << " |\n";
   };
-  for (size_t c = 0; c < fid.contents.size(); ++c) fid_row(fid.contents[c], fid.cells[c], paper.row(fid.contents[c]), nullptr);
-  std::array<Spread, 4> average_range;
-  for (size_t e = 0; e < 4; ++e) {
+  for (size_t c = 0; c < fid.contents.size(); ++c)
+    fid_row(fid.contents[c], fid.cells[c], paper_labels ? paper.row(fid.contents[c]) : nullptr, nullptr);
+  std::vector<Spread> average_range;
+  for (size_t e = 0; e < targets; ++e) {
     std::vector<double> v;
     for (const auto& s : seeds) v.push_back(s.fid.average[e]);
-    average_range[e] = spread(v);
+    average_range.push_back(spread(v));
   }
-  fid_row("average", fid.average, &paper.average, &average_range);
+  fid_row("average", fid.average, paper_labels ? &paper.average : nullptr, &average_range);
   io::write_table_atomically(dir / "fid.csv", fid_csv.str());
   io::write_table_atomically(dir / "fid.md", fid_md.str());
-  write_heat_map(fid, dir / ("fid." + render::checked_format(format)));
+  write_heat_map(fid, styles, dir / ("fid." + render::checked_format(format)));
 
   // The results table: the model and the references, each figure's mean and range over seeds.
-  const auto names = figure_names();
+  const auto names = figure_names(target);
   std::ostringstream csv, md;
   csv << "row,seeds";
   md << "| | seeds";
@@ -332,22 +359,27 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   if (!seeds[0].untaught_contents.empty()) {
     std::string names;
     for (const auto& c : seeds[0].untaught_contents) names += (names.empty() ? "" : "/") + c;  // no comma: a CSV cell
-    result_row("generated: contents without emotional takes (" + names + ")", untaught);
+    result_row("generated: contents without " + styled_takes + " (" + names + ")", untaught);
   }
-  result_row("reference: real emotional takes", {real_takes});
-  result_row("reference: alpha 0, decoded as normal", nothing);
+  result_row("reference: real " + styled_takes, {real_takes});
+  result_row("reference: alpha 0, decoded as " + styles[0], nothing);
   io::write_table_atomically(dir / "results.csv", csv.str());
   io::write_table_atomically(dir / "results.md", md.str());
 
-  // Per target emotion, means over seeds.
+  // Per target, means over seeds.
   std::ostringstream rcsv, rmd;
-  rcsv << "measure,angry,happy,sad,tired\n";
-  rmd << "| generated clips (mean over " << n << " seed" << (n > 1 ? "s" : "") << ") | angry | happy | sad | tired |\n"
-      << "|---|---|---|---|---|\n";
-  auto per_emotion = [&](const std::string& name, auto get) {
+  rcsv << "measure";
+  for (const auto& c : columns) rcsv << "," << c;
+  rcsv << "\n";
+  rmd << "| generated clips (mean over " << n << " seed" << (n > 1 ? "s" : "") << ")";
+  for (const auto& c : columns) rmd << " | " << c;
+  rmd << " |\n|---|";
+  for (size_t e = 0; e < targets; ++e) rmd << "---|";
+  rmd << "\n";
+  auto per_target = [&](const std::string& name, auto get) {
     rcsv << name;
     rmd << "| " << name;
-    for (size_t e = 0; e < 4; ++e) {
+    for (size_t e = 0; e < targets; ++e) {
       double v = 0;
       for (const auto& s : seeds) v += get(s.generated)[e] / double(n);
       rcsv << "," << formatted("%.4f", v);
@@ -358,13 +390,14 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   };
   for (int r = 0; r < kRecognizers; ++r) {
     const std::string who = std::string(" (") + recognizer_name(r) + ")";
-    per_emotion("target emotion recognised" + who, [r](const Figures& f) { return f.emotion[r]; });
-    per_emotion("content recognised" + who, [r](const Figures& f) { return f.content[r]; });
-    per_emotion("both" + who, [r](const Figures& f) { return f.both[r]; });
+    per_target("target " + target + " recognised" + who, [r](const Figures& f) { return f.emotion[r]; });
+    per_target("content recognised" + who, [r](const Figures& f) { return f.content[r]; });
+    per_target("both" + who, [r](const Figures& f) { return f.both[r]; });
   }
   std::ostringstream acc;
-  acc << "Recognizers on real clips they were not trained on (chance: 20% for emotion, 6% for content):\n\n"
-      << "| recognizer | emotion, one content left out at a time | content, one style left out at a time |\n"
+  acc << "Recognizers on real clips they were not trained on (chance: " << formatted("%.0f", 100.0 / double(accuracy.emotion_classes))
+      << "% for " << target << ", " << formatted("%.0f", 100.0 / double(accuracy.content_classes)) << "% for content):\n\n"
+      << "| recognizer | " << target << ", one content left out at a time | content, one style left out at a time |\n"
       << "|---|---|---|\n";
   for (int r = 0; r < kRecognizers; ++r)
     acc << "| " << recognizer_name(r) << " | " << percent(accuracy.emotion[r].clip_accuracy) << " of "
@@ -372,13 +405,15 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
         << accuracy.content[r].clips << " clips |\n";
   io::write_table_atomically(dir / "recognition.csv", rcsv.str());
   io::write_table_atomically(dir / "recognition.md", rmd.str() + "\n" + acc.str());
+  const std::string over = paper_labels ? "the four emotions" : "the " + std::to_string(targets) + " styles";
   const std::string report = "# Results (" + std::to_string(n) + " seed" + (n > 1 ? "s" : "") +
-                             ": mean, and the range over seeds in brackets)\n\n" + md.str() +
-                             "\nemotion, content: shares of clips in which the recognizer finds the target emotion, "
-                             "the content; both: the two in the same clip; closeness: mean absolute joint-angle "
+                             ": mean, and the range over seeds in brackets)\n\n" + md.str() + "\n" + target +
+                             ", content: shares of clips in which the recognizer finds the target " + target +
+                             ", the content; both: the two in the same clip; closeness: mean absolute joint-angle "
                              "difference to the content clip; FID: to the content clip, in the evaluator's latent "
-                             "space (means over the four emotions).\n\n# Recognition per target emotion\n\n" +
-                             rmd.str() + "\n" + acc.str() + "\n# FID (the paper's Table 3)\n\n" + fid_md.str();
+                             "space (means over " + over + ").\n\n# Recognition per target " + target + "\n\n" +
+                             rmd.str() + "\n" + acc.str() + "\n# FID" +
+                             (paper_labels ? " (the paper's Table 3)" : " per content and style") + "\n\n" + fid_md.str();
   io::write_table_atomically(dir / "report.md", report);
   return report;
 }
@@ -397,7 +432,9 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
     throw std::runtime_error(evaluator_path.string() + ": is a " + model::to_string(evaluator->config().kind) +
                              " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
   say("reading and describing the real clips");
-  const RealClips real(index);
+  if (models.empty()) throw std::invalid_argument("evaluate: no model to evaluate");
+  const data::StyleNames styles = run::load_model(backend, models.front()).model->config().styles;
+  const RealClips real(index, styles);
   const Recognizers recognizers = real.recognizers([](size_t) { return true; });
   std::vector<EvaluationReport> reports;
   for (const fs::path& path : models) {
@@ -409,8 +446,8 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
     reports.push_back(evaluate(*model, state.skeleton, *evaluator, real, recognizers,
                                {alpha, gain, reports.empty() ? clip_dir : fs::path()}));
   }
-  say("references: real emotional takes, and the recognizers' held-out accuracy");
-  const Figures real_takes = summarize(real_take_scores(real, *evaluator));
+  say("references: real takes in the model's styles, and the recognizers' held-out accuracy");
+  const Figures real_takes = summarize(real_take_scores(real, *evaluator), styles.size() - 1);
   return write_reports(dir, reports, real_takes, real.cross_validate(), format);
 }
 

@@ -22,12 +22,13 @@
 namespace emovae::eval {
 
 struct FidTable {
-  std::vector<std::string> contents;             // rows: the 14 content labels
-  std::vector<std::array<double, 4>> cells;      // [content][emotion]: mean over that emotion's style motions
-  std::array<double, 4> average{};               // mean of the rows
+  std::vector<std::string> contents;        // rows: the table workload's contents (the paper's 14 on Bandai-Namco-1)
+  std::vector<std::vector<double>> cells;   // [content][target - 1]: mean over that style's motions
+  std::vector<double> average;              // mean of the rows
 };
 
 struct EvaluationReport {
+  data::StyleNames styles;  // the model's: the targets are styles[1..]
   FidTable fid;
   Figures generated;       // the model on the table workload
   // The same for the workload's contents that have no emotional take at all (kick, punch,
@@ -63,14 +64,14 @@ std::vector<ClipScore> generate_and_score(model::Model& generator, const std::st
 EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                           const RealClips& real, const Recognizers& recognizers, const EvaluationOptions& options);
 
-// Real emotional takes of `contents` (every content with takes when empty) against the first
-// normal take of their content, recognised by recognizers that saw neither the take's content
+// Real takes in the styles of real.styles() of `contents` (every content with takes in all of
+// them when empty) against the first neutral take of their content, recognised by recognizers that saw neither the take's content
 // (emotion) nor its style (content); closeness after alignment in time.
 std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& evaluator,
                                         const std::vector<std::string>& contents = {});
 
-// The contents that have takes in normal and in all four emotions.
-std::vector<std::string> contents_with_emotional_takes(const motion::DatasetIndex& index);
+// The contents that have takes in every one of `styles` (the neutral one and the others).
+std::vector<std::string> contents_with_styled_takes(const motion::DatasetIndex& index, const data::StyleNames& styles);
 
 // Writes the study's tables into `dir`: fid.csv/.md and the heat map fid.<format> (means over
 // seeds, the paper's Table 3 beside them: data/table3.csv), results.csv/.md (the model, the references; mean and range over seeds),

@@ -6,8 +6,8 @@
 
 namespace emovae::eval {
 
-std::vector<Fold> held_out_folds(const motion::DatasetIndex& index, uint32_t count) {
-  auto contents = contents_with_emotional_takes(index);
+std::vector<Fold> held_out_folds(const motion::DatasetIndex& index, const data::StyleNames& styles, uint32_t count) {
+  auto contents = contents_with_styled_takes(index, styles);
   std::sort(contents.begin(), contents.end());
   count = std::max<uint32_t>(1, std::min<uint32_t>(count, uint32_t(contents.size())));
   std::vector<Fold> folds(count);
@@ -17,20 +17,18 @@ std::vector<Fold> held_out_folds(const motion::DatasetIndex& index, uint32_t cou
 }
 
 bool withheld(const RealClips& real, size_t clip, const Fold& fold) {
-  const auto& e = real.entry(clip);
-  const auto& emotions = motion::paper_emotions();
-  return std::count(fold.contents.begin(), fold.contents.end(), e.content) &&
-         std::count(emotions.begin(), emotions.end(), e.style);
+  return real.emotion(clip) > 0 && std::count(fold.contents.begin(), fold.contents.end(), real.entry(clip).content);
 }
 
-std::vector<run::GenerationJob> held_out_jobs(const motion::DatasetIndex& index, const Fold& fold, float alpha) {
+std::vector<run::GenerationJob> held_out_jobs(const motion::DatasetIndex& index, const data::StyleNames& styles,
+                                              const Fold& fold, float alpha) {
   std::vector<run::GenerationJob> jobs;
   for (const auto& content : fold.contents) {
-    const auto normal = index.select({"normal"}, {content});
-    if (normal.empty()) continue;
-    for (const auto& style : index.select(motion::paper_emotions()))
+    const auto neutral = index.select({styles.at(0)}, {content});
+    if (neutral.empty()) continue;
+    for (const auto& style : index.select(data::styled(styles)))
       if (!std::count(fold.contents.begin(), fold.contents.end(), style.content))
-        jobs.push_back({normal.front().bvh, style.bvh, model::emotion_index(style.style), alpha, {}});
+        jobs.push_back({neutral.front().bvh, style.bvh, data::style_index(styles, style.style), alpha, {}});
   }
   return jobs;
 }

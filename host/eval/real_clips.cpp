@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "host/model/config.h"
 
 namespace emovae::eval {
 namespace {
@@ -13,10 +12,11 @@ int position(const std::vector<std::string>& list, const std::string& name) {
 }
 }  // namespace
 
-RealClips::RealClips(const motion::DatasetIndex& index) : index_(index), motions_(motion::load_motions(index.motions)) {
+RealClips::RealClips(const motion::DatasetIndex& index, const data::StyleNames& styles)
+    : index_(index), styles_(styles), motions_(motion::load_motions(index.motions)) {
   for (size_t i = 0; i < motions_.size(); ++i) {
     descriptors_.push_back(describe(motions_[i]));
-    emotions_.push_back(position(model::emotion_names(), index.motions[i].style));
+    emotions_.push_back(position(styles_, index.motions[i].style));
     contents_.push_back(position(index.contents, index.motions[i].content));
   }
 }
@@ -36,7 +36,7 @@ Recognizers RealClips::recognizers(const std::function<bool(size_t)>& keep) cons
       emotions.push_back(emotions_[i]);
       contents.push_back(contents_[i]);
     }
-  return Recognizers(clips, emotions, contents, int(index_.contents.size()));
+  return Recognizers(clips, emotions, int(styles_.size()), contents, int(index_.contents.size()));
 }
 
 RealClips::Accuracy RealClips::cross_validate() const {
@@ -54,8 +54,10 @@ RealClips::Accuracy RealClips::cross_validate() const {
     content_labels.push_back(contents_[i]);
     content_groups.push_back(position(index_.styles, index_.motions[i].style));
   }
-  const int emotion_classes = int(model::emotion_names().size()), content_classes = int(index_.contents.size());
+  const int emotion_classes = int(styles_.size()), content_classes = int(index_.contents.size());
   Accuracy a;
+  a.emotion_classes = emotion_classes;
+  a.content_classes = content_classes;
   a.emotion = {eval::cross_validate<ClipClassifier>(angle_e, emotion_labels, emotion_groups, emotion_classes),
                eval::cross_validate<NeighbourClassifier>(pose_e, emotion_labels, emotion_groups, emotion_classes)};
   a.content = {eval::cross_validate<ClipClassifier>(angle_c, content_labels, content_groups, content_classes),

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "host/model/config.h"
 #include "host/motion/features.h"
 #include "host/motion/kinematics.h"
 
@@ -111,7 +110,7 @@ int NeighbourClassifier::predict(const Eigen::MatrixXd& clip) const {
 }
 
 Recognizers::Recognizers(const std::vector<const ClipDescriptors*>& clips, const std::vector<int>& emotions,
-                         const std::vector<int>& contents, int content_classes) {
+                         int emotion_classes, const std::vector<int>& contents, int content_classes) {
   std::vector<Eigen::MatrixXd> angle_e, pose_e, angle_c, pose_c;
   std::vector<int> emotion_labels;
   for (size_t i = 0; i < clips.size(); ++i) {
@@ -123,7 +122,6 @@ Recognizers::Recognizers(const std::vector<const ClipDescriptors*>& clips, const
     angle_c.push_back(clips[i]->angles);
     pose_c.push_back(clips[i]->poses);
   }
-  const int emotion_classes = int(model::emotion_names().size());
   angle_emotion_.fit(angle_e, emotion_labels, emotion_classes);
   pose_emotion_.fit(pose_e, emotion_labels, emotion_classes);
   angle_content_.fit(angle_c, contents, content_classes);

@@ -48,12 +48,12 @@ struct Verdict {
   std::array<int, kRecognizers> emotion{}, content{};  // class indices per recognizer
 };
 
-// Both recognizers for both questions, trained on real clips: emotion over the five labels of
-// model::emotion_names (clips of other styles do not train it: emotion -1), content over the
-// data set's content labels (every clip).
+// Both recognizers for both questions, trained on real clips: emotion (style) over the labels of
+// a model's styles, the neutral one included (clips of other styles do not train it: emotion
+// -1), content over the data set's content labels (every clip).
 class Recognizers {
  public:
-  Recognizers(const std::vector<const ClipDescriptors*>& clips, const std::vector<int>& emotions,
+  Recognizers(const std::vector<const ClipDescriptors*>& clips, const std::vector<int>& emotions, int emotion_classes,
               const std::vector<int>& contents, int content_classes);
   Verdict judge(const ClipDescriptors& clip) const;
 

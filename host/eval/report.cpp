@@ -1,6 +1,7 @@
 #include "host/eval/report.h"
 
 #include <algorithm>
+#include <functional>
 #include <map>
 
 #include "host/data/labels.h"
@@ -23,29 +24,54 @@ std::optional<motion::MotionEntry> style_for(const motion::DatasetIndex& index, 
 
 }  // namespace
 
-std::vector<render::ReportPicture> draw_kick_sheets(model::Model& model, const std::string& skeleton,
-                                                    const motion::DatasetIndex& index, const std::filesystem::path& dir,
-                                                    const std::string& format, std::optional<float> gain) {
+std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const std::string& skeleton,
+                                                      const motion::DatasetIndex& index, const std::filesystem::path& dir,
+                                                      const std::string& format, std::optional<float> gain) {
   std::vector<render::ReportPicture> pictures;
-  auto kick = index.select({"normal"}, {"kick"});
-  if (kick.empty()) return pictures;
-  // Both emotions in one device pass; the kick read once more, to draw it under them.
+  const data::StyleNames& labels = model.config().styles;
+  // The content: kick (Bandai-Namco-1's, which has no emotional takes), else the first without
+  // takes in every style, else the first of all; the styles: happy and sad, else the first two.
+  const auto taught = contents_with_styled_takes(index, labels);
+  auto is_untaught = [&](const std::string& c) { return !std::count(taught.begin(), taught.end(), c); };
+  // In the order of cfg/content_label.txt (walk first on Bandai-Namco-2), not of the file names.
+  auto neutral = index.select({labels.at(0)});
+  auto rank = [&](const motion::MotionEntry& e) {
+    return std::find(index.contents.begin(), index.contents.end(), e.content) - index.contents.begin();
+  };
+  std::stable_sort(neutral.begin(), neutral.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
+  std::optional<motion::MotionEntry> content;
+  for (const auto& wanted : std::vector<std::function<bool(const motion::MotionEntry&)>>{
+           [](const motion::MotionEntry& e) { return e.content == "kick"; },
+           [&](const motion::MotionEntry& e) { return is_untaught(e.content); },
+           [](const motion::MotionEntry&) { return true; }})
+    for (const auto& entry : neutral)
+      if (!content && wanted(entry)) content = entry;
+  if (!content) return pictures;
+  std::vector<std::string> shown_styles;
+  if (data::style_position(labels, "happy") > 0 && data::style_position(labels, "sad") > 0) shown_styles = {"happy", "sad"};
+  else
+    for (const auto& s : data::styled(labels))
+      if (shown_styles.size() < 2) shown_styles.push_back(s);
+  const bool untaught = is_untaught(content->content);
+  // Both styles in one device pass; the content read once more, to draw it under them.
   std::vector<run::GenerationJob> jobs;
   std::vector<motion::MotionEntry> styles;
-  for (const std::string emotion : {"happy", "sad"})
-    if (const auto style = style_for(index, emotion)) {
-      jobs.push_back({kick[0].bvh, style->bvh, model::emotion_index(emotion), 0.3f, dir / ("kick_" + emotion + ".bvh")});
+  for (const std::string& name : shown_styles)
+    if (const auto style = style_for(index, name)) {
+      jobs.push_back({content->bvh, style->bvh, data::style_index(labels, name), 0.3f,
+                      dir / (content->content + "_" + name + ".bvh")});
       styles.push_back(*style);
     }
   if (jobs.empty()) return pictures;
   const auto generated = run::generate(model, jobs, {false, 1, skeleton, gain});
-  const motion::Motion content = motion::read_bvh(kick[0].bvh);
+  const motion::Motion original = motion::read_bvh(content->bvh);
   for (size_t j = 0; j < jobs.size(); ++j) {
     const auto sheet = fs::path(jobs[j].out).replace_extension(format);
-    render::render_change_sheet({kick[0].name() + " (content)", &content},
-                                {"kick + the style of " + styles[j].name() + " (generated)", &generated[j]}, {8, 0.5, 0.0, 150},
-                                sheet);
-    pictures.push_back({"kick, which has no emotional takes, with the style of " + styles[j].name() +
+    render::render_change_sheet({content->name() + " (content)", &original},
+                                {content->content + " + the style of " + styles[j].name() + " (generated)", &generated[j]},
+                                {8, 0.5, 0.0, 150}, sheet);
+    pictures.push_back({content->content + (untaught ? ", which has no " + std::string(data::are_paper_styles(labels) ? "emotional" : "styled") + " takes," : "") +
+                            " with the style of " + styles[j].name() +
                             ": the generated skeleton over the content's, and how much each body part changed",
                         sheet});
   }
@@ -55,24 +81,27 @@ std::vector<render::ReportPicture> draw_kick_sheets(model::Model& model, const s
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
                        const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,
                        const motion::DatasetIndex& index, std::optional<float> gain, size_t contents) {
-  // The paper's table workload's contents first (kick, punch, ...: its use case), then any.
-  const auto taught = contents_with_emotional_takes(index);
+  // Contents without styled takes first, the paper's table workload's before others (kick,
+  // punch, ...: its use case); where every content has them all (Bandai-Namco-2), any content.
+  const data::StyleNames& styles = model.config().styles;
+  const auto taught = contents_with_styled_takes(index, styles);
   std::vector<motion::MotionEntry> shown;
-  for (bool table_only : {true, false})
-    for (const auto& entry : index.select({"normal"})) {
+  for (int pass = 0; pass < 3 && (pass < 2 || shown.empty()); ++pass)
+    for (const auto& entry : index.select({styles.at(0)})) {
       const bool untaught = std::find(taught.begin(), taught.end(), entry.content) == taught.end();
       const bool in_table = data::paper_table3().row(entry.content) != nullptr;
       const bool new_content = std::none_of(shown.begin(), shown.end(), [&](const auto& e) { return e.content == entry.content; });
-      if (untaught && (in_table || !table_only) && new_content && shown.size() < contents) shown.push_back(entry);
+      const bool wanted = pass == 0 ? untaught && in_table : pass == 1 ? untaught : true;
+      if (wanted && new_content && shown.size() < contents) shown.push_back(entry);
     }
   // Every pair in one device pass; each content read once more, to draw it under its clips.
   std::vector<run::GenerationJob> jobs;
   std::vector<std::string> groups, labels;
-  for (const std::string& emotion : motion::paper_emotions()) {
+  for (const std::string& emotion : data::styled(styles)) {
     const auto style = style_for(index, emotion);
     if (!style) continue;
     for (const auto& content : shown) {
-      jobs.push_back({content.bvh, style->bvh, model::emotion_index(emotion), 0.3f, {}});
+      jobs.push_back({content.bvh, style->bvh, data::style_index(styles, emotion), 0.3f, {}});
       groups.push_back(emotion + ", in the style of " + style->name());
       labels.push_back(content.content + " + " + emotion);
     }

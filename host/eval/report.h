@@ -1,7 +1,8 @@
 #pragma once
 // report.html of emovae study and emovae sweep: the report's tables and pictures, and a player
-// of what a model does where it matters most, the contents without any emotional take (kick,
-// punch, respond, slash in Bandai-Namco-1), each generated in every emotion.
+// of what a model does where it matters most, the contents without any styled take (kick,
+// punch, respond, slash in Bandai-Namco-1; any content where every one has them all), each
+// generated in every style of the model.
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -13,12 +14,14 @@
 
 namespace emovae::eval {
 
-// The kick sheets: kick (no emotional takes) generated with the style of a happy and of a sad walk,
-// kick_happy.bvh / kick_sad.bvh and their change sheets (render_change_sheet) in `dir`; the
-// pictures, captioned, for report.html (none where the data set has no kick).
-std::vector<render::ReportPicture> draw_kick_sheets(model::Model& model, const std::string& skeleton,
-                                                    const motion::DatasetIndex& index, const std::filesystem::path& dir,
-                                                    const std::string& format, std::optional<float> gain = {});
+// The change sheets: a content generated with the style of a happy and of a sad walk
+// (kick_happy / kick_sad on Bandai-Namco-1: kick has no emotional takes); on a data set without
+// kick, the first content without takes in every style (else the first content) with the first
+// walk of the model's first two styles. CONTENT_STYLE.bvh and its change sheet
+// (render_change_sheet) in `dir`; the pictures, captioned, for report.html.
+std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const std::string& skeleton,
+                                                      const motion::DatasetIndex& index, const std::filesystem::path& dir,
+                                                      const std::string& format, std::optional<float> gain = {});
 
 // `model` generates up to `contents` contents with no emotional take (those of the paper's table
 // workload first), each with the style of the

@@ -9,11 +9,18 @@
 
 namespace emovae::eval {
 
-Figures summarize(const std::vector<ClipScore>& clips) {
+Figures summarize(const std::vector<ClipScore>& clips, size_t targets) {
   Figures f;
-  std::array<size_t, kEmotions> with_fid{};
+  for (int r = 0; r < kRecognizers; ++r)
+    for (auto* share : {&f.emotion[r], &f.content[r], &f.both[r]}) share->assign(targets, 0.0);
+  f.closeness.assign(targets, 0.0);
+  f.fid.assign(targets, 0.0);
+  f.clips.assign(targets, 0);
+  std::vector<size_t> with_fid(targets, 0);
   for (const ClipScore& c : clips) {
-    if (c.emotion < 1 || c.emotion > kEmotions) throw std::invalid_argument("a scored clip's target must be one of the four emotions");
+    if (c.emotion < 1 || c.emotion > targets)
+      throw std::invalid_argument("a scored clip's target " + std::to_string(c.emotion) + " is not one of the " +
+                                  std::to_string(targets) + " styles");
     const size_t e = c.emotion - 1;
     for (int r = 0; r < kRecognizers; ++r) {
       f.emotion[r][e] += c.emotion_hit[r];
@@ -27,7 +34,7 @@ Figures summarize(const std::vector<ClipScore>& clips) {
     }
     ++f.clips[e];
   }
-  for (size_t e = 0; e < kEmotions; ++e) {
+  for (size_t e = 0; e < targets; ++e) {
     const double n = double(std::max<size_t>(1, f.clips[e]));
     for (int r = 0; r < kRecognizers; ++r) {
       f.emotion[r][e] /= n;
@@ -40,10 +47,10 @@ Figures summarize(const std::vector<ClipScore>& clips) {
   return f;
 }
 
-double mean_of(const std::array<double, kEmotions>& v) {
+double mean_of(const std::vector<double>& v) {
   double s = 0;
   for (double x : v) s += x;
-  return s / kEmotions;
+  return s / double(v.size());
 }
 
 namespace {
@@ -86,10 +93,11 @@ Spread spread(const std::vector<double>& values) {
   return s;
 }
 
-std::vector<std::string> figure_names() {
+std::vector<std::string> figure_names(const std::string& target) {
   std::vector<std::string> names;
   for (int r = 0; r < kRecognizers; ++r)
-    for (const char* what : {"emotion", "content", "both"}) names.push_back(std::string(what) + " (" + recognizer_name(r) + ")");
+    for (const std::string& what : {target, std::string("content"), std::string("both")})
+      names.push_back(what + " (" + recognizer_name(r) + ")");
   names.push_back("closeness (degrees)");
   names.push_back("FID");
   return names;

@@ -2,8 +2,9 @@
 // What is measured of each generated clip, and the figures of a set of them: how often the
 // target emotion, the content, and both at once are recognised (by each recognizer), how close
 // the clip stays to its content clip (mean absolute joint-angle difference, degrees), and its
-// FID to the content clip in the evaluator's latent space. Figures per target emotion, their
-// mean, and their mean and range over seeds.
+// FID to the content clip in the evaluator's latent space. Figures per target (an emotion on
+// Bandai-Namco-1, any style a model is conditioned on elsewhere), their mean, and their mean and
+// range over seeds.
 #include <array>
 #include <cmath>
 #include <string>
@@ -14,23 +15,22 @@
 
 namespace emovae::eval {
 
-constexpr int kEmotions = 4;  // angry, happy, sad, tired: model::emotion_names()[1..4]
-
 struct ClipScore {
-  uint32_t emotion = 1;  // the target emotion, an index of model::emotion_names (1..4)
+  uint32_t emotion = 1;  // the target: an index of the model's styles (1.., the neutral one is 0)
   std::array<bool, kRecognizers> emotion_hit{}, content_hit{};
   double closeness = 0;  // degrees
   double fid = NAN;
 };
 
-// Per target emotion (angry, happy, sad, tired); shares in [0, 1].
+// Per target, [target - 1] (Bandai-Namco-1: angry, happy, sad, tired); shares in [0, 1].
 struct Figures {
-  std::array<std::array<double, kEmotions>, kRecognizers> emotion{}, content{}, both{};
-  std::array<double, kEmotions> closeness{}, fid{};
-  std::array<size_t, kEmotions> clips{};
+  std::array<std::vector<double>, kRecognizers> emotion, content, both;
+  std::vector<double> closeness, fid;
+  std::vector<size_t> clips;
 };
-Figures summarize(const std::vector<ClipScore>& clips);
-double mean_of(const std::array<double, kEmotions>& per_emotion);
+// `targets`: how many styles a clip may target (the model's styles but the neutral one).
+Figures summarize(const std::vector<ClipScore>& clips, size_t targets);
+double mean_of(const std::vector<double>& per_target);
 
 // Mean absolute difference of the rotation channels, frame by frame (equal frame counts), the
 // difference of two angles taken on the circle.
@@ -46,8 +46,9 @@ struct Spread {
 Spread spread(const std::vector<double>& values);
 
 // The named figures of one row of a results table, in a fixed order, for CSV and Markdown:
-// each recognizer's emotion, content and both (mean over the emotions), closeness and FID.
-std::vector<std::string> figure_names();
+// each recognizer's emotion, content and both (mean over the targets), closeness and FID.
+// `target`: what the tables call a target (data::target_word: emotion, style).
+std::vector<std::string> figure_names(const std::string& target = "emotion");
 std::vector<double> figure_values(const Figures& f);
 // Each named figure's spread over seeds, in figure_names' order.
 std::vector<Spread> figure_spreads(const std::vector<Figures>& seeds);

@@ -80,7 +80,7 @@ std::vector<SurveyClip> build_survey(const SurveyOptions& o, const RealClips* re
     c.kind = "generated";
     c.content = content_of(f[index.column("content")]);
     try {
-      c.target = model::emotion_index(f[index.column("emotion")]);
+      c.target = data::style_index(o.styles, f[index.column("emotion")]);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error((o.from / "index.csv").string() + ":" + std::to_string(number) + ": field emotion: " + e.what());
     }
@@ -110,7 +110,7 @@ std::vector<SurveyClip> build_survey(const SurveyOptions& o, const RealClips* re
   fs::create_directories(o.out / "clips");
   std::ostringstream manifest;
   manifest << "id,kind,content,target,file,source\n";
-  nlohmann::json data{{"participant", "p" + std::to_string(rng() % 100000)}, {"emotions", model::emotion_names()}};
+  nlohmann::json data{{"participant", "p" + std::to_string(rng() % 100000)}, {"emotions", o.styles}};
   nlohmann::json shown = nlohmann::json::array();
   for (size_t k = 0; k < trials.size(); ++k) {
     SurveyClip& c = trials[k];
@@ -120,27 +120,41 @@ std::vector<SurveyClip> build_survey(const SurveyOptions& o, const RealClips* re
     c.file = fs::path("clips") / (c.id + ".bvh");
     const motion::Motion m = motion::read_bvh(c.source);
     motion::write_bvh(m, o.out / c.file);
-    manifest << c.id << "," << c.kind << "," << c.content << "," << model::emotion_names()[c.target] << "," << c.file.string()
+    manifest << c.id << "," << c.kind << "," << c.content << "," << o.styles[c.target] << "," << c.file.string()
              << "," << c.source.string() << "\n";
     shown.push_back({{"id", c.id}, {"content", c.content}, {"clip", render::player_clip(m, "")}});
   }
   data["trials"] = shown;
   const std::string json = render::script_json(data);
   io::write_file_atomically(o.out / "manifest.csv", manifest.str());
+  std::string labels;
+  for (const auto& s : o.styles) labels += s + "\n";
+  io::write_file_atomically(o.out / "styles.txt", labels);
   io::write_file_atomically(o.out / "index.html",
                             render::fill_page("survey", {{"TITLE", o.title}, {"DATA", json},
                                                          {"COUNT", std::to_string(trials.size())}}));
   return trials;
 }
 
-std::vector<SurveyClip> read_manifest(const fs::path& survey) {
+data::StyleNames read_survey_styles(const fs::path& survey) {
+  const fs::path path = survey / "styles.txt";
+  if (!fs::exists(path)) return data::paper_styles();
+  std::ifstream in(path);
+  data::StyleNames styles;
+  for (std::string line; std::getline(in, line);)
+    if (!line.empty()) styles.push_back(line);
+  if (styles.size() < 2) throw std::runtime_error(path.string() + ": expected the neutral style and at least one other, a line each");
+  return styles;
+}
+
+std::vector<SurveyClip> read_manifest(const fs::path& survey, const data::StyleNames& styles) {
   const fs::path path = survey / "manifest.csv";
   const CsvTable t = read_csv(path, {"id", "kind", "content", "target", "file"});
   std::vector<SurveyClip> clips;
   for (const auto& [number, f] : t.rows) {
     SurveyClip c{f[t.column("id")], f[t.column("kind")], f[t.column("content")], 0, survey / f[t.column("file")], {}};
     try {
-      c.target = model::emotion_index(f[t.column("target")]);
+      c.target = data::style_index(styles, f[t.column("target")]);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(path.string() + ":" + std::to_string(number) + ": field target: " + e.what());
     }
@@ -149,7 +163,7 @@ std::vector<SurveyClip> read_manifest(const fs::path& survey) {
   return clips;
 }
 
-std::vector<SurveyAnswer> read_answers(const std::vector<fs::path>& files) {
+std::vector<SurveyAnswer> read_answers(const std::vector<fs::path>& files, const data::StyleNames& styles) {
   std::vector<SurveyAnswer> answers;
   for (const fs::path& file : files) {
     const CsvTable t = read_csv(file, {"participant", "clip", "answer_emotion", "still_content"});
@@ -172,7 +186,7 @@ std::vector<SurveyAnswer> read_answers(const std::vector<fs::path>& files) {
       check_number("trial", 1, true, "a trial number (1, 2, ...)");
       check_number("seconds", 0, false, "seconds (a number >= 0)");
       try {
-        model::emotion_index(a.emotion);
+        data::style_index(styles, a.emotion);
       } catch (const std::invalid_argument& e) {
         throw std::runtime_error(where + ": field answer_emotion: " + e.what());
       }
@@ -197,7 +211,8 @@ Interval wilson(size_t k, size_t n) {
 }
 
 std::string tabulate_survey(const std::vector<SurveyClip>& clips, const std::vector<SurveyAnswer>& answers,
-                            const Recognizers* recognizers, const std::vector<std::string>& contents) {
+                            const data::StyleNames& styles, const Recognizers* recognizers,
+                            const std::vector<std::string>& contents) {
   std::map<std::string, const SurveyClip*> by_id;
   for (const auto& c : clips) by_id[c.id] = &c;
   struct Cell {
@@ -213,7 +228,7 @@ std::string tabulate_survey(const std::vector<SurveyClip>& clips, const std::vec
       throw std::runtime_error(a.where + ": field clip: '" + a.clip + "' is not a clip of this survey (manifest.csv)");
     Cell& cell = cells[{it->second->kind, it->second->target}];
     ++cell.trials;
-    cell.emotion += a.emotion == model::emotion_names()[it->second->target];
+    cell.emotion += a.emotion == styles.at(it->second->target);
     cell.still += a.still == "yes";
     participants.insert(a.participant);
   }
@@ -240,7 +255,7 @@ std::string tabulate_survey(const std::vector<SurveyClip>& clips, const std::vec
     for (int r = 0; r < kRecognizers; ++r) md << " " << recognizer_name(r) << ": emotion | " << recognizer_name(r) << ": content |";
   md << "\n|---|---|---|---|" << (recognizers ? "---|---|---|---|" : "") << "\n";
   for (const auto& [key, cell] : cells) {
-    md << "| " << key.first << " | " << model::emotion_names()[key.second] << " | " << show(wilson(cell.emotion, cell.trials))
+    md << "| " << key.first << " | " << styles.at(key.second) << " | " << show(wilson(cell.emotion, cell.trials))
        << " | " << show(wilson(cell.still, cell.trials)) << " |";
     if (recognizers)
       for (int r = 0; r < kRecognizers; ++r)

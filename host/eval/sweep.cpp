@@ -175,12 +175,16 @@ struct Job {
 SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, const SweepOptions& o) {
   if (o.variants.empty()) throw std::invalid_argument("sweep: no variants");
   fs::create_directories(o.out_dir);
-  const auto folds = held_out_folds(index, o.folds);
+  const data::StyleNames styles = o.styles.empty() ? motion::choose_styles(index) : o.styles;
+  const size_t targets = styles.size() - 1;
+  const bool paper_labels = data::are_paper_styles(styles);
+  const std::string target = data::target_word(styles), styled_takes = paper_labels ? "emotional takes" : "styled takes";
+  const auto folds = held_out_folds(index, styles, o.folds);
   // Every take's training data, read only where a step needs it (the time estimate, the
   // evaluator, the table's models): --list-jobs, --report and a fold's job never do.
   std::optional<run::TrainingData> all_data;
   auto all = [&]() -> const run::TrainingData& {
-    if (!all_data) all_data = run::load_training_data(index);
+    if (!all_data) all_data = run::load_training_data(index, {styles, {}});
     return *all_data;
   };
 
@@ -191,11 +195,15 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     const fs::path config = o.out_dir / v.trained_under() / "config.json";
     fs::create_directories(config.parent_path());
     // A variant that generates with another's models is checked against that one's configuration.
-    const std::string text = (v.trained_as.empty() ? v.config : parse_variants({v.trained_as}).front().config).to_json().dump();
+    // Both as the trainer conditions them on the data's styles; a stored configuration from
+    // before styles were stored reads as the paper's.
+    model::ModelConfig trained = v.trained_as.empty() ? v.config : parse_variants({v.trained_as}).front().config;
+    trained.set_styles(styles);
+    const std::string text = trained.to_json().dump();
     if (fs::exists(config)) {
       std::ifstream in(config);
       std::string stored((std::istreambuf_iterator<char>(in)), {});
-      if (stored != text)
+      if (model::ModelConfig::from_json(nlohmann::json::parse(stored)).to_json().dump() != text)
         throw std::runtime_error(config.string() + ": variant '" + v.name + "' would train with another configuration than (" +
                                  stored + "); give the new one another name, or delete that folder");
     } else {
@@ -239,9 +247,9 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   auto pairs_of_fold = [&](int fold) {
     uint64_t pairs = 0;
     for (const run::Clip& clip : all().clips) {
-      const bool emotional = std::count(motion::paper_emotions().begin(), motion::paper_emotions().end(), clip.style);
+      const bool styled = data::style_position(styles, clip.style) > 0;
       const bool held = fold >= 0 && std::count(folds[fold].contents.begin(), folds[fold].contents.end(), clip.content);
-      if (emotional && !held) pairs += clip.count;
+      if (styled && !held) pairs += clip.count;
     }
     return pairs;
   };
@@ -283,7 +291,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   if (o.step != SweepStep::Report) {
     auto evaluator = run::load_model(backend, evaluator_path).model;
     std::fprintf(stderr, "reading and describing the real clips\n");
-    const RealClips real(index);
+    const RealClips real(index, styles);
     if (!fs::exists(references)) save_scores(references, real_take_scores(real, *evaluator));
 
     std::map<int, std::unique_ptr<Recognizers>> recognizers;  // by fold (-1: every clip)
@@ -300,7 +308,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
                    j.fold < 0 ? "all data (table workload)" : ("fold " + std::to_string(j.fold)).c_str());
       if (!data[j.fold])
         data[j.fold] = std::make_unique<run::TrainingData>(
-            j.fold < 0 ? all() : run::load_training_data(index, {folds[j.fold].contents}));
+            j.fold < 0 ? all() : run::load_training_data(index, {styles, folds[j.fold].contents}));
       run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, o.batch, j.seed, j.checkpoint, j.log, say);
       auto [model, state] = run::load_model(backend, j.checkpoint);
       if (!recognizers[j.fold])
@@ -309,9 +317,9 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
                        : real.recognizers([&](size_t k) { return !withheld(real, k, folds[j.fold]); }));
       std::vector<run::GenerationJob> work;
       if (j.fold < 0)
-        for (const auto& t : run::table_workload(index, {}, o.alpha)) work.push_back(t.job);
+        for (const auto& t : run::table_workload(index, styles, {}, o.alpha)) work.push_back(t.job);
       else
-        work = held_out_jobs(index, folds[j.fold], o.alpha);
+        work = held_out_jobs(index, styles, folds[j.fold], o.alpha);
       save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.config.gain));
     }
     if (left)
@@ -319,7 +327,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
                    duration(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()).c_str());
   }
   SweepResult result;
-  result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references));
+  result.real_takes_held_out = result.real_takes_table = summarize(scores_from(references), targets);
   if (o.step == SweepStep::Job) return result;
   size_t done = 0;
   for (const Job& j : jobs) done += fs::exists(j.scores);
@@ -342,14 +350,14 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
           const auto scores = scores_from(j.scores);
           into.insert(into.end(), scores.begin(), scores.end());
         }
-      if (held_done) r.held_out.push_back(summarize(held));
-      if (o.table && table_done) r.table.push_back(summarize(table));
+      if (held_done) r.held_out.push_back(summarize(held, targets));
+      if (o.table && table_done) r.table.push_back(summarize(table, targets));
     }
     result.variants.push_back(std::move(r));
   }
 
   // frontier.csv, the frontier pictures, report.md.
-  const auto names = figure_names();
+  const auto names = figure_names(target);
   std::ostringstream csv, md;
   csv << "variant,workload,seeds";
   for (const auto& n : names) csv << "," << n << " mean," << n << " low," << n << " high";
@@ -373,13 +381,13 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     };
     for (const auto& r : result.variants)
       if (!(held_out ? r.held_out : r.table).empty()) row(r.name, held_out ? r.held_out : r.table);
-    row("reference: real emotional takes", {held_out ? result.real_takes_held_out : result.real_takes_table});
+    row("reference: real " + styled_takes, {held_out ? result.real_takes_held_out : result.real_takes_table});
   };
   for (const auto& r : result.variants) {
     if (!r.held_out.empty()) csv_row(r.name, "held-out", r.held_out);
     if (o.table && !r.table.empty()) csv_row(r.name, "table", r.table);
   }
-  csv_row("reference: real emotional takes", "held-out", {result.real_takes_held_out});
+  csv_row("reference: real " + styled_takes, "held-out", {result.real_takes_held_out});
   io::write_table_atomically(o.out_dir / "frontier.csv", csv.str());
 
   const std::string format = render::checked_format(o.format);
@@ -396,26 +404,30 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       points.push_back({r.name, sc.mean, se.mean, sc.low, sc.high, se.low, se.high, false});
     }
     const Figures& t = result.real_takes_held_out;
-    points.push_back({"real emotional takes", 100 * mean_of(t.content[rec]), 100 * mean_of(t.emotion[rec]),
+    points.push_back({"real " + styled_takes, 100 * mean_of(t.content[rec]), 100 * mean_of(t.emotion[rec]),
                       100 * mean_of(t.content[rec]), 100 * mean_of(t.content[rec]), 100 * mean_of(t.emotion[rec]),
                       100 * mean_of(t.emotion[rec]), true});
     render::render_frontier(points,
-                            std::string("held-out contents: emotion against content (") + recognizer_name(rec) + " recognizer)",
-                            "content recognised (%)", "target emotion recognised (%)",
+                            "held-out contents: " + target + " against content (" + recognizer_name(rec) + " recognizer)",
+                            "content recognised (%)", "target " + target + " recognised (%)",
                             o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format));
   }
   md << "# Sweep: " << o.variants.size() << " variants, " << o.seeds << " seeds, " << o.epochs << " epochs, "
-     << folds.size() << " held-out folds\n\nFolds (contents whose emotional takes each model never saw):";
+     << folds.size() << " held-out folds\n\nFolds (contents whose " << styled_takes << " each model never saw):";
   for (const Fold& f : folds) {
     md << " {";
     for (size_t k = 0; k < f.contents.size(); ++k) md << (k ? ", " : "") << f.contents[k];
     md << "}";
   }
-  md << ".\nEach figure: mean over seeds, range in brackets; shares are means over the four target emotions.\n";
+  md << ".\nEach figure: mean over seeds, range in brackets; shares are means over the "
+     << (paper_labels ? "four target emotions" : std::to_string(targets) + " target styles") << ".\n";
   if (done < jobs.size())
     md << "\nPartial: " << done << " of " << jobs.size() << " model jobs done; a seed's figures count once all its jobs are.\n";
   md_table("Held-out contents (the figures that choose a model)", true);
-  if (o.table) md_table("The paper's table workload (in-sample for the 10 contents with emotional takes)", false);
+  if (o.table)
+    md_table(paper_labels ? "The paper's table workload (in-sample for the 10 contents with emotional takes)"
+                          : "The table workload (in-sample)",
+             false);
   // The choice: the most held-out "both" (mean of the two recognizers) among the variants whose
   // held-out FID stays below the real takes'.
   const double fid_bar = figure_values(result.real_takes_held_out).back();
@@ -445,12 +457,12 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   const fs::path shown_model = o.out_dir / shown.trained_under() / "seed1" / (o.table ? "full.safetensors" : "fold0.safetensors");
   std::vector<render::ReportPicture> pictures;
   for (int rec = 0; rec < kRecognizers; ++rec)
-    pictures.push_back({std::string("held-out contents: emotion against content, ") + recognizer_name(rec) +
+    pictures.push_back({"held-out contents: " + target + " against content, " + recognizer_name(rec) +
                             " recognizer (means over seeds, ranges as bars)",
                         o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format)});
   if (fs::exists(shown_model)) {
     auto [model, state] = run::load_model(backend, shown_model);
-    const auto sheets = draw_kick_sheets(*model, state.skeleton, index, o.out_dir, format, shown.config.gain);
+    const auto sheets = draw_change_sheets(*model, state.skeleton, index, o.out_dir, format, shown.config.gain);
     pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
     write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
                       state.skeleton, index, shown.config.gain);

@@ -46,12 +46,13 @@ enum class SweepStep {
 
 struct SweepOptions {
   std::vector<Variant> variants;
+  data::StyleNames styles;  // the models' conditioning (motion::choose_styles); empty: the data set's default
   SweepStep step = SweepStep::All;
   size_t job = 0;
   std::string command;  // this sweep's command line, to which ListJobs appends --job N / --report
   uint32_t seeds = 3, epochs = 200, evaluator_epochs = 200, folds = 5, batch = 256;
   float alpha = 0.3f;
-  bool table = true;  // also train each variant on all data and score the paper's table workload
+  bool table = true;  // also train each variant on all data and score the table workload
   std::filesystem::path out_dir = "sweep";
   std::string format = "png";
 };

@@ -2,25 +2,17 @@
 
 #include <stdexcept>
 
-#include "host/data/labels.h"
-
 namespace emovae::model {
 
-const std::vector<std::string>& emotion_names() { return data::emotion_names(); }
-
-uint32_t emotion_index(const std::string& name) {
-  const auto& names = emotion_names();
-  for (uint32_t i = 0; i < names.size(); ++i)
-    if (names[i] == name) return i;
-  std::string all;
-  for (const auto& n : names) all += (all.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown emotion '" + name + "': expected one of " + all);
+void ModelConfig::set_styles(const data::StyleNames& names) {
+  styles = names;
+  labels = uint32_t(names.size());
 }
 
 ModelConfig ModelConfig::evaluator() {
   ModelConfig c;
   c.kind = ModelKind::Evaluator;
-  c.labels = 0;
+  c.set_styles({});
   c.objective = Objective::Self;
   return c;
 }
@@ -43,7 +35,7 @@ nlohmann::json ModelConfig::to_json() const {
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
-          {"gain", gain}};
+          {"gain", gain},              {"styles", styles}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -75,6 +67,12 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("window")) c.window = j.at("window").get<uint32_t>();
     if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
     if (j.contains("gain")) c.gain = j.at("gain").get<float>();
+    // Checkpoints from before "styles" hold the paper's labels (style models) or none (the evaluator).
+    if (j.contains("styles")) c.styles = j.at("styles").get<data::StyleNames>();
+    else c.styles = c.kind == ModelKind::Evaluator ? data::StyleNames{} : data::paper_styles();
+    if (c.styles.size() != c.labels)
+      throw std::runtime_error("model config: field 'styles' names " + std::to_string(c.styles.size()) +
+                               " labels, field 'labels' says " + std::to_string(c.labels));
     if (!(c.gain >= 0.0f && c.gain <= 10.0f) || (c.gain != 1.0f && !c.residual))
       throw std::runtime_error("model config: field 'gain' is " + std::to_string(c.gain) +
                                ", expected 1, or a value in [0, 10] for a residual model");
@@ -90,6 +88,7 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   if (kind != o.kind) return "kind (" + to_string(kind) + " vs " + to_string(o.kind) + ")";
   if (features != o.features) return "features (" + std::to_string(features) + " vs " + std::to_string(o.features) + ")";
   if (labels != o.labels) return "labels (" + std::to_string(labels) + " vs " + std::to_string(o.labels) + ")";
+  if (styles != o.styles) return "styles (" + nlohmann::json(styles).dump() + " vs " + nlohmann::json(o.styles).dump() + ")";
   if (latent != o.latent) return "latent (" + std::to_string(latent) + " vs " + std::to_string(o.latent) + ")";
   if (hidden != o.hidden) return "hidden layer sizes (" + nlohmann::json(hidden).dump() + " vs " + nlohmann::json(o.hidden).dump() + ")";
   if (window != o.window) return "window (" + std::to_string(window) + " vs " + std::to_string(o.window) + " frames)";

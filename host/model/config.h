@@ -6,12 +6,9 @@
 #include <string>
 #include <vector>
 
-namespace emovae::model {
+#include "host/data/styles.h"
 
-// The emotion labels of the model's one-hot conditioning, in this order.
-const std::vector<std::string>& emotion_names();
-// Index of an emotion name; throws std::invalid_argument listing the names.
-uint32_t emotion_index(const std::string& name);
+namespace emovae::model {
 
 enum class ModelKind { StyleVae, Evaluator };
 // The style VAE's training objective (docs/method.md):
@@ -26,7 +23,10 @@ enum class Objective { Paper, Self, WeakPairs };
 struct ModelConfig {
   ModelKind kind = ModelKind::StyleVae;
   uint32_t features = 132;                   // 66 Euler angles as (cos, sin)
-  uint32_t labels = 5;                       // one-hot emotions (0 for the evaluator: no conditioning)
+  uint32_t labels = 5;                       // one-hot styles (0 for the evaluator: no conditioning)
+  // The labels of the one-hot conditioning in index order, the neutral style first (empty for
+  // the evaluator). The trainer sets them from its data (run::TrainingData::styles).
+  data::StyleNames styles = data::paper_styles();
   uint32_t latent = 3;
   std::vector<uint32_t> hidden = {216, 648, 216};
   float beta = 0.001f;                       // weight of the KL terms
@@ -52,6 +52,9 @@ struct ModelConfig {
   uint32_t decoder_inputs() const { return latent + labels + (residual ? window_width() : 0); }
   uint32_t decoder_outputs() const { return window_width(); }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
+  void set_styles(const data::StyleNames& names);  // and labels
+  // The conditioning index of a style; throws std::invalid_argument naming it and the model's styles.
+  uint32_t style_index(const std::string& name) const { return data::style_index(styles, name); }
 
   static ModelConfig evaluator();
   nlohmann::json to_json() const;

@@ -158,6 +158,36 @@ DatasetIndex scan_dataset(const fs::path& root) {
   return index;
 }
 
+data::StyleNames choose_styles(const DatasetIndex& index, const std::vector<std::string>& styles,
+                               const std::string& neutral) {
+  std::string known;
+  for (const auto& s : index.styles) known += (known.empty() ? "" : ", ") + s;
+  auto check = [&](const std::string& name, const char* what) {
+    if (std::find(index.styles.begin(), index.styles.end(), name) == index.styles.end())
+      throw DatasetError(std::string(what) + " '" + name + "' is not a style of the data set at " + index.root.string() +
+                         " (cfg/style_label.txt: " + known + ")");
+  };
+  check(neutral, "the neutral style");
+  data::StyleNames names{neutral};
+  if (styles.empty()) {
+    const auto paper = data::styled(data::paper_styles());
+    const bool has_paper = neutral == data::paper_styles()[0] && std::all_of(paper.begin(), paper.end(), [&](const std::string& e) {
+      return std::find(index.styles.begin(), index.styles.end(), e) != index.styles.end();
+    });
+    if (has_paper) return data::paper_styles();
+    for (const auto& s : index.styles)
+      if (s != neutral) names.push_back(s);
+    return names;
+  }
+  for (const auto& s : styles) {
+    check(s, "style");
+    if (s == neutral) throw DatasetError("style '" + s + "' is the neutral style: the styles are the others");
+    if (std::count(names.begin(), names.end(), s)) throw DatasetError("style '" + s + "' is named twice");
+    names.push_back(s);
+  }
+  return names;
+}
+
 std::vector<MotionEntry> DatasetIndex::select(const std::vector<std::string>& style_names,
                                               const std::vector<std::string>& content_names) const {
   auto allowed = [](const std::vector<std::string>& names, const std::string& name) {

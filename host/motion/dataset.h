@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "host/data/labels.h"
+#include "host/data/styles.h"
 #include "host/motion/bvh.h"
 
 namespace emovae::motion {
@@ -63,8 +63,12 @@ struct DatasetCheck {
 };
 DatasetCheck check_dataset(const std::filesystem::path& root);
 
-// The paper's split: the content set is every `normal` motion, the style set every motion of
-// the four emotions (data/emotions.txt).
-inline const std::vector<std::string>& paper_emotions() { return data::emotions(); }
+// The labels a style model trained on this data set is conditioned on: `neutral` first (its
+// motions are the content set), then `styles` (their motions are the style set). By default the
+// paper's four emotions where the data set has them all (Bandai-Namco-1: the paper's split),
+// else every other style of the data set. Throws a DatasetError naming a style the data set
+// lacks, a repeated one, or the neutral one among the styles.
+data::StyleNames choose_styles(const DatasetIndex& index, const std::vector<std::string>& styles = {},
+                               const std::string& neutral = "normal");
 
 }  // namespace emovae::motion

@@ -4,26 +4,32 @@
 #include <stdexcept>
 
 #include "host/model/config.h"
+#include "host/motion/dataset.h"
 
 namespace emovae::run {
 namespace fs = std::filesystem;
 
-uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where) {
+uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where,
+                       const data::StyleNames& styles) {
   if (!given.empty()) {
     try {
-      return model::emotion_index(given);
+      return data::style_index(styles, given);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error(where + ": field emotion: " + e.what());
     }
   }
-  if (auto e = emotion_from_name(path)) return *e;
-  throw std::runtime_error(where + ": the emotion of " + path +
-                           " cannot be told from its name ({prefix}{content}_{style}_{id}.bvh with style angry, "
-                           "happy, sad, tired or normal): give --emotion");
+  if (auto e = style_from_name(path, styles)) return *e;
+  if (const auto entry = motion::parse_motion_name(path))
+    throw std::runtime_error(where + ": " + path + " is a take in style '" + entry->style +
+                             "', which the model was not trained on: it is conditioned on " + data::styled_list(styles) +
+                             " (neutral: " + styles.at(0) + ")");
+  throw std::runtime_error(where + ": the style of " + path + " cannot be told from its name ({prefix}{content}_{style}_{id}.bvh " +
+                           "with style " + data::styled_list(styles) + " or " + styles.at(0) + ", the model's): give --emotion");
 }
 
 std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path& out_dir, float default_alpha,
-                                          const std::string& default_emotion, const fs::path& clips_dir) {
+                                          const std::string& default_emotion, const data::StyleNames& styles,
+                                          const fs::path& clips_dir) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path.string() + ": cannot open the batch plan");
   auto split = [](const std::string& line) {  // keeps empty fields, trailing ones too
@@ -62,7 +68,7 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
     job.content = base / cells[content];
     job.style = base / cells[style];
     job.emotion = style_emotion(job.style.string(), emotion >= 0 && !cells[emotion].empty() ? cells[emotion] : default_emotion,
-                                where);
+                                where, styles);
     job.alpha = default_alpha;
     if (alpha >= 0 && !cells[alpha].empty()) {
       try {

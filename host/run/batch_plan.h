@@ -11,12 +11,14 @@
 
 namespace emovae::run {
 
+// `styles`: the model's (ModelConfig::styles), whose index each job's label becomes.
 std::vector<GenerationJob> read_batch_plan(const std::filesystem::path& path, const std::filesystem::path& out_dir,
                                            float default_alpha, const std::string& default_emotion,
-                                           const std::filesystem::path& clips_dir = {});
+                                           const data::StyleNames& styles, const std::filesystem::path& clips_dir = {});
 
-// The style clip's emotion: `given` if not empty, else from its data set file name; `where`
-// prefixes the error.
-uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where);
+// The style clip's label as an index of `styles`: `given` if not empty, else from its data set
+// file name; `where` prefixes the error, which names the model's styles.
+uint32_t style_emotion(const std::string& path, const std::string& given, const std::string& where,
+                       const data::StyleNames& styles);
 
 }  // namespace emovae::run

@@ -9,13 +9,12 @@
 
 namespace emovae::run {
 
-std::optional<uint32_t> emotion_from_name(const std::filesystem::path& path) {
+std::optional<uint32_t> style_from_name(const std::filesystem::path& path, const data::StyleNames& styles) {
   auto entry = motion::parse_motion_name(path);
   if (!entry) return std::nullopt;
-  const auto& names = model::emotion_names();
-  for (uint32_t i = 0; i < names.size(); ++i)
-    if (names[i] == entry->style) return i;
-  return std::nullopt;
+  const int at = data::style_position(styles, entry->style);
+  if (at < 0) return std::nullopt;
+  return uint32_t(at);
 }
 
 namespace {
@@ -53,7 +52,9 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   for (const auto& job : jobs) {
     if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
       throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
-    if (job.emotion >= c.labels) throw std::invalid_argument("emotion index " + std::to_string(job.emotion) + " is unknown");
+    if (job.emotion >= c.labels)
+      throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
+                                  std::to_string(c.labels) + " labels");
     if (job.content >= clips.size() || job.style >= clips.size())
       throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
                                   " of " + std::to_string(clips.size()));

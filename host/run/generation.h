@@ -14,7 +14,7 @@ namespace emovae::run {
 
 struct GenerationJob {
   std::filesystem::path content, style;
-  uint32_t emotion = 0;  // the style's emotion (model::emotion_names index)
+  uint32_t emotion = 0;  // the style clip's label: an index of the model's styles (ModelConfig::styles)
   float alpha = 0.3f;
   std::filesystem::path out;  // empty: not written
 };
@@ -44,7 +44,9 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
                                      const std::vector<std::string>& names, const std::vector<ClipPair>& pairs,
                                      const GenerationSettings& settings);
 
-// The emotion of a style clip from its data set file name ({prefix}{content}_{style}_{id}, e.g. dataset-1_walk_sad_001).
-std::optional<uint32_t> emotion_from_name(const std::filesystem::path& path);
+// The label of a style clip, an index of `styles`, from its data set file name
+// ({prefix}{content}_{style}_{id}, e.g. dataset-1_walk_sad_001); none when the name does not
+// follow the scheme or its style is not one of them.
+std::optional<uint32_t> style_from_name(const std::filesystem::path& path, const data::StyleNames& styles);
 
 }  // namespace emovae::run

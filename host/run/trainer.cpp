@@ -57,14 +57,15 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   if (data.feature_count != model.config().features)
     throw TrainingError("the data has " + std::to_string(data.feature_count) + " features per frame, the model takes " +
                         std::to_string(model.config().features));
-  // A style-transfer model pairs normal frames with takes in its emotions: a data set without
-  // any (Bandai-Namco-2's styles are others) would train on nothing, silently.
-  if (pairs_per_epoch(data, model.config().kind) == 0) {
-    std::string emotions;
-    for (size_t e = 1; e < model::emotion_names().size(); ++e) emotions += (e > 1 ? ", " : "") + model::emotion_names()[e];
-    throw TrainingError("nothing to train: the data has no pairs of a normal take and a take in " + emotions +
-                        " (the styles the model is conditioned on; other styles are not supported yet)");
-  }
+  const model::ModelConfig& c = model.config();
+  if (c.kind == model::ModelKind::StyleVae && c.styles != data.styles)
+    throw TrainingError("the model is conditioned on " + data::styled_list(c.styles) + ", the data's clips are filed under " +
+                        data::styled_list(data.styles) + " (run::conditioned_on gives the model the data's styles)");
+  // A style-transfer model pairs neutral frames with takes in its styles: data without any
+  // would train on nothing, silently.
+  if (pairs_per_epoch(data, c.kind) == 0)
+    throw TrainingError("nothing to train: the data has no pairs of a " + data.styles[0] + " take and a take in " +
+                        data::styled_list(data.styles) + " (the styles the model is conditioned on)");
   if (options_.resume) {
     state_ = load_checkpoint(*options_.resume, model);
     if (!state_.has_adam) throw TrainingError(options_.resume->string() + ": has no Adam state to resume from");
@@ -253,7 +254,7 @@ TrainOptions resumable_options(uint32_t epochs, uint32_t batch, uint64_t seed, c
 bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
                      uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
                      const std::function<void(const std::string&)>& report) {
-  model::Model model(backend, config);
+  model::Model model(backend, conditioned_on(config, data));
   Trainer trainer(model, data, resumable_options(epochs, batch, seed, out, log));
   if (trainer.state().epoch >= epochs) return false;
   trainer.on_epoch = [&](const EpochRecord& r) {

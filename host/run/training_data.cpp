@@ -16,13 +16,12 @@ void TrainingData::add_clip(const std::vector<float>& features, uint32_t count, 
   frames.insert(frames.end(), features.begin(), features.end());
   clips.push_back({first, count, content_name, style});
   clip_of.resize(first + count, uint32_t(clips.size() - 1));
-  const auto& names = model::emotion_names();
-  if (emotions.size() < names.size()) emotions.resize(names.size());
-  const auto e = std::find(names.begin(), names.end(), style) - names.begin();
+  if (emotions.size() < styles.size()) emotions.resize(styles.size());
+  const auto e = std::find(styles.begin(), styles.end(), style) - styles.begin();
   for (uint32_t row = first; row < first + count; ++row) {
     all.push_back(row);
     if (e == 0) content.push_back(row);
-    else if (e < std::ptrdiff_t(names.size())) emotions[e].push_back(row);
+    else if (e < std::ptrdiff_t(styles.size())) emotions[e].push_back(row);
   }
 }
 
@@ -30,7 +29,8 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
   auto motions = motion::load_motions(index.motions);
   if (motions.empty()) throw std::runtime_error("the data set holds no motions");
   TrainingData data;
-  data.emotions.resize(model::emotion_names().size());
+  data.styles = options.styles.empty() ? motion::choose_styles(index) : options.styles;
+  data.emotions.resize(data.styles.size());
   const motion::Skeleton& reference = motions[0].skeleton;
   const motion::FeatureLayout layout = motion::feature_layout(reference);
   data.feature_count = static_cast<uint32_t>(layout.feature_count());
@@ -40,13 +40,18 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
       throw std::runtime_error(index.motions[i].bvh.string() + ": its skeleton differs from " +
                                index.motions[0].bvh.string() + "'s (joints or channels)");
     const auto& entry = index.motions[i];
-    const bool emotional = std::count(motion::paper_emotions().begin(), motion::paper_emotions().end(), entry.style);
-    if (emotional && std::count(options.hold_out.begin(), options.hold_out.end(), entry.content)) continue;
+    const bool styled = data::style_position(data.styles, entry.style) > 0;
+    if (styled && std::count(options.hold_out.begin(), options.hold_out.end(), entry.content)) continue;
     data.add_clip(motion::motion_features(motions[i], layout), uint32_t(motions[i].frame_count), entry.content,
                   entry.style);
   }
   align_weak_pairs(data);
   return data;
+}
+
+model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data) {
+  if (config.kind == model::ModelKind::StyleVae) config.set_styles(data.styles);
+  return config;
 }
 
 namespace {
@@ -78,7 +83,9 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
     cut(0, data.all);
     return batches;
   }
-  if (data.content.empty()) throw std::runtime_error("the data set has no normal (content) frames");
+  if (data.content.empty())
+    throw std::runtime_error("the data set has no " + (data.styles.empty() ? std::string("neutral") : data.styles[0]) +
+                             " (content) frames");
   for (uint32_t e = 1; e < data.emotions.size(); ++e) cut(e, data.emotions[e]);
   std::shuffle(batches.begin(), batches.end(), rng);
   const bool weak = config.objective == model::Objective::WeakPairs;

@@ -17,33 +17,41 @@ struct Clip {
 };
 
 struct TrainingData {
+  // The labels the data's clips are filed under, the neutral style first (data/styles.h): the
+  // style VAE trained on it is conditioned on them.
+  data::StyleNames styles = data::paper_styles();
   uint32_t feature_count = 0;
   std::string skeleton;                         // Skeleton::signature() of the motions (empty for synthetic data)
   std::vector<float> frames;                    // every frame, clip after clip: frame_count() x feature_count
   std::vector<Clip> clips;
   std::vector<uint32_t> clip_of;                // by frame row: its clip
-  std::vector<uint32_t> content;                // rows of the `normal` clips: the style VAE's content set
-  std::vector<std::vector<uint32_t>> emotions;  // by emotion index (1..4): rows of that emotion's clips, its style set
+  std::vector<uint32_t> content;                // rows of the neutral clips: the style VAE's content set
+  std::vector<std::vector<uint32_t>> emotions;  // by style index (1..): rows of that style's clips, its style set
   std::vector<uint32_t> all;                    // every row: the evaluator's set
   // Weak pairs (WeakPairs objective): aligned[e][row] lists, for a normal row whose content has
-  // real takes in emotion e, the row of each such take aligned with it in time (run/weak_pairs).
+  // real takes in style e, the row of each such take aligned with it in time (run/weak_pairs).
   std::vector<std::vector<std::vector<uint32_t>>> aligned;
 
   uint32_t frame_count() const { return feature_count ? uint32_t(frames.size() / feature_count) : 0; }
   // Appends a clip of `count` feature rows and files its rows under its style's set: the content
-  // set for `normal`, the style set of one of the four emotions, the evaluator's for all.
+  // set for the neutral style, the style set of one of the others, the evaluator's for all.
   void add_clip(const std::vector<float>& features, uint32_t count, const std::string& content, const std::string& style);
 };
 
 struct DataOptions {
-  // Contents whose emotional takes are left out (held-out protocol): their normal takes stay,
-  // their angry, happy, sad and tired takes are neither style frames nor weak-pair targets.
+  // The labels to file clips under (motion::choose_styles); empty: the data set's default.
+  data::StyleNames styles;
+  // Contents whose styled takes are left out (held-out protocol): their neutral takes stay,
+  // their takes in the other styles are neither style frames nor weak-pair targets.
   std::vector<std::string> hold_out;
 };
 
 // Loads the motions of the data set and turns them into feature rows. Throws if a motion has
 // another skeleton than the first (the model's input layout is fixed).
 TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options = {});
+
+// `config` conditioned on the data's styles (a style VAE; the evaluator is not conditioned).
+model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data);
 
 // One training batch: `style_rows` are frames of one emotion (the evaluator: any frames), paired
 // with the `content_rows`. For the mixed term, `mixed_targets` are the rows the mixed latents

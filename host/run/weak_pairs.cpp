@@ -73,7 +73,7 @@ std::vector<uint32_t> align_clips(const float* a, uint32_t n, const float* b, ui
 }
 
 void align_weak_pairs(TrainingData& data) {
-  const auto& names = model::emotion_names();
+  const auto& names = data.styles;
   data.aligned.assign(names.size(), std::vector<std::vector<uint32_t>>(data.frame_count()));
   for (const Clip& normal : data.clips) {
     if (normal.style != names[0]) continue;

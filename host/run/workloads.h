@@ -1,6 +1,8 @@
 #pragma once
-// The paper's evaluation workload (Table 3): the 14 content labels' `normal` motions, each
-// with every style motion of the four emotions.
+// The table workload, a data set's standard generation workload: each table content's first
+// neutral take with every take in the model's styles. On Bandai-Namco-1 with the paper's
+// emotions it is the paper's Table 3 (its 14 content labels); on any other data set or choice
+// of styles, every content with a neutral take.
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -10,7 +12,9 @@
 
 namespace emovae::run {
 
-const std::vector<std::string>& table_contents();  // bow, bye, ..., walk-right
+// The paper's Table 3 rows (bow, bye, ..., walk-right) where the data set holds them all and the
+// styles are the paper's; else every content of the data set with a take in styles[0].
+std::vector<std::string> table_contents(const motion::DatasetIndex& index, const data::StyleNames& styles);
 
 struct TableJob {
   motion::MotionEntry content, style;
@@ -19,7 +23,7 @@ struct TableJob {
 
 // One job per (content label, style motion); outputs named CONTENT__STYLE.bvh in out_dir (none
 // when out_dir is empty).
-std::vector<TableJob> table_workload(const motion::DatasetIndex& index, const std::filesystem::path& out_dir,
-                                     float alpha);
+std::vector<TableJob> table_workload(const motion::DatasetIndex& index, const data::StyleNames& styles,
+                                     const std::filesystem::path& out_dir, float alpha);
 
 }  // namespace emovae::run

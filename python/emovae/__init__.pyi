@@ -92,6 +92,8 @@ class Model:
     def skeleton_signature(self) -> str: ...
     @property
     def epochs(self) -> int: ...
+    @property
+    def styles(self) -> list[str]: ...
     def generate(self, content: ClipLike, style: ClipLike, emotion: Optional[str] = None, alpha: float = 0.3,
                  gain: Optional[float] = None, sample: bool = False, seed: int = 1) -> Motion: ...
     def generate_many(self, pairs: Iterable[Pair], alpha: float = 0.3, gain: Optional[float] = None,
@@ -100,7 +102,8 @@ class Model:
 def load_model(path: PathLike, backend: str = "auto", device: str = "", threads: int = 0) -> Model: ...
 def train(out: PathLike, data: Optional[str] = None, variant: Optional[str] = None, evaluator: bool = False,
           epochs: int = 200, batch: int = 256, seed: int = 1, log: Optional[PathLike] = None,
-          hold_out: Sequence[str] = ..., objective: Optional[str] = None, mixed_weight: Optional[float] = None,
+          hold_out: Sequence[str] = ..., styles: Sequence[str] = ..., neutral: str = "normal",
+          objective: Optional[str] = None, mixed_weight: Optional[float] = None,
           learning_rate: Optional[float] = None, beta: Optional[float] = None, alpha: Optional[float] = None,
           window: Optional[int] = None, residual: Optional[bool] = None,
           backend: str = "auto", device: str = "", threads: int = 0,

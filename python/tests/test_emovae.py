@@ -244,7 +244,7 @@ def test_the_backends_agree(model_path):
 @needs_data
 def test_errors_name_what_is_wrong(model_path, tmp_path):
     m = emovae.load_model(model_path, backend="cpu")
-    with pytest.raises(emovae.Error, match="field emotion: unknown emotion 'joyful'"):
+    with pytest.raises(emovae.Error, match="field emotion: unknown style 'joyful'"):
         m.generate(clip("kick_normal_001"), clip("walk_sad_001"), emotion="joyful")
     with pytest.raises(emovae.Error, match="no such file"):
         m.generate(tmp_path / "nothing.bvh", clip("walk_sad_001"))
