@@ -35,6 +35,14 @@ grep -qF '\"styles\":[\"normal\",\"active\",\"elderly\",\"exhausted\",\"feminine
 "$emovae" train --backend cpu --data "$subset" --styles elderly,youthful --epochs 1 --out "$dir/two.safetensors" >"$dir/two.log" 2>&1 ||
   { cat "$dir/two.log"; echo "FAIL: --styles elderly,youthful"; exit 1; }
 grep -q 'conditioned on elderly, youthful (neutral: normal)' "$dir/two.log" || { cat "$dir/two.log"; echo "FAIL: two styles"; exit 1; }
+# Resumed, a model keeps its styles; told others, it is refused.
+"$emovae" train --backend cpu --data "$subset" --resume "$dir/two.safetensors" --epochs 2 --out "$dir/two.safetensors" >"$dir/resume.log" 2>&1 ||
+  { cat "$dir/resume.log"; echo "FAIL: resuming a model of two styles"; exit 1; }
+if "$emovae" train --backend cpu --data "$subset" --styles elderly --resume "$dir/two.safetensors" --epochs 3 --out "$dir/two.safetensors" >"$dir/other.log" 2>&1; then
+  echo "FAIL: a model resumed on other styles"; exit 1
+fi
+grep -q 'the model is conditioned on elderly, youthful (neutral: normal), the data on elderly: train a model on its own styles' "$dir/other.log" ||
+  { cat "$dir/other.log"; echo "FAIL: unclear refusal of other styles"; exit 1; }
 if "$emovae" train --backend cpu --data "$subset" --styles elderly,sad --epochs 1 --out "$dir/bad.safetensors" >"$dir/bad.log" 2>&1; then
   echo "FAIL: an unknown style trained"; exit 1
 fi
@@ -57,4 +65,29 @@ for args in "--style $subset/data/dataset-2_run_active_001.bvh" "--style $subset
     { cat "$dir/no.log"; echo "FAIL: unclear refusal ($args)"; exit 1; }
 done
 [ ! -e "$dir/no.bvh" ] || { echo "FAIL: a refused clip was written"; exit 1; }
+# A batch plan, watched over its content, and a perception survey that asks for the model's
+# styles (with real takes of them as controls), its answers tabulated per style.
+printf 'content,style\ndataset-2_walk_normal_001.bvh,dataset-2_run_elderly_002.bvh\ndataset-2_run_normal_001.bvh,dataset-2_walk_youthful_001.bvh\n' >"$dir/plan.csv"
+"$emovae" generate --backend cpu --model "$dir/two.safetensors" --batch-plan "$dir/plan.csv" --clips-dir "$subset/data" \
+  --out-dir "$dir/plan" >"$dir/plan.log" 2>&1 || { cat "$dir/plan.log"; echo "FAIL: a batch plan"; exit 1; }
+grep -q ',elderly,0.3,' "$dir/plan/index.csv" && grep -q ',youthful,0.3,' "$dir/plan/index.csv" ||
+  { cat "$dir/plan/index.csv"; echo "FAIL: the plan's styles"; exit 1; }
+"$emovae" view --overlay --bvh "$walk" --bvh "$dir/elderly.bvh" --out "$dir/view.html" >"$dir/view.log" 2>&1 ||
+  { cat "$dir/view.log"; echo "FAIL: view"; exit 1; }
+"$emovae" survey --from "$dir/plan" --out "$dir/survey" --data "$subset" --styles elderly,youthful --clips 2 --controls 2 \
+  >"$dir/survey.log" 2>&1 || { cat "$dir/survey.log"; echo "FAIL: survey"; exit 1; }
+[ "$(cat "$dir/survey/styles.txt")" = "$(printf 'normal\nelderly\nyouthful')" ] ||
+  { cat "$dir/survey/styles.txt"; echo "FAIL: the survey's styles"; exit 1; }
+grep -q '"emotions":\["normal","elderly","youthful"\]' "$dir/survey/index.html" || { echo "FAIL: the page asks for other styles"; exit 1; }
+[ "$(grep -c ',real,' "$dir/survey/manifest.csv")" -eq 2 ] || { cat "$dir/survey/manifest.csv"; echo "FAIL: two controls"; exit 1; }
+printf 'participant,trial,clip,answer_emotion,still_content,seconds\np1,1,c001,elderly,yes,3.5\np1,2,c002,youthful,no,2\n' >"$dir/answers.csv"
+"$emovae" survey-results --survey "$dir/survey" --data "$subset" "$dir/answers.csv" >"$dir/results.md" 2>&1 ||
+  { cat "$dir/results.md"; echo "FAIL: survey-results"; exit 1; }
+grep -Eq '^\| (generated|real) \| (elderly|youthful) \| ' "$dir/results.md" || { cat "$dir/results.md"; echo "FAIL: answers per style"; exit 1; }
+printf 'participant,trial,clip,answer_emotion,still_content,seconds\np1,1,c001,sad,yes,3.5\n' >"$dir/bad_answers.csv"
+if "$emovae" survey-results --survey "$dir/survey" "$dir/bad_answers.csv" >"$dir/bad_results.txt" 2>&1; then
+  echo "FAIL: an answer outside the survey's styles was taken"; exit 1
+fi
+grep -q "bad_answers.csv:2: field answer_emotion: unknown style 'sad'" "$dir/bad_results.txt" ||
+  { cat "$dir/bad_results.txt"; echo "FAIL: unclear refusal of an answer"; exit 1; }
 echo "Bandai-Namco-2's subset: 140 motions / 22,005 frames, 7 styles x 20, 10 contents x 14; models train on its styles"

@@ -263,6 +263,36 @@ TEST(TrainingTest, WeakPairsTargetAlignedFramesOfTheSameContent) {
   EXPECT_GT(kept, 50u);
 }
 
+// Weak pairs of styles other than the paper's (Bandai-Namco-2's) pair up the same way, and the
+// alignments, computed in parallel, do not depend on the thread count.
+TEST(TrainingTest, WeakPairsOfAnyStylesAreTheSameOnAnyThreadCount) {
+  run::TrainingData data;
+  data.styles = {"normal", "elderly", "youthful"};
+  data.feature_count = 132;
+  add_clips(data, "normal", 150, 1);
+  add_clips(data, "elderly", 170, 2);
+  add_clips(data, "youthful", 90, 3);
+  data.add_clip(random_frames(30, 132, 4), 30, "c0", "active");  // not one of the styles: no pairs, no style set
+  EXPECT_EQ(data.emotions.size(), 3u);
+  EXPECT_EQ(data.emotions[1].size(), 170u);
+  EXPECT_EQ(data.emotions[2].size(), 90u);
+  run::align_weak_pairs(data, 1);
+  const auto one = data.aligned;
+  run::align_weak_pairs(data, 3);
+  EXPECT_EQ(data.aligned, one);
+  size_t targets = 0;
+  for (uint32_t row : data.content) {
+    targets += data.aligned[1][row].size() + data.aligned[2][row].size();
+    for (uint32_t e = 1; e < 3; ++e)
+      for (uint32_t t : data.aligned[e][row]) {
+        EXPECT_EQ(data.clips[data.clip_of[t]].style, data.styles[e]);
+        EXPECT_EQ(data.clips[data.clip_of[t]].content, data.clips[data.clip_of[row]].content);
+      }
+  }
+  // Contents c0..c3 have normal and elderly takes, c0..c2 youthful ones: one target per pair.
+  EXPECT_EQ(targets, 150u + (40u + 40u + 40u));
+}
+
 // The alignment: a take played at another speed is matched frame for frame to the moment it
 // shows; a take over twice as long is matched to its best stretch.
 TEST(TrainingTest, AlignmentFindsTheSameMomentInAStretchedTake) {

@@ -270,8 +270,9 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   const data::StyleNames& styles = seeds[0].styles;
   const auto columns = data::styled(styles);
   const size_t targets = columns.size();
-  // The paper's table sits beside ours where the model has the paper's labels (Bandai-Namco-1).
-  const bool paper_labels = data::are_paper_styles(styles);
+  // The paper's table sits beside ours where the model has the paper's labels and the workload
+  // is the paper's (Bandai-Namco-1).
+  const bool paper_labels = data::are_paper_styles(styles) && seeds[0].fid.contents == data::paper_table3().contents;
   const std::string target = data::target_word(styles), styled_takes = paper_labels ? "emotional takes" : "styled takes";
   // The FID table, means over seeds.
   FidTable fid = seeds[0].fid;

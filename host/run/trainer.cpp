@@ -59,8 +59,9 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
                         std::to_string(model.config().features));
   const model::ModelConfig& c = model.config();
   if (c.kind == model::ModelKind::StyleVae && c.styles != data.styles)
-    throw TrainingError("the model is conditioned on " + data::styled_list(c.styles) + ", the data's clips are filed under " +
-                        data::styled_list(data.styles) + " (run::conditioned_on gives the model the data's styles)");
+    throw TrainingError("the model is conditioned on " + data::styled_list(c.styles) + " (neutral: " +
+                        (c.styles.empty() ? std::string("none") : c.styles[0]) + "), the data on " +
+                        data::styled_list(data.styles) + ": train a model on its own styles (--styles, --neutral)");
   // A style-transfer model pairs neutral frames with takes in its styles: data without any
   // would train on nothing, silently.
   if (pairs_per_epoch(data, c.kind) == 0)

@@ -1,8 +1,12 @@
 #include "host/run/weak_pairs.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <limits>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
 
 namespace emovae::run {
 
@@ -72,19 +76,50 @@ std::vector<uint32_t> align_clips(const float* a, uint32_t n, const float* b, ui
   return path;
 }
 
-void align_weak_pairs(TrainingData& data) {
+void align_weak_pairs(TrainingData& data, unsigned threads) {
   const auto& names = data.styles;
   data.aligned.assign(names.size(), std::vector<std::vector<uint32_t>>(data.frame_count()));
-  for (const Clip& normal : data.clips) {
-    if (normal.style != names[0]) continue;
+  struct Pair {
+    const Clip *neutral, *take;
+    size_t style;
+  };
+  std::vector<Pair> pairs;  // every (neutral clip, styled clip) of one content, in clip order
+  for (const Clip& neutral : data.clips) {
+    if (names.empty() || neutral.style != names[0]) continue;
     for (const Clip& take : data.clips) {
       const auto e = std::find(names.begin() + 1, names.end(), take.style) - names.begin();
-      if (take.content != normal.content || e == std::ptrdiff_t(names.size())) continue;
-      const float* f = data.frames.data();
-      auto path = align_clips(f + size_t(normal.first) * data.feature_count, normal.count,
-                              f + size_t(take.first) * data.feature_count, take.count, data.feature_count);
-      for (uint32_t i = 0; i < normal.count; ++i) data.aligned[e][normal.first + i].push_back(take.first + path[i]);
+      if (take.content == neutral.content && e != std::ptrdiff_t(names.size())) pairs.push_back({&neutral, &take, size_t(e)});
     }
+  }
+  // The alignments are independent: computed in parallel (a whole Bandai-Namco-2 has ~10^5
+  // pairs), then filed in pair order, so the targets do not depend on the threads.
+  std::vector<std::vector<uint32_t>> paths(pairs.size());
+  std::atomic<size_t> next{0};
+  std::exception_ptr failure;
+  std::mutex failure_lock;
+  auto work = [&] {
+    try {
+      const float* f = data.frames.data();
+      for (size_t i = next++; i < pairs.size(); i = next++)
+        paths[i] = align_clips(f + size_t(pairs[i].neutral->first) * data.feature_count, pairs[i].neutral->count,
+                               f + size_t(pairs[i].take->first) * data.feature_count, pairs[i].take->count, data.feature_count);
+    } catch (...) {
+      std::lock_guard<std::mutex> hold(failure_lock);
+      if (!failure) failure = std::current_exception();
+      next = pairs.size();
+    }
+  };
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < std::min<size_t>(threads, pairs.size()); ++t) pool.emplace_back(work);
+  work();
+  for (auto& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+  for (size_t i = 0; i < pairs.size(); ++i) {
+    const Pair& p = pairs[i];
+    for (uint32_t k = 0; k < p.neutral->count; ++k)
+      data.aligned[p.style][p.neutral->first + k].push_back(p.take->first + paths[i][k]);
+    std::vector<uint32_t>().swap(paths[i]);
   }
 }
 

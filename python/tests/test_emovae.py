@@ -190,6 +190,28 @@ def test_train_takes_the_command_lines_settings(model_path, tmp_path):
         emovae.train(tmp_path / "x.safetensors", objective="best", epochs=1, backend="cpu")
 
 
+@needs_data
+def test_a_model_of_another_data_sets_styles(model_path, tmp_path):
+    assert emovae.load_model(model_path, backend="cpu").styles == emovae.emotion_names()  # Bandai-Namco-1's default
+    subset = Path(DATA).parent / "bandai-namco-2-subset"
+    if not (subset / "data").is_dir():
+        pytest.skip(f"no Bandai-Namco-2 subset beside the data set ({subset}): skipped")
+    out = tmp_path / "bn2.safetensors"
+    emovae.train(out, data=str(subset), styles=["elderly", "youthful"], epochs=1, backend="cpu")
+    m = emovae.load_model(out, backend="cpu")
+    assert m.styles == ["normal", "elderly", "youthful"] and m.config["styles"] == m.styles
+    walk, run = subset / "data" / "dataset-2_walk_normal_001.bvh", subset / "data" / "dataset-2_run_elderly_001.bvh"
+    assert m.generate(walk, run).frame_count == emovae.read_bvh(walk).frame_count
+    with pytest.raises(emovae.Error, match="style 'active', which the model was not trained on: it is conditioned on "
+                                            "elderly, youthful"):
+        m.generate(walk, subset / "data" / "dataset-2_run_active_001.bvh")
+    with pytest.raises(emovae.Error, match="unknown style 'sad'"):
+        m.generate(walk, run, emotion="sad")
+    with pytest.raises(emovae.DatasetError, match="style 'sad' is not a style of the data set"):
+        emovae.train(tmp_path / "no.safetensors", data=str(subset), styles=["sad"], epochs=1, backend="cpu")
+    assert not (tmp_path / "no.safetensors").exists()
+
+
 def clip(name):
     return Path(DATA, "data", f"dataset-1_{name}.bvh")
 
