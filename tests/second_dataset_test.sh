@@ -80,6 +80,10 @@ grep -q ',elderly,0.3,' "$dir/plan/index.csv" && grep -q ',youthful,0.3,' "$dir/
   { cat "$dir/survey/styles.txt"; echo "FAIL: the survey's styles"; exit 1; }
 grep -q '"emotions":\["normal","elderly","youthful"\]' "$dir/survey/index.html" || { echo "FAIL: the page asks for other styles"; exit 1; }
 [ "$(grep -c ',real,' "$dir/survey/manifest.csv")" -eq 2 ] || { cat "$dir/survey/manifest.csv"; echo "FAIL: two controls"; exit 1; }
+# Or the styles read from the model that generated the clips.
+"$emovae" survey --from "$dir/plan" --out "$dir/survey_m" --data "$subset" --model "$dir/two.safetensors" --clips 2 --controls 2 \
+  >"$dir/survey_m.log" 2>&1 || { cat "$dir/survey_m.log"; echo "FAIL: survey --model"; exit 1; }
+cmp "$dir/survey/styles.txt" "$dir/survey_m/styles.txt" || { echo "FAIL: the model's styles are not the survey's"; exit 1; }
 printf 'participant,trial,clip,answer_emotion,still_content,seconds\np1,1,c001,elderly,yes,3.5\np1,2,c002,youthful,no,2\n' >"$dir/answers.csv"
 "$emovae" survey-results --survey "$dir/survey" --data "$subset" "$dir/answers.csv" >"$dir/results.md" 2>&1 ||
   { cat "$dir/results.md"; echo "FAIL: survey-results"; exit 1; }

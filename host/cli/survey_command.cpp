@@ -6,6 +6,7 @@
 #include "host/eval/survey.h"
 #include "host/io/atomic_file.h"
 #include "host/motion/dataset.h"
+#include "host/run/checkpoint.h"
 
 namespace emovae::cli {
 
@@ -15,6 +16,7 @@ void add_survey_commands(CLI::App& app) {
   auto o = std::make_shared<eval::SurveyOptions>();
   auto data = std::make_shared<std::optional<std::string>>();
   auto styles = std::make_shared<StyleArgs>();
+  auto model = std::make_shared<std::string>();
   survey->add_option("--from", o->from, "generated clips: a folder written by emovae generate --out-dir (its index.csv)")
       ->required();
   survey->add_option("--out", o->out, "the survey folder to write (index.html, manifest.csv, clips/)")->required();
@@ -24,13 +26,20 @@ void add_survey_commands(CLI::App& app) {
   survey->add_option("--title", o->title, "the page's title")->capture_default_str();
   survey->add_option("--data", *data, "data set folder, for the controls and the styles (default: EMOVAE_DATA)");
   add_style_options(*survey, *styles);
-  survey->callback([o, data, styles] {
+  survey->add_option("--model", *model, "the checkpoint that generated the clips: the styles to ask for are its own")
+      ->excludes("--styles")
+      ->excludes("--neutral");
+  survey->callback([o, data, styles, model] {
     std::unique_ptr<motion::DatasetIndex> index;
     std::unique_ptr<eval::RealClips> real;
     const char* env = std::getenv("EMOVAE_DATA");
+    if (!model->empty()) {
+      o->styles = run::checkpoint_config(*model).styles;
+      if (o->styles.size() < 2) throw std::runtime_error(*model + ": not a style-transfer checkpoint (it has no styles to ask for)");
+    }
     if (o->controls > 0 || (*data && !(*data)->empty()) || (env && *env)) {
       index = std::make_unique<motion::DatasetIndex>(motion::scan_dataset(motion::data_root(*data)));
-      o->styles = chosen_styles(*styles, *index);
+      if (model->empty()) o->styles = chosen_styles(*styles, *index);
       if (o->controls > 0) real = std::make_unique<eval::RealClips>(*index, o->styles);
     } else if (styles->given()) {
       o->styles = {styles->neutral};
