@@ -1,5 +1,6 @@
 // emovae train / train-evaluator: train a model on the data set, with checkpoints and resume.
 #include <csignal>
+#include <optional>
 #include <cstdio>
 #include <unistd.h>
 
@@ -37,25 +38,26 @@ std::string duration_text(double seconds) {
 void run_training(const TrainArgs& a, model::ModelKind kind) {
   auto root = motion::data_root(a.data);
   auto index = motion::scan_dataset(root);
+  const std::optional<model::ModelConfig> stored =
+      a.resume ? std::optional(run::checkpoint_config(*a.resume)) : std::nullopt;
   // A resumed style model keeps its own styles unless told others (which the trainer refuses).
-  const bool stored_styles = a.resume && kind == model::ModelKind::StyleVae && !a.styles.given();
-  run::TrainingData data = run::load_training_data(
-      index, {stored_styles ? run::checkpoint_config(*a.resume).styles : chosen_styles(a.styles, index), a.hold_out});
+  const bool stored_styles = stored && kind == model::ModelKind::StyleVae && !a.styles.given();
+  run::TrainingData data =
+      run::load_training_data(index, {stored_styles ? stored->styles : chosen_styles(a.styles, index), a.hold_out});
   auto backend = open_backend(a.backend);
   auto configure = [&](model::ModelConfig config) {
     if (a.variant) config = eval::parse_variants({*a.variant}).front().config;
     return a.overrides.applied_to(config);
   };
   model::ModelConfig config;
-  if (a.resume) {
+  if (stored) {
     // The checkpoint's configuration rules; flags that disagree are an error, not a silent override.
-    const model::ModelConfig stored = run::checkpoint_config(*a.resume);
-    const nlohmann::json asked = configure(stored).to_json(), had = stored.to_json();
+    const nlohmann::json asked = configure(*stored).to_json(), had = stored->to_json();
     for (const auto& [key, value] : asked.items())
       if (had.at(key) != value)
         throw std::runtime_error(*a.resume + ": the checkpoint's model has " + key + " " + had.at(key).dump() +
                                  ", the command line asks for " + value.dump());
-    config = stored;
+    config = *stored;
   } else {
     config = run::conditioned_on(configure(kind == model::ModelKind::StyleVae
                                                ? eval::parse_variants({eval::kDefaultVariant}).front().config

@@ -1,5 +1,7 @@
 #include "host/data/labels.h"
 
+#include "host/data/styles.h"
+
 #include <sstream>
 #include <stdexcept>
 
@@ -23,7 +25,7 @@ std::vector<std::string> table_lines(std::string_view name) {
 
 }  // namespace
 
-const std::vector<std::string>& emotion_names() {
+const StyleNames& paper_styles() {
   static const std::vector<std::string> names = table_lines("emotions.txt");
   return names;
 }

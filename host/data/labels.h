@@ -9,8 +9,7 @@
 
 namespace emovae::data {
 
-// normal, angry, happy, sad, tired: the first is the content motions' label.
-const std::vector<std::string>& emotion_names();
+// data/emotions.txt is read here too, as data::paper_styles() (styles.h).
 
 struct PaperTable {
   std::vector<std::string> contents;           // rows, without the average

@@ -3,11 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "host/data/labels.h"
 
 namespace emovae::data {
-
-const StyleNames& paper_styles() { return emotion_names(); }
 
 bool are_paper_styles(const StyleNames& names) { return names == paper_styles(); }
 
@@ -35,5 +32,7 @@ uint32_t style_index(const StyleNames& names, const std::string& name) {
 }
 
 std::string target_word(const StyleNames& names) { return are_paper_styles(names) ? "emotion" : "style"; }
+
+std::string takes_words(const StyleNames& names) { return are_paper_styles(names) ? "emotional takes" : "styled takes"; }
 
 }  // namespace emovae::data

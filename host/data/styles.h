@@ -11,7 +11,7 @@ namespace emovae::data {
 
 using StyleNames = std::vector<std::string>;  // [0]: the neutral style
 
-// normal, angry, happy, sad, tired (data/emotions.txt): the paper's labels.
+// normal, angry, happy, sad, tired (data/emotions.txt, read by labels.cpp): the paper's labels.
 const StyleNames& paper_styles();
 bool are_paper_styles(const StyleNames& names);
 // The styles a style clip brings: every label but the neutral one.
@@ -24,5 +24,7 @@ uint32_t style_index(const StyleNames& names, const std::string& name);
 std::string styled_list(const StyleNames& names);
 // What the tables call a target: "emotion" for the paper's labels, "style" for any other.
 std::string target_word(const StyleNames& names);
+// What they call the real takes in the styles: "emotional takes" for the paper's labels, else "styled takes".
+std::string takes_words(const StyleNames& names);
 
 }  // namespace emovae::data

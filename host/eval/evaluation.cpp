@@ -273,7 +273,7 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   // The paper's table sits beside ours where the model has the paper's labels and the workload
   // is the paper's (Bandai-Namco-1).
   const bool paper_labels = data::are_paper_styles(styles) && seeds[0].fid.contents == data::paper_table3().contents;
-  const std::string target = data::target_word(styles), styled_takes = paper_labels ? "emotional takes" : "styled takes";
+  const std::string target = data::target_word(styles), styled_takes = data::takes_words(styles);
   // The FID table, means over seeds.
   FidTable fid = seeds[0].fid;
   for (size_t c = 0; c < fid.contents.size(); ++c)
@@ -434,7 +434,7 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
                              " checkpoint; --evaluator takes the evaluator VAE (emovae train-evaluator)");
   say("reading and describing the real clips");
   if (models.empty()) throw std::invalid_argument("evaluate: no model to evaluate");
-  const data::StyleNames styles = run::load_model(backend, models.front()).model->config().styles;
+  const data::StyleNames styles = run::checkpoint_config(models.front()).styles;
   const RealClips real(index, styles);
   const Recognizers recognizers = real.recognizers([](size_t) { return true; });
   std::vector<EvaluationReport> reports;

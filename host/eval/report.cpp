@@ -1,7 +1,6 @@
 #include "host/eval/report.h"
 
 #include <algorithm>
-#include <functional>
 #include <map>
 
 #include "host/data/labels.h"
@@ -39,13 +38,14 @@ std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const
     return std::find(index.contents.begin(), index.contents.end(), e.content) - index.contents.begin();
   };
   std::stable_sort(neutral.begin(), neutral.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-  std::optional<motion::MotionEntry> content;
-  for (const auto& wanted : std::vector<std::function<bool(const motion::MotionEntry&)>>{
-           [](const motion::MotionEntry& e) { return e.content == "kick"; },
-           [&](const motion::MotionEntry& e) { return is_untaught(e.content); },
-           [](const motion::MotionEntry&) { return true; }})
+  auto first = [&](auto wanted) -> std::optional<motion::MotionEntry> {
     for (const auto& entry : neutral)
-      if (!content && wanted(entry)) content = entry;
+      if (wanted(entry.content)) return entry;
+    return std::nullopt;
+  };
+  auto content = first([](const std::string& c) { return c == "kick"; });
+  if (!content) content = first(is_untaught);
+  if (!content) content = first([](const std::string&) { return true; });
   if (!content) return pictures;
   std::vector<std::string> shown_styles;
   if (data::style_position(labels, "happy") > 0 && data::style_position(labels, "sad") > 0) shown_styles = {"happy", "sad"};
@@ -70,7 +70,7 @@ std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const
     render::render_change_sheet({content->name() + " (content)", &original},
                                 {content->content + " + the style of " + styles[j].name() + " (generated)", &generated[j]},
                                 {8, 0.5, 0.0, 150}, sheet);
-    pictures.push_back({content->content + (untaught ? ", which has no " + std::string(data::are_paper_styles(labels) ? "emotional" : "styled") + " takes," : "") +
+    pictures.push_back({content->content + (untaught ? ", which has no " + data::takes_words(labels) + "," : "") +
                             " with the style of " + styles[j].name() +
                             ": the generated skeleton over the content's, and how much each body part changed",
                         sheet});

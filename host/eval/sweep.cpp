@@ -178,7 +178,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
   const data::StyleNames styles = o.styles.empty() ? motion::choose_styles(index) : o.styles;
   const size_t targets = styles.size() - 1;
   const bool paper_labels = data::are_paper_styles(styles);
-  const std::string target = data::target_word(styles), styled_takes = paper_labels ? "emotional takes" : "styled takes";
+  const std::string target = data::target_word(styles), styled_takes = data::takes_words(styles);
   const auto folds = held_out_folds(index, styles, o.folds);
   // Every take's training data, read only where a step needs it (the time estimate, the
   // evaluator, the table's models): --list-jobs, --report and a fold's job never do.
