@@ -23,7 +23,7 @@ function(emovae_vulkan_test name)
 endfunction()
 
 emovae_vulkan_test(ops_test)
-emovae_test(gradient_test)
+emovae_test(gradient_test emovae_model)
 emovae_vulkan_test(philox_test)
 emovae_vulkan_test(compute_test)
 emovae_test(thread_pool_test)

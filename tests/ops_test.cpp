@@ -302,10 +302,25 @@ TEST_F(OpsTest, MseSegmentSumsOnehotAndAdamMatch) {
                      },
                      "segment_sums " + std::to_string(segment), 1e-5f, 1e-5f);
   }
+  // add_scaled: scales that are powers of two make the product exact, so both backends must
+  // agree bit for bit; the second call adds into its first operand in place.
   auto a = uniform_values(7 * 9, -1, 1, 4), b = uniform_values(7 * 9, -1, 1, 5);
-  compare_backends({{7, 9, a}, {7, 9, b}}, {{7, 9}},
-                   [](nn::Backend& be, std::vector<Tensor>& in, std::vector<Tensor>& out) { be.subtract(in[0], in[1], out[0]); },
-                   "subtract", 0, 0);
+  compare_backends({{7, 9, a}, {7, 9, b}}, {{7, 9}, {7, 9}},
+                   [](nn::Backend& be, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                     be.add_scaled(in[0], in[1], -1.0f, out[0]);
+                     be.add_scaled(in[0], in[1], 0.5f, out[1]);
+                     be.add_scaled(out[1], in[0], 1.0f, out[1]);
+                   },
+                   "add_scaled", 0, 0);
+  for (float scale : {-1.0f, 0.5f}) {  // against the definition, in place included
+    auto& cpu_backend = cpu();
+    Tensor ta = tensor_with(cpu_backend, 1, 7, 9, a), tb = tensor_with(cpu_backend, 1, 7, 9, b);
+    cpu_backend.begin_plan();
+    cpu_backend.add_scaled(ta, tb, scale, ta);
+    cpu_backend.run(cpu_backend.end_plan());
+    auto got = cpu_backend.read(ta);
+    for (size_t i = 0; i < a.size(); ++i) ASSERT_EQ(got[i], a[i] + scale * b[i]) << "add_scaled element " << i;
+  }
   std::vector<float> labels = {0, 4, 2, 2, 1, 3, 0};
   compare_backends({{7, 1, labels}}, {{7, 5}},
                    [](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) { b.onehot(in[0], out[0]); },

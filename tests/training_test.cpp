@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "host/model/critic.h"
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
 #include "host/run/trainer.h"
@@ -80,7 +81,14 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   residual.window = 3;
   ModelConfig self;
   self.objective = model::Objective::Self;
-  return {{"paper", paper}, {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual}, {"self", self}};
+  // Today's default (weak pairs at lambda 0, residual, one frame) with the window critic: a
+  // weight large enough that its term moves the parameters as much as the reconstructions do.
+  ModelConfig critic = weak;
+  critic.mixed_weight = 0.0f;
+  critic.residual = true;
+  critic.critic_weight = 0.5f;
+  return {{"paper", paper},   {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual},
+          {"self", self},     {"residual + critic", critic}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -114,6 +122,81 @@ TEST(TrainingTest, EpochsVisitEveryStyleFrameOnceInSingleEmotionBatches) {
   EXPECT_NE(run::epoch_batches(data, config, 32, 7, 1)[0].style_rows, batches[0].style_rows);
 }
 
+// With a critic, each batch's first whole windows of content frames are runs of consecutive frames
+// of one clip (its windows, once generated); the rest are drawn one by one as before.
+TEST(TrainingTest, CriticBatchesStartWithWindowsOfConsecutiveContentFrames) {
+  auto data = synthetic_data(101);
+  data.add_clip(random_frames(20, data.feature_count, 5), 20, "short", "normal");  // shorter than a window
+  ModelConfig config = model_variants()[5].second;
+  size_t windows = 0, short_windows = 0;
+  for (uint32_t epoch = 0; epoch < 3; ++epoch)
+    for (const auto& b : run::epoch_batches(data, config, 70, 7, epoch)) {
+      ASSERT_EQ(b.content_rows.size(), b.style_rows.size());
+      for (size_t k = 0; k < b.style_rows.size() / model::kCriticWindow; ++k, ++windows) {
+        const uint32_t start = b.content_rows[k * model::kCriticWindow];
+        const run::Clip& clip = data.clips[data.clip_of[start]];
+        ASSERT_EQ(clip.style, "normal");
+        short_windows += clip.count < model::kCriticWindow;
+        for (uint32_t i = 0; i < model::kCriticWindow; ++i)  // consecutive, the last frame repeated in a short clip
+          ASSERT_EQ(b.content_rows[k * model::kCriticWindow + i], std::min(start + i, clip.first + clip.count - 1))
+              << "window " << k << " frame " << i;
+        if (clip.count >= model::kCriticWindow) ASSERT_LE(start + model::kCriticWindow, clip.first + clip.count);
+        else ASSERT_EQ(start, clip.first);
+      }
+      for (uint32_t r : b.content_rows) ASSERT_EQ(data.clips[data.clip_of[r]].style, "normal");
+    }
+  EXPECT_GT(windows, 20u);
+  EXPECT_GT(short_windows, 0u);
+  // Without a critic nothing changes: the batches are those of the same objective.
+  ModelConfig plain = config;
+  plain.critic_weight = 0;
+  const auto with = run::epoch_batches(data, config, 20, 7, 0), without = run::epoch_batches(data, plain, 20, 7, 0);
+  ASSERT_EQ(with.size(), without.size());
+  for (size_t i = 0; i < with.size(); ++i) ASSERT_EQ(with[i].content_rows, without[i].content_rows);  // under a window
+}
+
+// Styles that differ: each turns every angle by its own offset (0.3 radians a style). 15 clips
+// of 80 frames per style, contents c0..c14, aligned into weak pairs.
+run::TrainingData styled_data() {
+  run::TrainingData data;
+  data.feature_count = 132;
+  for (uint32_t e = 0; e < 5; ++e) {
+    auto frames = random_frames(1200, data.feature_count, 20 + e);
+    for (size_t k = 0; k + 1 < frames.size(); k += 2) {
+      const float angle = std::atan2(frames[k + 1], frames[k]) + 0.3f * float(e);
+      frames[k] = std::cos(angle);
+      frames[k + 1] = std::sin(angle);
+    }
+    for (uint32_t first = 0; first < 1200; first += 80)
+      data.add_clip(std::vector<float>(frames.begin() + first * 132, frames.begin() + (first + 80) * 132), 80,
+                    "c" + std::to_string(first / 80), data::paper_styles()[e]);
+  }
+  run::align_weak_pairs(data);
+  return data;
+}
+
+// The critic learns to tell styles apart where they differ, the same way from the same seed.
+TEST(TrainingTest, TheCriticLearnsTheStylesOfItsWindowsDeterministically) {
+  const run::TrainingData data = styled_data();
+  ModelConfig config = model_variants()[5].second;
+  auto critic_of = [&](uint64_t seed, run::CriticReport& report) {
+    model::Model model(testing::cpu(), config);
+    nn::Allocations memory(testing::cpu());
+    const nn::Tensor table = memory.alloc(data.frame_count(), data.feature_count);
+    testing::cpu().write(table, data.frames);
+    report = run::train_critic(model, data, table, seed);
+    return model.critic_parameters()->read(model::ParameterSet::Slot::Value);
+  };
+  run::CriticReport report, again, other;
+  const auto parameters = critic_of(4, report);
+  EXPECT_EQ(report.windows, 5u * 15u * 7u);  // 5 styles x 15 clips x starts 0, 8, ..., 48 of 80 frames
+  EXPECT_LT(report.epoch_losses.back(), 0.5f * report.epoch_losses.front());
+  EXPECT_GT(report.accuracy, 0.9);  // chance: 0.2
+  EXPECT_EQ(critic_of(4, again), parameters);
+  EXPECT_EQ(again.epoch_losses, report.epoch_losses);
+  EXPECT_NE(critic_of(5, other), parameters);
+}
+
 struct RunResult {
   std::vector<run::StepRecord> steps;
   std::map<std::string, std::vector<float>> parameters;
@@ -145,6 +228,32 @@ ParameterDifference difference(const RunResult& a, const RunResult& b) {
     }
   d.mean /= double(count);
   return d;
+}
+
+// The critic's term reaches the decoder: trained with a real weight, the generated windows come
+// to look more like the batch's style to the critic than with a negligible one (the same
+// critic, the same batches: only the weight differs).
+TEST(TrainingTest, TheCriticsTermTeachesTheDecoderTheStyle) {
+  const run::TrainingData data = styled_data();
+  ModelConfig weighted = model_variants()[5].second, negligible = weighted;
+  weighted.critic_weight = 1.0f;
+  negligible.critic_weight = 1e-6f;
+  run::TrainOptions options;
+  options.batch = 128;
+  options.epochs = 12;
+  options.seed = 2;
+  options.out = temp_path("critic.safetensors");
+  auto last_epoch_critic = [&](const ModelConfig& config) {
+    const auto steps = train(testing::cpu(), data, config, options).steps;
+    const size_t critic = model::loss_names(config).size() - 1, per_epoch = steps.size() / options.epochs;
+    double sum = 0;
+    for (size_t s = steps.size() - per_epoch; s < steps.size(); ++s) sum += steps[s].terms[critic];
+    return sum / double(per_epoch);
+  };
+  const double with = last_epoch_critic(weighted), without = last_epoch_critic(negligible);
+  std::printf("critic's error in the last epoch: weight 1 %.4f, weight 1e-6 %.4f\n", with, without);
+  EXPECT_LT(with, 0.5 * without);
+  fs::remove(options.out);
 }
 
 // 50 steps from one seed on lavapipe and on Eigen, for every objective and model kind.
@@ -197,7 +306,8 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   auto data = synthetic_data(150);
   const auto variants = model_variants();
-  for (const auto* variant : {&variants[0], &variants[3]})  // the paper's, and weak pairs + window + residual
+  // The paper's, weak pairs + window + residual, and the critic (trained again when resuming).
+  for (const auto* variant : {&variants[0], &variants[3], &variants[5]})
     for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
       const ModelConfig& config = variant->second;
       const std::string who = variant->first + " on " + backend->describe();
@@ -373,6 +483,21 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
     ADD_FAILURE() << "a gain without a residual decoder was accepted";
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("field 'gain' is 1.25"), std::string::npos) << e.what();
+  }
+  // The critic's weight comes back; a critic needs the residual decoder's single frames.
+  ModelConfig with_critic = chosen;
+  with_critic.window = 1;
+  with_critic.critic_weight = 0.03f;
+  EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).to_json(), with_critic.to_json());
+  EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).critic_weight, 0.03f);
+  nlohmann::json windowed = with_critic.to_json();
+  windowed["window"] = 3;
+  try {
+    ModelConfig::from_json(windowed);
+    ADD_FAILURE() << "a critic on a window of frames was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'critic_weight': a critic needs the residual decoder"), std::string::npos)
+        << e.what();
   }
 }
 

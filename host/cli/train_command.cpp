@@ -80,6 +80,7 @@ void run_training(const TrainArgs& a, model::ModelKind kind) {
                trainer.state().epoch + 1, a.epochs);
   if (kind == model::ModelKind::StyleVae)
     std::fprintf(stderr, "conditioned on %s (neutral: %s)\n", data::styled_list(config.styles).c_str(), config.styles[0].c_str());
+  if (const auto& critic = trainer.critic()) std::fprintf(stderr, "%s\n", run::critic_summary(*critic).c_str());
 
   const bool terminal = ::isatty(STDERR_FILENO);
   const uint64_t epoch_pairs = run::pairs_per_epoch(data, config.kind);
@@ -137,6 +138,10 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "instead of the variant's: paper (the paper's mixed term), self (no mixed term) or weak-pairs")
         ->check(CLI::IsMember({"paper", "self", "weak-pairs"}));
     command->add_option("--mixed-weight", a->overrides.mixed_weight, "instead of the variant's: weight of the mixed term's content targets")
+        ->check(CLI::Range(0.0f, 100.0f));
+    command->add_option("--critic-weight", a->overrides.critic_weight,
+                        "instead of the variant's: weight of the window critic's term (0: none; residual decoder, "
+                        "docs/method.md)")
         ->check(CLI::Range(0.0f, 100.0f));
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");

@@ -74,7 +74,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         for (const auto& v : known) names += (names.empty() ? "" : ", ") + v.name;
         throw std::invalid_argument("unknown variant '" + spec + "': expected one of " + names +
                                     ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha, "
-                                    "gain, from)");
+                                    "gain, critic, from)");
       }
       out.push_back(*it);
       continue;
@@ -95,6 +95,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
+        else if (key == "critic") v.config.critic_weight = std::stof(value);
         else if (key == "from") {
           const Variant source = parse_variants({value}).front();
           v.config = source.config;
@@ -102,12 +103,14 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
-                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, from)");
+                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, critic, from)");
       }
     }
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
     if (v.config.gain != 1.0f && !v.config.residual)
       throw std::invalid_argument("variant '" + spec + "': a gain other than 1 needs a residual model");
+    if (const std::string problem = v.config.critic_problem(); !problem.empty())
+      throw std::invalid_argument("variant '" + spec + "': " + problem);
     out.push_back(v);
   }
   return out;

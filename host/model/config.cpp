@@ -9,6 +9,17 @@ void ModelConfig::set_styles(const data::StyleNames& names) {
   labels = uint32_t(names.size());
 }
 
+std::string ModelConfig::critic_problem() const {
+  if (!(critic_weight >= 0.0f && critic_weight <= 100.0f))
+    return "the critic's weight is " + std::to_string(critic_weight) + ", expected a value in [0, 100]";
+  if (critic_weight == 0.0f) return "";
+  if (kind != ModelKind::StyleVae) return "only a style model has a critic";
+  // The critic reads generated frames = content + change, one frame per row.
+  if (!residual || !has_mixed_term() || window != 1)
+    return "a critic needs the residual decoder, a mixed term (objective paper or weak-pairs) and window 1";
+  return "";
+}
+
 ModelConfig ModelConfig::evaluator() {
   ModelConfig c;
   c.kind = ModelKind::Evaluator;
@@ -35,7 +46,7 @@ nlohmann::json ModelConfig::to_json() const {
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
-          {"gain", gain},              {"styles", styles}};
+          {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -67,6 +78,7 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("window")) c.window = j.at("window").get<uint32_t>();
     if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
     if (j.contains("gain")) c.gain = j.at("gain").get<float>();
+    if (j.contains("critic_weight")) c.critic_weight = j.at("critic_weight").get<float>();
     // Checkpoints from before "styles" hold the paper's labels (style models) or none (the evaluator).
     if (j.contains("styles")) c.styles = j.at("styles").get<data::StyleNames>();
     else c.styles = c.kind == ModelKind::Evaluator ? data::StyleNames{} : data::paper_styles();
@@ -78,6 +90,8 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
                                ", expected 1, or a value in [0, 10] for a residual model");
     if (c.window == 0 || c.window % 2 == 0)
       throw std::runtime_error("model config: field 'window' is " + std::to_string(c.window) + ", expected an odd count of frames");
+    if (const std::string problem = c.critic_problem(); !problem.empty())
+      throw std::runtime_error("model config: field 'critic_weight': " + problem);
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(std::string("model config: ") + e.what());
   }
@@ -104,6 +118,8 @@ ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
   if (objective) config.objective = objective_from_string(*objective);
   if (mixed_weight) config.mixed_weight = *mixed_weight;
   if (residual) config.residual = *residual;
+  if (critic_weight) config.critic_weight = *critic_weight;
+  if (const std::string problem = config.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);
   return config;
 }
 

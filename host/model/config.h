@@ -46,12 +46,21 @@ struct ModelConfig {
   // otherwise (1 as trained; chosen with the model on held-out figures, docs/method.md).
   // Training never reads it, so models that differ only here train the same.
   float gain = 1.0f;
+  // Weight mu of the window critic's term (0: none; model/critic.h, docs/method.md). A critic
+  // of windows of frames is trained on the real takes the model may see and frozen; then each
+  // step decodes windows of consecutive content frames with the batch's style and adds mu times
+  // the critic's squared error against that style, which says "look like style e" to contents
+  // that have no take in it, without saying "stay neutral". Residual decoder, mixed term, W = 1.
+  float critic_weight = 0.0f;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }
   uint32_t decoder_inputs() const { return latent + labels + (residual ? window_width() : 0); }
   uint32_t decoder_outputs() const { return window_width(); }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
+  bool has_critic() const { return kind == ModelKind::StyleVae && critic_weight > 0; }
+  // Empty when the critic's weight fits the rest of the model; else what does not.
+  std::string critic_problem() const;
   void set_styles(const data::StyleNames& names);  // and labels
   // The conditioning index of a style; throws std::invalid_argument naming it and the model's styles.
   uint32_t style_index(const std::string& name) const { return data::style_index(styles, name); }
@@ -67,7 +76,7 @@ struct ModelConfig {
 // unset keep the variant's.
 struct ModelOverrides {
   std::optional<std::string> objective;  // paper, self, weak-pairs
-  std::optional<float> mixed_weight, learning_rate, beta, alpha;
+  std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
   ModelConfig applied_to(ModelConfig config) const;  // throws naming a bad objective

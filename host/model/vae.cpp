@@ -1,5 +1,7 @@
 #include "host/model/vae.h"
 
+#include "host/model/critic.h"
+
 namespace emovae::model {
 namespace {
 
@@ -34,7 +36,9 @@ Model::Model(nn::Backend& backend, ModelConfig config)
       config_(std::move(config)),
       encoder_(make_encoder_shape(config_)),
       decoder_(make_decoder_shape(config_)),
-      parameters_(backend, all_parameters(encoder_, decoder_)) {}
+      parameters_(backend, all_parameters(encoder_, decoder_)) {
+  if (config_.has_critic()) critic_ = std::make_unique<ParameterSet>(backend, mlp_parameters(critic_shape(config_)));
+}
 
 TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring)
     : model_(model), batch_(batch), table_(table), ring_(loss_ring), memory_(model.backend()) {
@@ -49,6 +53,7 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
                                 std::to_string(c.features));
   if (loss_ring.cols != loss_names(c).size())
     throw std::invalid_argument("the loss ring must have one column per loss term");
+  if (const std::string problem = c.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);
   for (auto& in : inputs_) {
     in.frames = memory_.alloc(groups * batch, 3, nn::HostAccess::Input);
     if (c.labels) {
@@ -77,7 +82,17 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
   d_decoder_input_ = memory_.alloc(decoder_rows_, c.decoder_inputs());
   d_output_ = memory_.alloc(decoder_rows_, c.decoder_outputs());
   sq_rows_ = memory_.alloc(decoder_rows_, 1);
-  losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
+  losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);  // zero: a step without windows has no critic term
+  if (c.has_critic()) critic_windows_ = batch / kCriticWindow;
+  if (critic_windows_ > 0) {
+    const uint32_t frames = critic_windows_ * kCriticWindow;
+    critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), frames);
+    generated_ = memory_.alloc(frames, c.features);
+    d_generated_ = memory_.alloc(frames, c.features);
+    critic_target_ = memory_.alloc(critic_windows_, c.labels);
+    d_critic_ = memory_.alloc(critic_windows_, c.labels);
+    critic_sq_ = memory_.alloc(critic_windows_, 1);
+  }
   record(0);
   record(1);
 }
@@ -107,7 +122,7 @@ void TrainingStep::record(int set) {
     b.gather_windows(table_, in.frames, c.window, given.row_range(0, groups * B));
     if (mixed) {
       b.gather_windows(table_, in.frames.row_range(0, B), c.window, given.row_range(groups * B, B));
-      b.subtract(mixed_target_, encoder_frames.row_range(0, B), residual_target_);
+      b.add_scaled(mixed_target_, encoder_frames.row_range(0, B), -1.0f, residual_target_);
     }
   }
   encoder_->record_forward(encoder_input_);
@@ -128,6 +143,20 @@ void TrainingStep::record(int set) {
   const uint32_t blocks = decoder_rows_ / B;
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));
+  if (critic_windows_ > 0) {
+    // The generated frames of the windows (content + change), scored by the frozen critic
+    // against the batch's style; its gradient joins the mixed rows' reconstruction gradient.
+    const uint32_t frames = critic_windows_ * kCriticWindow;
+    const float critic_scale = 1.0f / float(critic_windows_ * c.labels);
+    b.add_scaled(encoder_frames.row_range(0, frames), decoder_->output().row_range(own, frames), 1.0f, generated_);
+    critic_->record_forward(generated_);
+    b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
+    b.mse(critic_->output(), critic_target_, nullptr, c.critic_weight * critic_scale, true, d_critic_, critic_sq_);
+    b.segment_sums(critic_sq_, critic_windows_, critic_scale, losses_.row_range(blocks + groups, 1));
+    critic_->record_backward(generated_, d_critic_, &d_generated_, false);
+    const nn::Tensor d_mixed = d_output_.row_range(own, frames);
+    b.add_scaled(d_mixed, d_generated_, 1.0f, d_mixed);
+  }
   b.store_in_slot(losses_, in.control, ring_);
 
   decoder_->record_backward(decoder_input_, d_output_, &d_decoder_input_);
@@ -145,13 +174,18 @@ void TrainingStep::record(int set) {
 std::vector<std::string> loss_names(const ModelConfig& c) {
   if (c.kind == ModelKind::Evaluator) return {"recon", "kl"};
   if (!c.has_mixed_term()) return {"recon_content", "recon_style", "kl_content", "kl_style"};
-  return {"recon_content", "recon_style", "recon_mixed", "kl_content", "kl_style"};
+  std::vector<std::string> names{"recon_content", "recon_style", "recon_mixed", "kl_content", "kl_style"};
+  if (c.has_critic()) names.push_back("critic");
+  return names;
 }
 
 float total_loss(const ModelConfig& config, const std::vector<float>& terms) {
-  const size_t kls = config.kind == ModelKind::StyleVae ? 2 : 1;
+  const auto names = loss_names(config);
   float total = 0;
-  for (size_t i = 0; i < terms.size(); ++i) total += (i + kls >= terms.size() ? config.beta : 1.0f) * terms[i];
+  for (size_t i = 0; i < terms.size() && i < names.size(); ++i) {
+    const float weight = names[i].rfind("kl", 0) == 0 ? config.beta : names[i] == "critic" ? config.critic_weight : 1.0f;
+    total += weight * terms[i];
+  }
   return total;
 }
 

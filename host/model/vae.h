@@ -31,12 +31,16 @@ class Model {
   const MlpShape& encoder_shape() const { return encoder_; }
   const MlpShape& decoder_shape() const { return decoder_; }
   uint32_t encoder_groups() const { return encoder_.groups; }
+  // The window critic's parameters (config().has_critic()): apart from the model's, as they are
+  // trained before it and then frozen; a checkpoint does not hold them (training makes them again).
+  ParameterSet* critic_parameters() const { return critic_.get(); }
 
  private:
   nn::Backend& backend_;
   ModelConfig config_;
   MlpShape encoder_, decoder_;
   ParameterSet parameters_;
+  std::unique_ptr<ParameterSet> critic_;
 };
 
 // What the host writes before each replay (Input tensors: the plan uploads them). A frame
@@ -68,17 +72,22 @@ class TrainingStep {
   nn::Tensor table_, ring_;
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{};
-  std::unique_ptr<Mlp> encoder_, decoder_;
+  std::unique_ptr<Mlp> encoder_, decoder_, critic_;
   nn::Allocations memory_;  // after the Mlps: its plans go before their activations
   nn::Tensor encoder_input_, mixed_target_, residual_target_, zeros_, stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_,
       d_output_, sq_rows_, losses_;
+  // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
+  // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
+  uint32_t critic_windows_ = 0;
+  nn::Tensor generated_, d_generated_, critic_target_, d_critic_, critic_sq_;
 };
 
 // The loss terms a training step reports: the mean reconstruction MSE of each decoder block,
-// then the batch-mean KL of each encoder.
+// then the batch-mean KL of each encoder, then (with a critic) the critic's mean squared error
+// over the step's generated windows.
 std::vector<std::string> loss_names(const ModelConfig& config);
 
-// Total training loss from the loss terms: reconstructions + beta * KLs.
+// Total training loss from the loss terms: reconstructions + beta * KLs + mu * critic.
 float total_loss(const ModelConfig& config, const std::vector<float>& terms);
 
 }  // namespace emovae::model

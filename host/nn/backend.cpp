@@ -376,8 +376,8 @@ void Backend::mse(const Tensor& y, const Tensor& target, const Tensor* row_weigh
   record_mse(y, target, row_weights, grad_scale, through_tanh, dy, sq_rows);
 }
 
-void Backend::subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
-  const char* op = "subtract";
+void Backend::add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
+  const char* op = "add_scaled";
   EMOVAE_NEEDS_PLAN(op);
   for (auto [name, t] : {std::pair{"a", &a}, {"b", &b}, {"out", &out}}) {
     check_tensor(op, name, *t);
@@ -386,7 +386,7 @@ void Backend::subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
   same_shape(op, "a", a, "b", b);
   same_shape(op, "out", out, "a", a);
   begin_op(std::string(op) + " " + out.shape());
-  record_subtract(a, b, out);
+  record_add_scaled(a, b, scale, out);
 }
 
 void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {

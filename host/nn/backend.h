@@ -135,8 +135,9 @@ class Backend {
   // order of reduce.glsl.
   void mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale, bool through_tanh,
            const Tensor& dy, const Tensor& sq_rows);
-  // out = a - b, element by element (the residual decoder's targets).
-  void subtract(const Tensor& a, const Tensor& b, const Tensor& out);
+  // out = a + scale * b, element by element: the residual decoder's targets (scale -1), its
+  // generated frames (1), a second gradient added into a first. out may be a (in place).
+  void add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out);
   // out[k] = scale * sum of values[k*segment .. (k+1)*segment), in a fixed order.
   void segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out);
   // ring[s, k] = values[k] for the slot s in control word 7: each replay leaves its values in
@@ -176,7 +177,7 @@ class Backend {
                                      const Tensor& dout, const Tensor& dx, const Tensor& dy) = 0;
   virtual void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
                           bool through_tanh, const Tensor& dy, const Tensor& sq_rows) = 0;
-  virtual void record_subtract(const Tensor& a, const Tensor& b, const Tensor& out) = 0;
+  virtual void record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) = 0;
   virtual void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) = 0;
   virtual void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) = 0;
   virtual void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,

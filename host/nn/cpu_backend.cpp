@@ -309,11 +309,13 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor*
   });
 }
 
-void CpuBackend::record_subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
+void CpuBackend::record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
   recording_.push_back([=, this] {
     for (uint32_t r = 0; r < a.rows; ++r)
-      for (uint32_t c = 0; c < a.cols; ++c)
-        data(out)[uint64_t(r) * out.ld + c] = data(a)[uint64_t(r) * a.ld + c] - data(b)[uint64_t(r) * b.ld + c];
+      for (uint32_t c = 0; c < a.cols; ++c) {
+        const float product = scale * data(b)[uint64_t(r) * b.ld + c];  // rounded before the sum, as the shader's
+        data(out)[uint64_t(r) * out.ld + c] = data(a)[uint64_t(r) * a.ld + c] + product;
+      }
   });
 }
 

@@ -51,6 +51,19 @@ struct Tensor {
     t.groups = 1;
     return t;
   }
+  // Every `count` consecutive rows seen as one row of count*cols columns (only when rows lie back
+  // to back): a strided 1-D convolution over frames is then a linear layer over the folded rows.
+  Tensor fold_rows(uint32_t count) const {
+    if (count == 0 || groups != 1 || ld != cols || rows % count != 0)
+      throw std::invalid_argument("the rows of a " + shape() + " tensor (ld " + std::to_string(ld) +
+                                  ") cannot be folded by " + std::to_string(count));
+    Tensor t = *this;
+    t.rows = rows / count;
+    t.cols = cols * count;
+    t.ld = t.cols;
+    t.group_stride = t.rows * t.ld;
+    return t;
+  }
   // The groups seen as one matrix of groups*rows rows (only when they lie back to back).
   Tensor flatten_groups() const {
     if (groups > 1 && group_stride != rows * ld)

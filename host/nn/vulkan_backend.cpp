@@ -349,10 +349,11 @@ void VulkanBackend::record_mse(const Tensor& y, const Tensor& target, const Tens
            ceil_div(y.rows, 4));  // 4 rows per workgroup
 }
 
-void VulkanBackend::record_subtract(const Tensor& a, const Tensor& b, const Tensor& out) {
-  Dispatcher d(*this, {"subtract", std::vector<Binding>(3, Binding::Storage), 8 * 4, {kElementwiseGroup}, kElementwiseGroup});
+void VulkanBackend::record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
+  Dispatcher d(*this, {"add_scaled", std::vector<Binding>(3, Binding::Storage), 9 * 4, {kElementwiseGroup}, kElementwiseGroup});
   const uint32_t a_off = d.storage(a, false), b_off = d.storage(b, false), o_off = d.storage(out, true);
-  d.record({a_off, a.ld, b_off, b.ld, o_off, out.ld, a.rows, a.cols}, ceil_div(a.cols, kElementwiseGroup), a.rows);
+  d.record({a_off, a.ld, b_off, b.ld, o_off, out.ld, a.rows, a.cols, bits(scale)}, ceil_div(a.cols, kElementwiseGroup),
+           a.rows);
 }
 
 void VulkanBackend::record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) {

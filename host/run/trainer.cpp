@@ -87,6 +87,7 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   table_ = memory_.alloc(data.frame_count(), data.feature_count);
   model.backend().write(table_, data.frames);
   ring_ = memory_.alloc(kRingSlots, uint32_t(model::loss_names(model.config()).size()), nn::HostAccess::Result);
+  if (c.has_critic()) critic_ = train_critic(model, data, table_, options_.seed);
   g_stop = false;
 }
 
@@ -258,6 +259,7 @@ bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model
   model::Model model(backend, conditioned_on(config, data));
   Trainer trainer(model, data, resumable_options(epochs, batch, seed, out, log));
   if (trainer.state().epoch >= epochs) return false;
+  if (const auto& critic = trainer.critic()) report(critic_summary(*critic));
   trainer.on_epoch = [&](const EpochRecord& r) {
     if (r.epoch % std::max(1u, epochs / 20) != 0 && r.epoch != epochs) return;
     char line[160];

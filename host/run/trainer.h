@@ -15,6 +15,7 @@
 
 #include "host/model/vae.h"
 #include "host/run/checkpoint.h"
+#include "host/run/critic_training.h"
 #include "host/run/training_data.h"
 
 namespace emovae::run {
@@ -61,6 +62,8 @@ class Trainer {
   const std::vector<StepRecord>& steps() const { return step_records_; }
   const TrainingState& state() const { return state_; }
   bool interrupted() const { return interrupted_; }
+  // How the window critic trained (a model with a critic: it trains when the trainer is made).
+  const std::optional<CriticReport>& critic() const { return critic_; }
 
   // Called on each epoch's end, and with progress within an epoch (fraction, pairs/s).
   std::function<void(const EpochRecord&)> on_epoch;
@@ -100,6 +103,7 @@ class Trainer {
   std::vector<StepRecord> step_records_;
   bool record_steps_ = false;
   bool interrupted_ = false;
+  std::optional<CriticReport> critic_;
   std::vector<uint32_t> indices_;
   std::vector<float> values_;
   // The epoch in progress, for progress reports.

@@ -5,6 +5,7 @@
 #include <random>
 #include <stdexcept>
 
+#include "host/model/critic.h"
 #include "host/motion/features.h"
 #include "host/run/weak_pairs.h"
 
@@ -93,7 +94,18 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
     Batch& b = batches[i];
     std::mt19937_64 pick(mix(seed ^ mix(epoch) ^ mix(i + 1)));
     std::uniform_int_distribution<size_t> content(0, data.content.size() - 1);
-    for (size_t r = 0; r < b.style_rows.size(); ++r) b.content_rows.push_back(data.content[content(pick)]);
+    // With a critic, the first whole windows' worth of content frames are runs of consecutive
+    // frames of one clip (starting at a uniformly drawn frame, moved back to fit in its clip;
+    // a clip shorter than a window repeats its last frame): decoded, they are the critic's windows.
+    const size_t runs = config.has_critic() ? b.style_rows.size() / model::kCriticWindow : 0;
+    for (size_t k = 0; k < runs; ++k) {
+      const uint32_t row = data.content[content(pick)];
+      const Clip& clip = data.clips[data.clip_of[row]];
+      const uint32_t last = clip.first + clip.count - 1;
+      const uint32_t start = std::max(clip.first, std::min(row, last + 1 - std::min(clip.count, model::kCriticWindow)));
+      for (uint32_t i = 0; i < model::kCriticWindow; ++i) b.content_rows.push_back(std::min(start + i, last));
+    }
+    while (b.content_rows.size() < b.style_rows.size()) b.content_rows.push_back(data.content[content(pick)]);
     if (!config.has_mixed_term()) continue;
     for (uint32_t row : b.content_rows) {
       const std::vector<uint32_t>* takes =

@@ -67,7 +67,8 @@ struct Batch {
 // The batches of epoch `epoch`, a pure function of (data, config, batch size, seed, epoch), so
 // a resumed run sees the same batches. Style VAE: each emotion's frames shuffled and cut into
 // batches of one emotion (the last one partial), each style frame paired with a uniformly drawn
-// normal frame; all batches then shuffled. Evaluator: all frames shuffled and cut.
+// normal frame (with a critic, the first frames in runs of consecutive frames: its windows);
+// all batches then shuffled. Evaluator: all frames shuffled and cut.
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
                                  uint64_t seed, uint32_t epoch);
 

@@ -1,0 +1,17 @@
+#pragma once
+// The window critic (ModelConfig::critic_weight, docs/method.md): a small network that tells the
+// style of a window of kCriticWindow consecutive frames. Its first layer reads each frame, the
+// next two read 4 and then 8 consecutive outputs of the layer below (strided convolutions over
+// time, done as folded rows: Mlp), and a tanh gives one score per style label. It is trained on
+// windows of real takes (run/critic_training.h) and then frozen: the style model's training step
+// only passes gradients through it, into the frames it generated.
+#include "host/model/config.h"
+#include "host/model/mlp.h"
+
+namespace emovae::model {
+
+constexpr uint32_t kCriticWindow = 32;  // frames: the product of the critic's folds (1 x 4 x 8)
+
+MlpShape critic_shape(const ModelConfig& config);
+
+}  // namespace emovae::model

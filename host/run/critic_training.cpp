@@ -1,0 +1,134 @@
+#include "host/run/critic_training.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <stdexcept>
+
+#include "host/model/critic.h"
+
+namespace emovae::run {
+namespace {
+
+constexpr uint32_t kEpochs = 15;
+constexpr uint32_t kBatchWindows = 64;
+constexpr uint32_t kStride = 8;  // frames between window starts (an epoch draws its offset)
+constexpr float kLearningRate = 1e-3f;
+
+struct Window {
+  uint32_t first_row, clip_last, style;
+};
+
+// Every clip in the model's styles, cut into windows kStride apart from `offset` (a clip shorter
+// than a window gives one, its last frame repeated).
+std::vector<Window> epoch_windows(const TrainingData& data, uint32_t offset) {
+  std::vector<Window> windows;
+  for (const Clip& clip : data.clips) {
+    const int style = data::style_position(data.styles, clip.style);
+    if (style < 0) continue;
+    const uint32_t last = clip.first + clip.count - 1;
+    if (clip.count <= model::kCriticWindow) {
+      windows.push_back({clip.first, last, uint32_t(style)});
+      continue;
+    }
+    for (uint32_t start = clip.first + offset % kStride; start + model::kCriticWindow <= clip.first + clip.count; start += kStride)
+      windows.push_back({start, last, uint32_t(style)});
+  }
+  return windows;
+}
+
+uint64_t mix(uint64_t x) {  // SplitMix64
+  x += 0x9E3779B97F4A7C15ull;
+  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
+  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
+  return x ^ (x >> 31);
+}
+
+}  // namespace
+
+CriticReport train_critic(model::Model& model, const TrainingData& data, const nn::Tensor& table, uint64_t seed) {
+  const model::ModelConfig& c = model.config();
+  model::ParameterSet* parameters = model.critic_parameters();
+  if (!parameters) throw std::logic_error("train_critic: the model has no critic");
+  nn::Backend& b = model.backend();
+  CriticReport report;
+  report.windows = uint32_t(epoch_windows(data, 0).size());
+  if (report.windows == 0) throw std::runtime_error("the critic has no real clips in the model's styles to learn from");
+  const uint32_t batch = std::min(kBatchWindows, report.windows), frames = batch * model::kCriticWindow;
+  const float scale = 1.0f / float(batch * c.labels);
+  parameters->initialize(mix(seed ^ 0xC417C0DEull));  // apart from the model's own draws
+
+  nn::Allocations memory(b);
+  model::Mlp critic(b, *parameters, model::critic_shape(c), frames);
+  const nn::Tensor index = memory.alloc(frames, 3, nn::HostAccess::Input);
+  const nn::Tensor labels = memory.alloc(batch, 1, nn::HostAccess::Input);
+  const nn::Tensor control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+  const nn::Tensor input = memory.alloc(frames, c.features), target = memory.alloc(batch, c.labels);
+  const nn::Tensor d_output = memory.alloc(batch, c.labels), sq_rows = memory.alloc(batch, 1);
+  const nn::Tensor loss = memory.alloc(1, 1, nn::HostAccess::Result);
+  const nn::Tensor scores = memory.alloc(batch, c.labels, nn::HostAccess::Result);
+  b.begin_plan();
+  for (const nn::Tensor* t : {&index, &labels, &control}) b.upload(*t);
+  b.gather_windows(table, index, 1, input);
+  b.onehot(labels, target);
+  critic.record_forward(input);
+  b.mse(critic.output(), target, nullptr, scale, true, d_output, sq_rows);
+  b.segment_sums(sq_rows, batch, scale, loss);
+  b.add_scaled(critic.output(), critic.output(), 0.0f, scores);  // a host-readable copy, for the accuracy
+  critic.record_backward(input, d_output, nullptr);
+  b.adam(parameters->flat_values(), parameters->flat_gradients(), parameters->flat_m(), parameters->flat_v(), control, {});
+  const nn::PlanId plan = memory.end_plan();
+
+  const nn::AdamConfig adam;
+  std::vector<uint32_t> rows;
+  std::vector<float> label_values;
+  uint64_t step = 0;
+  for (uint32_t epoch = 0; epoch < kEpochs; ++epoch) {
+    std::mt19937_64 rng(mix(seed ^ mix(epoch + 1)));
+    std::vector<Window> windows = epoch_windows(data, uint32_t(rng() % kStride));
+    std::shuffle(windows.begin(), windows.end(), rng);
+    double sum = 0;
+    size_t steps = 0, right = 0;
+    for (size_t first = 0; first + batch <= windows.size(); first += batch, ++steps, ++step) {  // whole batches
+      rows.clear();
+      label_values.clear();
+      for (size_t w = first; w < first + batch; ++w) {
+        const Window& win = windows[w];
+        for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
+          const uint32_t row = std::min(win.first_row + i, win.clip_last);
+          rows.insert(rows.end(), {row, row, row});
+        }
+        label_values.push_back(float(win.style));
+      }
+      b.write_indices(index, rows);
+      b.write(labels, label_values);
+      const double t = double(step + 1);
+      b.write_control(control, {seed, step, kLearningRate, float(1.0 - std::pow(double(adam.beta1), t)),
+                                float(1.0 - std::pow(double(adam.beta2), t)), 0});
+      b.run(plan);
+      sum += b.read(loss)[0];
+      if (epoch + 1 == kEpochs) {
+        const std::vector<float> s = b.read(scores);
+        for (uint32_t r = 0; r < batch; ++r) {
+          const auto row = s.begin() + std::ptrdiff_t(r) * c.labels;
+          right += uint32_t(std::max_element(row, row + c.labels) - row) == uint32_t(label_values[r]);
+        }
+      }
+    }
+    report.epoch_losses.push_back(float(sum / double(std::max<size_t>(steps, 1))));
+    if (epoch + 1 == kEpochs) report.accuracy = double(right) / double(std::max<size_t>(steps * batch, 1));
+  }
+  return report;
+}
+
+std::string critic_summary(const CriticReport& r) {
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "critic: %zu epochs on %u windows of %u frames, loss %.4f -> %.4f, style told right in %.1f%% of its last epoch's",
+                r.epoch_losses.size(), r.windows, model::kCriticWindow, r.epoch_losses.front(), r.epoch_losses.back(),
+                100 * r.accuracy);
+  return line;
+}
+
+}  // namespace emovae::run

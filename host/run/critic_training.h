@@ -1,0 +1,30 @@
+#pragma once
+// Trains a style model's window critic (model/critic.h) before the model itself: on windows of
+// kCriticWindow consecutive frames of the real clips in the model's styles that its data holds
+// (a held-out fold's withheld takes are not in it, so the critic never sees them), each labelled
+// with its clip's style; squared error of the tanh scores against the one-hot style, Adam. A pure
+// function of (data, seed) on each backend: the trainer runs it again when a run resumes, so
+// the resumed model meets the same critic.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "host/model/vae.h"
+#include "host/run/training_data.h"
+
+namespace emovae::run {
+
+struct CriticReport {
+  uint32_t windows = 0;             // per epoch
+  std::vector<float> epoch_losses;  // mean squared error per epoch
+  double accuracy = 0;              // of its last epoch: windows whose highest score is their style
+};
+
+// `table`: data's frames on the device (as the trainer holds them). Writes the model's critic
+// parameters.
+CriticReport train_critic(model::Model& model, const TrainingData& data, const nn::Tensor& table, uint64_t seed);
+
+// One line for the training log: windows, epochs, first and last loss, accuracy.
+std::string critic_summary(const CriticReport& report);
+
+}  // namespace emovae::run
