@@ -87,8 +87,10 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   critic.mixed_weight = 0.0f;
   critic.residual = true;
   critic.critic_weight = 0.5f;
-  return {{"paper", paper},   {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual},
-          {"self", self},     {"residual + critic", critic}};
+  ModelConfig change_critic = critic;
+  change_critic.critic_input = model::CriticInput::Change;
+  return {{"paper", paper}, {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual},
+          {"self", self},   {"residual + critic", critic}, {"residual + critic of changes", change_critic}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -175,26 +177,32 @@ run::TrainingData styled_data() {
   return data;
 }
 
-// The critic learns to tell styles apart where they differ, the same way from the same seed.
+// The critic learns to tell styles apart where they differ, the same way from the same seed,
+// from windows of real takes or from the weak pairs' changes.
 TEST(TrainingTest, TheCriticLearnsTheStylesOfItsWindowsDeterministically) {
   const run::TrainingData data = styled_data();
-  ModelConfig config = model_variants()[5].second;
-  auto critic_of = [&](uint64_t seed, run::CriticReport& report) {
-    model::Model model(testing::cpu(), config);
-    nn::Allocations memory(testing::cpu());
-    const nn::Tensor table = memory.alloc(data.frame_count(), data.feature_count);
-    testing::cpu().write(table, data.frames);
-    report = run::train_critic(model, data, table, seed);
-    return model.critic_parameters()->read(model::ParameterSet::Slot::Value);
-  };
-  run::CriticReport report, again, other;
-  const auto parameters = critic_of(4, report);
-  EXPECT_EQ(report.windows, 5u * 15u * 7u);  // 5 styles x 15 clips x starts 0, 8, ..., 48 of 80 frames
-  EXPECT_LT(report.epoch_losses.back(), 0.5f * report.epoch_losses.front());
-  EXPECT_GT(report.accuracy, 0.9);  // chance: 0.2
-  EXPECT_EQ(critic_of(4, again), parameters);
-  EXPECT_EQ(again.epoch_losses, report.epoch_losses);
-  EXPECT_NE(critic_of(5, other), parameters);
+  for (const size_t variant : {5, 6}) {
+    const ModelConfig config = model_variants()[variant].second;
+    const std::string what = model_variants()[variant].first;
+    auto critic_of = [&](uint64_t seed, run::CriticReport& report) {
+      model::Model model(testing::cpu(), config);
+      nn::Allocations memory(testing::cpu());
+      const nn::Tensor table = memory.alloc(data.frame_count(), data.feature_count);
+      testing::cpu().write(table, data.frames);
+      report = run::train_critic(model, data, table, seed);
+      return model.critic_parameters()->read(model::ParameterSet::Slot::Value);
+    };
+    run::CriticReport report, again, other;
+    const auto parameters = critic_of(4, report);
+    // Frames: 5 styles x 15 clips x starts 0, 8, ..., 48 of 80 frames. Changes: the 15 normal
+    // clips' windows, each unchanged and changed by its aligned take in each of the 4 styles.
+    EXPECT_EQ(report.windows, 5u * 15u * 7u) << what;
+    EXPECT_LT(report.epoch_losses.back(), 0.5f * report.epoch_losses.front()) << what;
+    EXPECT_GT(report.accuracy, 0.9) << what;  // chance: 0.2
+    EXPECT_EQ(critic_of(4, again), parameters) << what;
+    EXPECT_EQ(again.epoch_losses, report.epoch_losses) << what;
+    EXPECT_NE(critic_of(5, other), parameters) << what;
+  }
 }
 
 struct RunResult {
@@ -202,9 +210,25 @@ struct RunResult {
   std::map<std::string, std::vector<float>> parameters;
 };
 
+// A critic trained once, on Eigen: each backend's critic training parts from the other's by
+// rounding over its hundreds of steps, so runs that compare backends share one critic.
+std::map<std::string, std::vector<float>> shared_critic(const run::TrainingData& data, const ModelConfig& config) {
+  model::Model model(testing::cpu(), config);
+  nn::Allocations memory(testing::cpu());
+  const nn::Tensor table = memory.alloc(data.frame_count(), data.feature_count);
+  testing::cpu().write(table, data.frames);
+  run::train_critic(model, data, table, 3);
+  return model.critic_parameters()->read(model::ParameterSet::Slot::Value);
+}
+
+// `critic`: the critic parameters to train against (instead of training the model's own).
 RunResult train(nn::Backend& backend, const run::TrainingData& data, const ModelConfig& config, run::TrainOptions options,
-                uint32_t max_steps = 0) {
+                uint32_t max_steps = 0, const std::map<std::string, std::vector<float>>* critic = nullptr) {
   model::Model model(backend, config);
+  if (critic) {
+    model.critic_parameters()->write(model::ParameterSet::Slot::Value, *critic);
+    options.train_critic = false;
+  }
   options.max_steps = max_steps;
   run::Trainer trainer(model, data, options);
   trainer.record_steps(true);
@@ -256,6 +280,48 @@ TEST(TrainingTest, TheCriticsTermTeachesTheDecoderTheStyle) {
   fs::remove(options.out);
 }
 
+// The first step's parameter gradients (every term: reconstructions, KLs, critic) on lavapipe
+// and on Eigen, from the same parameters and batch: sums of a few hundred products each, so
+// float32 rounding leaves them within ~sqrt(terms) 2^-24 ~ 1e-6 of each other relative to their
+// norm; 1e-5 leaves room. A wrong or missing gradient path differs by far more (its share of
+// the norm). Unlike the parameters after many steps, this does not depend on whether rounding
+// tips a ReLU unit or an Adam step the other way.
+TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
+  const auto plain = synthetic_data(700), styled = styled_data();
+  for (const auto& [variant, config] : model_variants()) {
+    run::TrainOptions options;
+    options.batch = 64;
+    options.epochs = 1;
+    options.seed = 3;
+    options.max_steps = 1;
+    options.out = temp_path("gradients.safetensors");
+    const run::TrainingData& data = config.has_critic() ? styled : plain;
+    std::map<std::string, std::vector<float>> critic;
+    if (config.has_critic()) {
+      critic = shared_critic(data, config);
+      options.train_critic = false;
+    }
+    std::vector<float> gradients[2];
+    int which = 0;
+    for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
+      model::Model model(*backend, config);
+      if (config.has_critic()) model.critic_parameters()->write(model::ParameterSet::Slot::Value, critic);
+      run::Trainer trainer(model, data, options);
+      trainer.run();
+      gradients[which++] = backend->read(model.parameters().flat_gradients());
+    }
+    double norm = 0, difference = 0;
+    for (size_t k = 0; k < gradients[0].size(); ++k) {
+      norm += double(gradients[0][k]) * gradients[0][k];
+      difference += (double(gradients[0][k]) - gradients[1][k]) * (double(gradients[0][k]) - gradients[1][k]);
+    }
+    EXPECT_GT(norm, 0) << variant;
+    EXPECT_LT(std::sqrt(difference), 1e-5 * std::sqrt(norm)) << variant;
+    fs::remove(options.out);
+  }
+  testing::expect_no_validation_messages();
+}
+
 // 50 steps from one seed on lavapipe and on Eigen, for every objective and model kind.
 // Loss terms: both backends compute the same sums up to float rounding, 1e-4 relative, plus
 // 1e-6 absolute for the KL terms, which cancel terms of order one (1 + log var - mu^2 - var):
@@ -268,18 +334,23 @@ TEST(TrainingTest, TheCriticsTermTeachesTheDecoderTheStyle) {
 // other rounding, same math). Vulkan may differ from Eigen by the larger of lr and twice that,
 // at most and on average (1e-4 lr on average where rounding leaves no trace). A wrong gradient
 // moves whole tensors apart by ~lr every step: a mean difference far above either bound.
+// A critic trains on the clips' styles: on the factor-model clips, where every style is drawn
+// from one distribution, it learns noise, so the critics' variants train on styles that differ.
 TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
-  auto data = synthetic_data(700);
+  const auto plain = synthetic_data(700), styled = styled_data();
   nn::CpuBackend one_thread(1);
   for (const auto& [variant, config] : model_variants()) {
+    const run::TrainingData& data = config.has_critic() ? styled : plain;
     run::TrainOptions options;
     options.batch = 64;
     options.epochs = 2;
     options.seed = 3;
     options.out = temp_path("equivalence.safetensors");
-    auto gpu = train(testing::vulkan(), data, config, options, 50);
-    auto cpu = train(testing::cpu(), data, config, options, 50);
-    auto other_rounding = train(one_thread, data, config, options, 50);
+    const auto critic = config.has_critic() ? shared_critic(data, config) : std::map<std::string, std::vector<float>>{};
+    const auto* shared = config.has_critic() ? &critic : nullptr;
+    auto gpu = train(testing::vulkan(), data, config, options, 50, shared);
+    auto cpu = train(testing::cpu(), data, config, options, 50, shared);
+    auto other_rounding = train(one_thread, data, config, options, 50, shared);
     ASSERT_EQ(gpu.steps.size(), 50u) << variant;
     ASSERT_EQ(cpu.steps.size(), 50u) << variant;
     const auto names = model::loss_names(config);
@@ -296,8 +367,14 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
                 variant.c_str(), backends.max, backends.mean, rounding.max, rounding.mean);
     EXPECT_LT(backends.max, std::max(lr, 2 * rounding.max)) << variant;
     EXPECT_LT(backends.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant;
-    EXPECT_LT(model::total_loss(config, cpu.steps[49].terms), model::total_loss(config, cpu.steps[0].terms))
-        << variant;  // and it learns
+    // And it learns: the last ten steps' loss below the first ten's (one step's loss depends on
+    // its batch's style, which a critic's term makes plain).
+    double first = 0, last = 0;
+    for (size_t s = 0; s < 10; ++s) {
+      first += model::total_loss(config, cpu.steps[s].terms);
+      last += model::total_loss(config, cpu.steps[40 + s].terms);
+    }
+    EXPECT_LT(last, first) << variant;
     fs::remove(options.out);
   }
   testing::expect_no_validation_messages();
@@ -488,8 +565,10 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   ModelConfig with_critic = chosen;
   with_critic.window = 1;
   with_critic.critic_weight = 0.03f;
+  with_critic.critic_input = model::CriticInput::Change;
   EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).to_json(), with_critic.to_json());
   EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).critic_weight, 0.03f);
+  EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).critic_input, model::CriticInput::Change);
   nlohmann::json windowed = with_critic.to_json();
   windowed["window"] = 3;
   try {

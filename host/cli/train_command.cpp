@@ -143,6 +143,10 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "instead of the variant's: weight of the window critic's term (0: none; residual decoder, "
                         "docs/method.md)")
         ->check(CLI::Range(0.0f, 100.0f));
+    command->add_option("--critic-input", a->overrides.critic_input,
+                        "instead of the variant's: what the critic reads, frames (generated frames) or change (the "
+                        "decoder's change, against the weak pairs' changes)")
+        ->check(CLI::IsMember({"frames", "change"}));
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },

@@ -74,7 +74,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         for (const auto& v : known) names += (names.empty() ? "" : ", ") + v.name;
         throw std::invalid_argument("unknown variant '" + spec + "': expected one of " + names +
                                     ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha, "
-                                    "gain, critic, from)");
+                                    "gain, critic, critic_input, from)");
       }
       out.push_back(*it);
       continue;
@@ -96,6 +96,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
         else if (key == "critic") v.config.critic_weight = std::stof(value);
+        else if (key == "critic_input") v.config.critic_input = model::critic_input_from_string(value);
         else if (key == "from") {
           const Variant source = parse_variants({value}).front();
           v.config = source.config;
@@ -103,7 +104,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
-                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, critic, from)");
+                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, from)");
       }
     }
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");

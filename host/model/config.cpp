@@ -40,13 +40,22 @@ Objective objective_from_string(const std::string& name) {
   throw std::invalid_argument("unknown objective '" + name + "': expected paper, self or weak-pairs");
 }
 
+std::string to_string(CriticInput input) { return input == CriticInput::Frames ? "frames" : "change"; }
+
+CriticInput critic_input_from_string(const std::string& name) {
+  if (name == "frames") return CriticInput::Frames;
+  if (name == "change") return CriticInput::Change;
+  throw std::invalid_argument("unknown critic input '" + name + "': expected frames or change");
+}
+
 nlohmann::json ModelConfig::to_json() const {
   return {{"kind", to_string(kind)},   {"features", features}, {"labels", labels},
           {"latent", latent},          {"hidden", hidden},     {"beta", beta},
           {"alpha", alpha},            {"adain_epsilon", adain_epsilon},
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
-          {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight}};
+          {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
+          {"critic_input", to_string(critic_input)}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -79,6 +88,13 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
     if (j.contains("gain")) c.gain = j.at("gain").get<float>();
     if (j.contains("critic_weight")) c.critic_weight = j.at("critic_weight").get<float>();
+    if (j.contains("critic_input")) {
+      try {
+        c.critic_input = critic_input_from_string(j.at("critic_input").get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(std::string("model config: field 'critic_input': ") + e.what());
+      }
+    }
     // Checkpoints from before "styles" hold the paper's labels (style models) or none (the evaluator).
     if (j.contains("styles")) c.styles = j.at("styles").get<data::StyleNames>();
     else c.styles = c.kind == ModelKind::Evaluator ? data::StyleNames{} : data::paper_styles();
@@ -119,6 +135,7 @@ ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
   if (mixed_weight) config.mixed_weight = *mixed_weight;
   if (residual) config.residual = *residual;
   if (critic_weight) config.critic_weight = *critic_weight;
+  if (critic_input) config.critic_input = critic_input_from_string(*critic_input);
   if (const std::string problem = config.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);
   return config;
 }

@@ -19,6 +19,12 @@ enum class ModelKind { StyleVae, Evaluator };
 //   emotion, the mixed latent reconstructs that take's frame aligned to it in time (DTW), with
 //   weight 1; other content frames keep the Paper target with weight mixed_weight.
 enum class Objective { Paper, Self, WeakPairs };
+// What the window critic reads (ModelConfig::critic_input):
+// - Frames: windows of frames, real takes in training and generated frames (content + change);
+// - Change: windows of changes to a normal take, the weak pairs' (aligned take - normal take, a
+//   zero change for normal) in training and the decoder's change: a style of changing a motion
+//   that it can learn from some contents and ask of any other.
+enum class CriticInput { Frames, Change };
 
 struct ModelConfig {
   ModelKind kind = ModelKind::StyleVae;
@@ -52,6 +58,7 @@ struct ModelConfig {
   // the critic's squared error against that style, which says "look like style e" to contents
   // that have no take in it, without saying "stay neutral". Residual decoder, mixed term, W = 1.
   float critic_weight = 0.0f;
+  CriticInput critic_input = CriticInput::Frames;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }
@@ -79,11 +86,14 @@ struct ModelOverrides {
   std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
+  std::optional<std::string> critic_input;  // frames, change
   ModelConfig applied_to(ModelConfig config) const;  // throws naming a bad objective
 };
 
 std::string to_string(ModelKind kind);
 std::string to_string(Objective objective);
 Objective objective_from_string(const std::string& name);  // throws listing the names
+std::string to_string(CriticInput input);
+CriticInput critic_input_from_string(const std::string& name);  // throws listing the names
 
 }  // namespace emovae::model

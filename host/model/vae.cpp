@@ -87,7 +87,7 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
   if (critic_windows_ > 0) {
     const uint32_t frames = critic_windows_ * kCriticWindow;
     critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), frames);
-    generated_ = memory_.alloc(frames, c.features);
+    if (c.critic_input == CriticInput::Frames) generated_ = memory_.alloc(frames, c.features);
     d_generated_ = memory_.alloc(frames, c.features);
     critic_target_ = memory_.alloc(critic_windows_, c.labels);
     d_critic_ = memory_.alloc(critic_windows_, c.labels);
@@ -144,16 +144,20 @@ void TrainingStep::record(int set) {
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));
   if (critic_windows_ > 0) {
-    // The generated frames of the windows (content + change), scored by the frozen critic
-    // against the batch's style; its gradient joins the mixed rows' reconstruction gradient.
+    // The windows' generated frames (content + change) or their change, scored by the frozen
+    // critic against the batch's style; its gradient joins the mixed rows' reconstruction
+    // gradient (the change's, either way).
     const uint32_t frames = critic_windows_ * kCriticWindow;
     const float critic_scale = 1.0f / float(critic_windows_ * c.labels);
-    b.add_scaled(encoder_frames.row_range(0, frames), decoder_->output().row_range(own, frames), 1.0f, generated_);
-    critic_->record_forward(generated_);
+    const nn::Tensor change = decoder_->output().row_range(own, frames);
+    const nn::Tensor critic_input = c.critic_input == CriticInput::Frames ? generated_ : change;
+    if (c.critic_input == CriticInput::Frames)
+      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, generated_);
+    critic_->record_forward(critic_input);
     b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
     b.mse(critic_->output(), critic_target_, nullptr, c.critic_weight * critic_scale, true, d_critic_, critic_sq_);
     b.segment_sums(critic_sq_, critic_windows_, critic_scale, losses_.row_range(blocks + groups, 1));
-    critic_->record_backward(generated_, d_critic_, &d_generated_, false);
+    critic_->record_backward(critic_input, d_critic_, &d_generated_, false);
     const nn::Tensor d_mixed = d_output_.row_range(own, frames);
     b.add_scaled(d_mixed, d_generated_, 1.0f, d_mixed);
   }

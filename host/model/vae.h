@@ -79,7 +79,7 @@ class TrainingStep {
   // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
   // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
   uint32_t critic_windows_ = 0;
-  nn::Tensor generated_, d_generated_, critic_target_, d_critic_, critic_sq_;
+  nn::Tensor generated_, d_generated_, critic_target_, d_critic_, critic_sq_;  // generated_: Frames only
 };
 
 // The loss terms a training step reports: the mean reconstruction MSE of each decoder block,

@@ -16,24 +16,47 @@ constexpr uint32_t kBatchWindows = 64;
 constexpr uint32_t kStride = 8;  // frames between window starts (an epoch draws its offset)
 constexpr float kLearningRate = 1e-3f;
 
+// A window of a clip's rows from `first_row` (clamped to `clip_last`). A change window (critic of
+// changes) is of a normal clip, `take` naming which of its aligned takes in `style` gives the
+// changed frames (style 0: none, a zero change).
 struct Window {
-  uint32_t first_row, clip_last, style;
+  uint32_t first_row, clip_last, style, take;
 };
 
-// Every clip in the model's styles, cut into windows kStride apart from `offset` (a clip shorter
-// than a window gives one, its last frame repeated).
-std::vector<Window> epoch_windows(const TrainingData& data, uint32_t offset) {
+// The window starts of a clip, kStride apart from `offset` (a clip shorter than a window gives
+// one, its last frame repeated).
+template <class Add>
+void clip_windows(const Clip& clip, uint32_t offset, const Add& add) {
+  const uint32_t last = clip.first + clip.count - 1;
+  if (clip.count <= model::kCriticWindow) {
+    add(clip.first, last);
+    return;
+  }
+  for (uint32_t start = clip.first + offset % kStride; start + model::kCriticWindow <= clip.first + clip.count; start += kStride)
+    add(start, last);
+}
+
+// Frames: every clip in the model's styles. Change: every normal clip with aligned takes, once
+// per aligned take and once unchanged (the normal class).
+std::vector<Window> epoch_windows(const TrainingData& data, model::CriticInput input, uint32_t offset) {
   std::vector<Window> windows;
   for (const Clip& clip : data.clips) {
     const int style = data::style_position(data.styles, clip.style);
     if (style < 0) continue;
-    const uint32_t last = clip.first + clip.count - 1;
-    if (clip.count <= model::kCriticWindow) {
-      windows.push_back({clip.first, last, uint32_t(style)});
+    if (input == model::CriticInput::Frames) {
+      clip_windows(clip, offset, [&](uint32_t start, uint32_t last) { windows.push_back({start, last, uint32_t(style), 0}); });
       continue;
     }
-    for (uint32_t start = clip.first + offset % kStride; start + model::kCriticWindow <= clip.first + clip.count; start += kStride)
-      windows.push_back({start, last, uint32_t(style)});
+    if (style != 0) continue;
+    std::vector<std::pair<uint32_t, uint32_t>> takes;  // (style, take) aligned with this clip
+    for (uint32_t e = 1; e < data.aligned.size(); ++e)
+      if (clip.first < data.aligned[e].size())
+        for (uint32_t k = 0; k < data.aligned[e][clip.first].size(); ++k) takes.push_back({e, k});
+    if (takes.empty()) continue;
+    clip_windows(clip, offset, [&](uint32_t start, uint32_t last) {
+      windows.push_back({start, last, 0, 0});
+      for (const auto& [e, k] : takes) windows.push_back({start, last, e, k});
+    });
   }
   return windows;
 }
@@ -53,55 +76,72 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   if (!parameters) throw std::logic_error("train_critic: the model has no critic");
   nn::Backend& b = model.backend();
   CriticReport report;
-  report.windows = uint32_t(epoch_windows(data, 0).size());
-  if (report.windows == 0) throw std::runtime_error("the critic has no real clips in the model's styles to learn from");
+  const bool change = c.critic_input == model::CriticInput::Change;
+  report.windows = uint32_t(epoch_windows(data, c.critic_input, 0).size());
+  if (report.windows == 0)
+    throw std::runtime_error(change ? "the critic of changes has no weak pairs to learn from (no content has both a "
+                                      "neutral take and a take in the model's styles)"
+                                    : "the critic has no real clips in the model's styles to learn from");
   const uint32_t batch = std::min(kBatchWindows, report.windows), frames = batch * model::kCriticWindow;
   const float scale = 1.0f / float(batch * c.labels);
   parameters->initialize(mix(seed ^ 0xC417C0DEull));  // apart from the model's own draws
 
   nn::Allocations memory(b);
   model::Mlp critic(b, *parameters, model::critic_shape(c), frames);
+  // Rows of the windows' frames; for changes also of the normal frames they change.
   const nn::Tensor index = memory.alloc(frames, 3, nn::HostAccess::Input);
+  const nn::Tensor base_index = change ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
   const nn::Tensor labels = memory.alloc(batch, 1, nn::HostAccess::Input);
   const nn::Tensor control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
   const nn::Tensor input = memory.alloc(frames, c.features), target = memory.alloc(batch, c.labels);
+  const nn::Tensor changed = change ? memory.alloc(frames, c.features) : nn::Tensor{};
+  const nn::Tensor base = change ? memory.alloc(frames, c.features) : nn::Tensor{};
   const nn::Tensor d_output = memory.alloc(batch, c.labels), sq_rows = memory.alloc(batch, 1);
   const nn::Tensor loss = memory.alloc(1, 1, nn::HostAccess::Result);
-  const nn::Tensor scores = memory.alloc(batch, c.labels, nn::HostAccess::Result);
   b.begin_plan();
-  for (const nn::Tensor* t : {&index, &labels, &control}) b.upload(*t);
-  b.gather_windows(table, index, 1, input);
+  for (const nn::Tensor* t : {&index, &base_index, &labels, &control})
+    if (t->valid()) b.upload(*t);
+  if (change) {
+    b.gather_windows(table, index, 1, changed);
+    b.gather_windows(table, base_index, 1, base);
+    b.add_scaled(changed, base, -1.0f, input);
+  } else {
+    b.gather_windows(table, index, 1, input);
+  }
   b.onehot(labels, target);
   critic.record_forward(input);
   b.mse(critic.output(), target, nullptr, scale, true, d_output, sq_rows);
   b.segment_sums(sq_rows, batch, scale, loss);
-  b.add_scaled(critic.output(), critic.output(), 0.0f, scores);  // a host-readable copy, for the accuracy
   critic.record_backward(input, d_output, nullptr);
   b.adam(parameters->flat_values(), parameters->flat_gradients(), parameters->flat_m(), parameters->flat_v(), control, {});
   const nn::PlanId plan = memory.end_plan();
 
   const nn::AdamConfig adam;
-  std::vector<uint32_t> rows;
+  std::vector<uint32_t> rows, base_rows;
   std::vector<float> label_values;
   uint64_t step = 0;
   for (uint32_t epoch = 0; epoch < kEpochs; ++epoch) {
     std::mt19937_64 rng(mix(seed ^ mix(epoch + 1)));
-    std::vector<Window> windows = epoch_windows(data, uint32_t(rng() % kStride));
+    std::vector<Window> windows = epoch_windows(data, c.critic_input, uint32_t(rng() % kStride));
     std::shuffle(windows.begin(), windows.end(), rng);
     double sum = 0;
     size_t steps = 0, right = 0;
     for (size_t first = 0; first + batch <= windows.size(); first += batch, ++steps, ++step) {  // whole batches
       rows.clear();
+      base_rows.clear();
       label_values.clear();
       for (size_t w = first; w < first + batch; ++w) {
         const Window& win = windows[w];
         for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
           const uint32_t row = std::min(win.first_row + i, win.clip_last);
-          rows.insert(rows.end(), {row, row, row});
+          const uint32_t shown = change && win.style > 0 ? data.aligned[win.style][row][win.take] : row;
+          rows.insert(rows.end(), {shown, shown, shown});
+          base_rows.insert(base_rows.end(), {row, row, row});
         }
         label_values.push_back(float(win.style));
       }
       b.write_indices(index, rows);
+      if (change) b.write_indices(base_index, base_rows);
       b.write(labels, label_values);
       const double t = double(step + 1);
       b.write_control(control, {seed, step, kLearningRate, float(1.0 - std::pow(double(adam.beta1), t)),
@@ -109,7 +149,7 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
       b.run(plan);
       sum += b.read(loss)[0];
       if (epoch + 1 == kEpochs) {
-        const std::vector<float> s = b.read(scores);
+        const std::vector<float> s = b.read(critic.output());  // the scores, read once the step is done
         for (uint32_t r = 0; r < batch; ++r) {
           const auto row = s.begin() + std::ptrdiff_t(r) * c.labels;
           right += uint32_t(std::max_element(row, row + c.labels) - row) == uint32_t(label_values[r]);

@@ -87,7 +87,7 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   table_ = memory_.alloc(data.frame_count(), data.feature_count);
   model.backend().write(table_, data.frames);
   ring_ = memory_.alloc(kRingSlots, uint32_t(model::loss_names(model.config()).size()), nn::HostAccess::Result);
-  if (c.has_critic()) critic_ = train_critic(model, data, table_, options_.seed);
+  if (c.has_critic() && options_.train_critic) critic_ = train_critic(model, data, table_, options_.seed);
   g_stop = false;
 }
 

@@ -29,6 +29,9 @@ struct TrainOptions {
   std::optional<std::filesystem::path> log;  // loss CSV
   uint32_t checkpoint_every = 5;  // epochs
   uint64_t max_steps = 0;         // stop (with a checkpoint) after this many steps in this run; 0: no limit
+  // A model with a critic: train it first (run/critic_training.h), or keep the critic parameters
+  // the model holds (a critic trained once and shared, as the backend tests do).
+  bool train_critic = true;
 };
 
 struct EpochRecord {
