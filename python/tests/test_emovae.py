@@ -185,8 +185,9 @@ def test_train_takes_the_command_lines_settings(model_path, tmp_path):
     assert config["residual"] is False
     # The window critic's weight, on the default (residual) model; refused where it cannot read frames.
     critic = tmp_path / "critic.safetensors"
-    records = emovae.train(critic, epochs=1, critic_weight=0.05, backend="cpu")
+    records = emovae.train(critic, epochs=1, critic_weight=0.05, critic_input="change", backend="cpu")
     assert emovae.load_model(critic, backend="cpu").config["critic_weight"] == pytest.approx(0.05)
+    assert emovae.load_model(critic, backend="cpu").config["critic_input"] == "change"
     assert len(records[0]["terms"]) == 6  # the five of weak pairs and the critic's
     with pytest.raises(ValueError, match="a critic needs the residual decoder"):
         emovae.train(tmp_path / "y.safetensors", variant="paper", critic_weight=0.05, epochs=1, backend="cpu")
