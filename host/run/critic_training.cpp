@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "host/model/critic.h"
+#include "host/run/seed_mix.h"
 
 namespace emovae::run {
 namespace {
@@ -59,13 +60,6 @@ std::vector<Window> epoch_windows(const TrainingData& data, model::CriticInput i
     });
   }
   return windows;
-}
-
-uint64_t mix(uint64_t x) {  // SplitMix64
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 
 #include "host/model/critic.h"
 #include "host/motion/features.h"
+#include "host/run/seed_mix.h"
 #include "host/run/weak_pairs.h"
 
 namespace emovae::run {
@@ -54,16 +55,6 @@ model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData&
   if (config.kind == model::ModelKind::StyleVae) config.set_styles(data.styles);
   return config;
 }
-
-namespace {
-// SplitMix64: derives independent generator seeds from (seed, epoch, batch).
-uint64_t mix(uint64_t x) {
-  x += 0x9E3779B97F4A7C15ull;
-  x = (x ^ (x >> 30)) * 0xBF58476D1CE4E5B9ull;
-  x = (x ^ (x >> 27)) * 0x94D049BB133111EBull;
-  return x ^ (x >> 31);
-}
-}  // namespace
 
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
                                  uint64_t seed, uint32_t epoch) {
