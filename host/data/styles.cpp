@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <stdexcept>
 
-
 namespace emovae::data {
 
 bool are_paper_styles(const StyleNames& names) { return names == paper_styles(); }

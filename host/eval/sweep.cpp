@@ -62,6 +62,9 @@ const std::vector<Variant>& builtin_variants() {
   return variants;
 }
 
+// The keys of a NAME:KEY=VALUE variant, for the messages that list them.
+const std::string kVariantKeys = "objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, from";
+
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
   for (const std::string& spec : specs) {
@@ -73,8 +76,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         std::string names;
         for (const auto& v : known) names += (names.empty() ? "" : ", ") + v.name;
         throw std::invalid_argument("unknown variant '" + spec + "': expected one of " + names +
-                                    ", or NAME:KEY=VALUE,... (objective, mixed_weight, window, residual, latent, alpha, "
-                                    "gain, critic, critic_input, from)");
+                                    ", or NAME:KEY=VALUE,... (" + kVariantKeys + ")");
       }
       out.push_back(*it);
       continue;
@@ -104,7 +106,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         } else throw std::invalid_argument("unknown key");
       } catch (const std::exception& e) {
         throw std::invalid_argument("variant '" + spec + "': field '" + field + "': " + e.what() +
-                                    " (keys: objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, from)");
+                                    " (keys: " + kVariantKeys + ")");
       }
     }
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");

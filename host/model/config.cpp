@@ -14,7 +14,8 @@ std::string ModelConfig::critic_problem() const {
     return "the critic's weight is " + std::to_string(critic_weight) + ", expected a value in [0, 100]";
   if (critic_weight == 0.0f) return "";
   if (kind != ModelKind::StyleVae) return "only a style model has a critic";
-  // The critic reads generated frames = content + change, one frame per row.
+  // The critic reads the residual decoder's mixed rows (their change, or content + change), one
+  // frame per row.
   if (!residual || !has_mixed_term() || window != 1)
     return "a critic needs the residual decoder, a mixed term (objective paper or weak-pairs) and window 1";
   return "";

@@ -80,8 +80,8 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   const float scale = 1.0f / float(batch * c.labels);
   parameters->initialize(mix(seed ^ 0xC417C0DEull));  // apart from the model's own draws
 
-  nn::Allocations memory(b);
   model::Mlp critic(b, *parameters, model::critic_shape(c), frames);
+  nn::Allocations memory(b);  // after the critic: its plan is freed before the critic's activations
   // Rows of the windows' frames; for changes also of the normal frames they change.
   const nn::Tensor index = memory.alloc(frames, 3, nn::HostAccess::Input);
   const nn::Tensor base_index = change ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
