@@ -9,6 +9,7 @@
 // - End Sites are extra points at their OFFSET from their joint.
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "host/motion/bvh.h"
@@ -18,6 +19,7 @@ namespace emovae::motion {
 struct Pose {
   std::vector<glm::dvec3> joints;  // one per skeleton joint
   std::vector<glm::dvec3> end_sites;  // one per joint; equal to the joint where it has none
+  std::vector<glm::dmat3> rotations;  // one per joint: its frame's orientation in the world
 };
 
 Pose forward_kinematics(const Skeleton& skeleton, const double* frame);
