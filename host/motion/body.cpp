@@ -2,18 +2,16 @@
 
 #include <cctype>
 
-namespace emovae::motion {
+#include "host/motion/joint_map.h"
 
-int body_side(const std::string& name) {
-  return name.find("_L") != std::string::npos ? -1 : name.find("_R") != std::string::npos ? 1 : 0;
-}
+namespace emovae::motion {
 
 BodyLayout body_layout(const Skeleton& s) {
   BodyLayout b;
   if (!s.joints.empty() && s.joints[0].name.ends_with("Root")) b.reference_root = 0;
   for (size_t j = 0; j < s.joints.size(); ++j) {
     const std::string& name = s.joints[j].name;
-    if (name == "Hips" || name.ends_with("_Hips")) {
+    if (name == "Hips" || name.ends_with("_Hips") || name.ends_with(":Hips")) {
       b.centre = int(j);
       break;
     }
@@ -39,7 +37,7 @@ std::vector<BodyPart> body_parts(const Skeleton& s) {
     if (!rotates || int(j) == reference_root) continue;
     std::string n;
     for (char c : joint.name) n += char(std::tolower(static_cast<unsigned char>(c)));
-    const int side = body_side(joint.name);
+    const int side = joint_side(joint.name);
     size_t part = 6;
     if (has(n, {"head", "neck"})) part = 0;
     else if (has(n, {"hips", "spine", "chest", "pelvis"})) part = 1;

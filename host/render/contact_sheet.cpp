@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "host/motion/body.h"
+#include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
 #include "host/render/figure.h"
 
@@ -91,7 +92,7 @@ Crop crop(const std::vector<const Posed*>& clips, const SheetOptions& o) {
 }
 
 Rgb bone_color(const std::string& joint, bool faint) {
-  const int side = motion::body_side(joint);
+  const int side = motion::joint_side(joint);
   const Rgb strong = side < 0 ? Rgb{31, 119, 180} : side > 0 ? Rgb{214, 39, 40} : Rgb{40, 40, 40};
   if (!faint) return strong;
   // Mixed 70% with the panel's background: seen, but under the other clip.

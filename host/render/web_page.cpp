@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "host/motion/body.h"
+#include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
 
 namespace emovae::embedded {
@@ -23,12 +24,12 @@ nlohmann::json player_clip(const motion::Motion& m, const std::string& label) {
   // travels: it is not drawn, and the camera follows the hips.
   const motion::BodyLayout body = motion::body_layout(m.skeleton);
   for (size_t j = 0; j < joints.size(); ++j) {
-    sides.push_back(motion::body_side(joints[j].name));
+    sides.push_back(motion::joint_side(joints[j].name));
     if (body.bone_drawn[j]) bones.push_back({joints[j].parent, int(j)});
   }
   for (size_t j = 0; j < joints.size(); ++j)
     if (end_point[j] >= 0) {
-      sides.push_back(motion::body_side(joints[j].name));
+      sides.push_back(motion::joint_side(joints[j].name));
       bones.push_back({int(j), end_point[j]});
     }
   std::vector<double> positions;
