@@ -10,7 +10,7 @@ add_library(emovae_data STATIC data/labels.cpp data/styles.cpp)
 target_include_directories(emovae_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 emovae_embed_text(emovae_data data_tables ${PROJECT_SOURCE_DIR}/data/emotions.txt ${PROJECT_SOURCE_DIR}/data/table3.csv)
 
-set(EMOVAE_IO_SOURCES io/atomic_file.cpp)
+set(EMOVAE_IO_SOURCES io/atomic_file.cpp io/file_lock.cpp io/input_file.cpp)
 add_library(emovae_io STATIC ${EMOVAE_IO_SOURCES})
 target_include_directories(emovae_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 

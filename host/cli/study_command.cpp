@@ -101,6 +101,7 @@ void add_study_commands(CLI::App& app) {
     std::optional<std::string> data;
     uint32_t epochs = 200, evaluator_epochs = 200, seeds = 3;
     std::string out_dir = "study", variant = eval::kDefaultVariant, format = "png";
+    bool retrain = false;
     StyleArgs styles;
     nn::BackendOptions backend;
   };
@@ -116,6 +117,7 @@ void add_study_commands(CLI::App& app) {
   study->add_option("--variant", s->variant, "the model and objective (emovae sweep's names, e.g. paper: the paper's)")
       ->capture_default_str();
   study->add_option("--out-dir", s->out_dir, "output folder; an existing one is resumed")->capture_default_str();
+  study->add_flag("--retrain", s->retrain, "train every model of the folder again from scratch (its checkpoints and logs replaced)");
   study->add_option("--format", s->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
   add_style_options(*study, s->styles);
   add_backend_options(*study, s->backend);
@@ -130,16 +132,24 @@ void add_study_commands(CLI::App& app) {
                  backend->describe().c_str(), index.motions.size(), s->seeds, dir.c_str());
     auto data = run::load_training_data(index, {chosen_styles(s->styles, index), {}});
     auto say = [](const std::string& line) { std::fprintf(stderr, "  %s\n", line.c_str()); };
+    // --retrain: the folder's checkpoints and logs go before their training starts again.
+    auto fresh = [&](const fs::path& checkpoint, const fs::path& log) {
+      if (!s->retrain) return;
+      fs::remove(checkpoint);
+      fs::remove(log);
+    };
     std::vector<fs::path> models;
     for (uint32_t seed = 1; seed <= s->seeds; ++seed) {
       const std::string stem = s->seeds == 1 ? "model" : "model_seed" + std::to_string(seed);
       models.push_back(dir / (stem + ".safetensors"));
       std::fprintf(stderr, "1/4 style-transfer VAE '%s', seed %u, %u epochs\n", variant.name.c_str(), seed, s->epochs);
+      fresh(models.back(), dir / (stem + "_loss.csv"));
       if (run::train_or_resume(*backend, data, variant.config, s->epochs, 256, seed, models.back(),
                                dir / (stem + "_loss.csv"), say))
         render::plot_loss_csv(dir / (stem + "_loss.csv"), dir / (stem + "_loss." + s->format));
     }
     std::fprintf(stderr, "2/4 evaluator VAE, %u epochs\n", s->evaluator_epochs);
+    fresh(dir / "evaluator.safetensors", dir / "evaluator_loss.csv");
     if (run::train_or_resume(*backend, data, model::ModelConfig::evaluator(), s->evaluator_epochs, 256, eval::kEvaluatorSeed,
                              dir / "evaluator.safetensors", dir / "evaluator_loss.csv", say))
       render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));

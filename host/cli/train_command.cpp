@@ -6,6 +6,7 @@
 
 #include "host/cli/commands.h"
 #include "host/eval/sweep.h"
+#include "host/io/file_lock.h"
 #include "host/motion/dataset.h"
 #include "host/run/trainer.h"
 
@@ -36,6 +37,9 @@ std::string duration_text(double seconds) {
 }
 
 void run_training(const TrainArgs& a, model::ModelKind kind) {
+  a.overrides.check_ranges();  // before minutes of loading
+  // Two runs writing one checkpoint would each replace the other's: the second is refused.
+  const io::FileLock lock(a.out, "training into");
   auto root = motion::data_root(a.data);
   auto index = motion::scan_dataset(root);
   const std::optional<model::ModelConfig> stored =
@@ -129,20 +133,18 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
   command->add_option("--lr", a->overrides.learning_rate, with_default("Adam learning rate", paper.learning_rate));
   command->add_option("--beta", a->overrides.beta, with_default("weight of the KL terms", paper.beta));
   if (kind == model::ModelKind::StyleVae) {
-    command->add_option("--alpha", a->overrides.alpha, with_default("AdaIN blend in the mixed objective", paper.alpha))
-        ->check(CLI::Range(0.0f, 1.0f));
+    // The ranges of these settings are checked by ModelOverrides::applied_to, for Python alike.
+    command->add_option("--alpha", a->overrides.alpha, with_default("AdaIN blend in the mixed objective", paper.alpha));
     command->add_option("--variant", a->variant,
                         std::string("the model and objective, by the names of emovae sweep (default ") + eval::kDefaultVariant +
                             "; paper: the paper's)");
     command->add_option("--objective", a->overrides.objective,
                         "instead of the variant's: paper (the paper's mixed term), self (no mixed term) or weak-pairs")
         ->check(CLI::IsMember({"paper", "self", "weak-pairs"}));
-    command->add_option("--mixed-weight", a->overrides.mixed_weight, "instead of the variant's: weight of the mixed term's content targets")
-        ->check(CLI::Range(0.0f, 100.0f));
+    command->add_option("--mixed-weight", a->overrides.mixed_weight, "instead of the variant's: weight of the mixed term's content targets");
     command->add_option("--critic-weight", a->overrides.critic_weight,
                         "instead of the variant's: weight of the window critic's term (0: none; residual decoder, "
-                        "docs/method.md)")
-        ->check(CLI::Range(0.0f, 100.0f));
+                        "docs/method.md)");
     command->add_option("--critic-input", a->overrides.critic_input,
                         "instead of the variant's: what the critic reads, frames (generated frames) or change (the "
                         "decoder's change, against the weak pairs' changes)")

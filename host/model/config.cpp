@@ -1,5 +1,6 @@
 #include "host/model/config.h"
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace emovae::model {
@@ -127,7 +128,30 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   return "";
 }
 
+namespace {
+
+// A setting outside its range (NaN included) is refused before any training, by both of its names.
+void check_range(const char* what, const std::optional<float>& value, float low, float high, bool low_open) {
+  if (!value) return;
+  const float v = *value;
+  if ((low_open ? v > low : v >= low) && v <= high) return;
+  char text[200];
+  std::snprintf(text, sizeof text, "%s must lie in %s%g, %g], got %g", what, low_open ? "(" : "[", low, high, v);
+  throw std::invalid_argument(text);
+}
+
+}  // namespace
+
+void ModelOverrides::check_ranges() const {
+  check_range("the learning rate (--lr, learning_rate)", learning_rate, 0.0f, 1.0f, true);
+  check_range("the KL weight (--beta, beta)", beta, 0.0f, 100.0f, false);
+  check_range("the AdaIN blend (--alpha, alpha)", alpha, 0.0f, 1.0f, false);
+  check_range("the mixed term's weight (--mixed-weight, mixed_weight)", mixed_weight, 0.0f, 100.0f, false);
+  check_range("the critic's weight (--critic-weight, critic_weight)", critic_weight, 0.0f, 100.0f, false);
+}
+
 ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
+  check_ranges();
   if (learning_rate) config.learning_rate = *learning_rate;
   if (beta) config.beta = *beta;
   if (alpha) config.alpha = *alpha;

@@ -87,7 +87,11 @@ struct ModelOverrides {
   std::optional<uint32_t> window;
   std::optional<bool> residual;
   std::optional<std::string> critic_input;  // frames, change
-  ModelConfig applied_to(ModelConfig config) const;  // throws naming a bad objective
+  // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
+  // [0, 100], alpha in [0, 1].
+  void check_ranges() const;
+  // Throws as check_ranges, or naming a bad objective.
+  ModelConfig applied_to(ModelConfig config) const;
 };
 
 std::string to_string(ModelKind kind);

@@ -5,6 +5,8 @@
 #include <cstdlib>
 #include <cstring>
 #include <stdexcept>
+#include <string>
+#include <thread>
 
 #include "compute/context.h"
 #include "host/nn/cpu_backend.h"
@@ -432,7 +434,28 @@ void Backend::adam(const Tensor& params, const Tensor& grads, const Tensor& m, c
   record_adam(params, grads, m, v, control, config);
 }
 
+namespace {
+
+int machine_cores() { return int(std::max(1u, std::thread::hardware_concurrency())); }
+
+// The CPU backend's threads: all cores for 0, never more than the machine has (threads beyond
+// the cores only wait for each other: 5,000 took 6 s to start for one clip).
+int bounded_threads(int asked) {
+  if (asked < 0) throw std::invalid_argument("--threads must be 0 (all cores) or a positive count, got " + std::to_string(asked));
+  return asked == 0 ? machine_cores() : std::min(asked, machine_cores());
+}
+
+// What a bounded --threads says beside the backend's reason.
+std::string threads_note(const BackendOptions& options) {
+  if (options.threads <= machine_cores()) return "";
+  return "; --threads " + std::to_string(options.threads) + " is more than this machine's " +
+         std::to_string(machine_cores()) + " cores: " + std::to_string(machine_cores()) + " threads";
+}
+
+}  // namespace
+
 ChosenBackend choose_backend(const BackendOptions& options) {
+  bounded_threads(options.threads);  // a negative count is refused whichever backend runs
   if (options.kind == "auto") {
     // A GPU runs the Vulkan kernels; where Vulkan offers only a CPU device (lavapipe), Eigen on
     // the same cores is faster (docs/performance.md), and it is the reference anyway.
@@ -456,14 +479,14 @@ ChosenBackend choose_backend(const BackendOptions& options) {
                                : "auto: the only Vulkan device is a CPU driver (" + cpu_only +
                                      "), which Eigen on the same cores outruns; --backend vulkan runs it anyway";
     }
-    return {make_backend(chosen), why};
+    return {make_backend(chosen), why + (chosen.kind == "cpu" ? threads_note(options) : "")};
   }
-  return {make_backend(options), "--backend " + options.kind};
+  return {make_backend(options), "--backend " + options.kind + (options.kind == "cpu" ? threads_note(options) : "")};
 }
 
 std::unique_ptr<Backend> make_backend(const BackendOptions& options) {
   if (options.kind == "auto") return choose_backend(options).backend;
-  if (options.kind == "cpu") return std::make_unique<CpuBackend>(options.threads);
+  if (options.kind == "cpu") return std::make_unique<CpuBackend>(bounded_threads(options.threads));
   if (options.kind == "vulkan") return std::make_unique<VulkanBackend>(VulkanOptions{options.device, options.validation});
   throw std::invalid_argument("unknown backend '" + options.kind + "': expected vulkan, cpu or auto");
 }

@@ -216,7 +216,7 @@ struct BackendOptions {
   std::string kind = "auto";   // "vulkan", "cpu", or "auto" (vulkan on a GPU, else cpu)
   std::string device;          // Vulkan device index or name substring
   bool validation = false;     // Vulkan validation layers
-  int threads = 0;             // CPU backend threads; 0: all cores
+  int threads = 0;             // CPU backend threads; 0: all cores, and never more than the machine has
 };
 
 std::unique_ptr<Backend> make_backend(const BackendOptions& options);

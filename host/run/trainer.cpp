@@ -5,9 +5,11 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "host/io/atomic_file.h"
+#include "host/run/safetensors.h"
 
 namespace emovae::run {
 namespace {
@@ -79,6 +81,7 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   }
   state_.total_epochs = options_.epochs;
   state_.skeleton = data.skeleton;
+  state_.rig = data.rig;
   if (options_.log) {
     log_csv_ = csv_header(model.config());
     if (options_.resume) log_csv_ += read_log_rows(*options_.log, state_.epoch, model::loss_names(model.config()).size());
@@ -257,7 +260,15 @@ bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model
                      uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
                      const std::function<void(const std::string&)>& report) {
   model::Model model(backend, conditioned_on(config, data));
-  Trainer trainer(model, data, resumable_options(epochs, batch, seed, out, log));
+  std::optional<Trainer> resumed;
+  try {
+    resumed.emplace(model, data, resumable_options(epochs, batch, seed, out, log));
+  } catch (const SafetensorsError& e) {
+    // A folder's damaged checkpoint: say what to do, not only what is wrong.
+    throw TrainingError(std::string(e.what()) + "; this model cannot be resumed: delete " + out.string() +
+                        " to train it again from scratch (emovae study --retrain trains every model of its folder again)");
+  }
+  Trainer& trainer = *resumed;
   if (trainer.state().epoch >= epochs) return false;
   if (const auto& critic = trainer.critic()) report(critic_summary(*critic));
   trainer.on_epoch = [&](const EpochRecord& r) {
