@@ -12,9 +12,13 @@
 
 #include "host/eval/evaluation.h"
 #include "host/eval/sweep.h"
+#include "host/io/file_lock.h"
+#include "host/io/input_file.h"
 #include "host/motion/dataset.h"
 #include "host/motion/features.h"
+#include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
+#include "host/motion/retarget.h"
 #include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
@@ -99,7 +103,7 @@ struct Model {
 };
 
 std::shared_ptr<Model> load_model(const fs::path& path, const std::string& backend, const std::string& device, int threads) {
-  if (!fs::is_regular_file(path)) throw std::runtime_error(path.string() + ": no such file");
+  io::require_file(path, "", "a checkpoint");
   auto m = std::make_shared<Model>();
   auto chosen = nn::choose_backend({backend, device, false, threads});
   m->backend = std::move(chosen.backend);
@@ -142,7 +146,7 @@ Request request_of(const py::handle& item, size_t k) {
 }
 
 std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, float default_alpha, std::optional<float> gain,
-                                          bool sample, uint64_t seed) {
+                                          bool sample, uint64_t seed, const std::optional<fs::path>& joint_map) {
   if (m.model->config().kind != model::ModelKind::StyleVae)
     throw std::runtime_error(m.path.string() + ": is an " + model::to_string(m.model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
@@ -158,7 +162,7 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
       return clips.size() - 1;
     }
     if (auto it = by_path.find(*path); it != by_path.end()) return it->second;
-    if (!fs::is_regular_file(*path)) throw std::runtime_error(*path + " (" + what + "): no such file");
+    io::require_file(*path, what, "a BVH file");
     clips.push_back(motion::read_bvh(*path));
     names.push_back(*path);
     return by_path[*path] = clips.size() - 1;
@@ -178,7 +182,33 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     pairs.push_back(pair);
   }
   if (pairs.empty()) throw py::value_error("generate_many: no pairs");
-  return run::generate(*m.model, clips, names, pairs, {sample, seed, m.state.skeleton, gain});
+  if (joint_map) io::require_file(*joint_map, "joint_map", "a JSON joint map");
+  return run::generate(*m.model, clips, names, pairs,
+                       {sample, seed, m.state.skeleton, gain, m.state.rig, joint_map.value_or(fs::path()), {}});
+}
+
+// `motion` on another skeleton: `target`, a Skeleton (in its rest pose, at the motion's frame
+// rate) or a Motion (its first frame the reference pose, its frame rate the output's).
+motion::Motion retarget(const motion::Motion& motion, const py::object& target, const std::optional<fs::path>& joint_map) {
+  motion::Motion reference;
+  if (py::isinstance<motion::Motion>(target)) {
+    const auto& t = target.cast<const motion::Motion&>();
+    if (t.frame_count == 0) throw py::value_error("target: the Motion has no frames (its first is the reference pose)");
+    reference = {t.skeleton, t.frame_time, 1, std::vector<double>(t.frame(0), t.frame(0) + t.skeleton.channel_count())};
+  } else if (py::isinstance<motion::Skeleton>(target)) {
+    reference = motion::reference_pose({target.cast<motion::Skeleton>(), motion.frame_time, 0, {}},
+                                       motion::find_joint_map(target.cast<motion::Skeleton>(), "the target skeleton"))
+                    .pose;
+  } else {
+    throw py::type_error("target: expected a Skeleton or a Motion");
+  }
+  if (motion.frame_count == 0) throw py::value_error("motion: it has no frames");
+  motion::JointMap target_map = motion::find_joint_map(reference.skeleton, "the target skeleton");
+  if (joint_map) io::require_file(*joint_map, "joint_map", "a JSON joint map");
+  motion::JointMap map = joint_map ? motion::read_joint_map(*joint_map, reference.skeleton, target_map, motion.skeleton)
+                                   : motion::find_joint_map(motion.skeleton, "the motion");
+  return motion::Retargeting(motion::reference_pose(motion, std::move(map)), {std::move(reference), std::move(target_map)})
+      .apply(motion);
 }
 
 // emovae train / train-evaluator: to `epochs` epochs into `out`, resumed where `out` exists.
@@ -190,6 +220,7 @@ py::list train(const fs::path& out, const std::optional<std::string>& data, cons
   if (evaluator && variant) throw py::value_error("variant: the evaluator has no variants");
   const model::ModelConfig config = overrides.applied_to(
       evaluator ? model::ModelConfig::evaluator() : eval::parse_variants({variant.value_or(eval::kDefaultVariant)}).front().config);
+  const io::FileLock lock(out, "training into");  // as emovae train: one run per checkpoint
   auto index = motion::scan_dataset(motion::data_root(data));
   // A resumed style model keeps its own styles unless told others (which the trainer refuses).
   const bool stored_styles = !evaluator && fs::exists(out) && styles.empty() && neutral == "normal";
@@ -222,9 +253,8 @@ std::string evaluate(const std::vector<fs::path>& models, const fs::path& evalua
                      const std::string& backend, const std::string& device, int threads,
                      const std::function<void(const std::string&)>& progress) {
   if (models.empty()) throw py::value_error("models: give at least one style-transfer checkpoint");
-  for (const auto& m : models)
-    if (!fs::is_regular_file(m)) throw std::runtime_error(m.string() + ": no such file");
-  if (!fs::is_regular_file(evaluator)) throw std::runtime_error(evaluator.string() + " (evaluator): no such file");
+  for (const auto& m : models) io::require_file(m, "", "a style-transfer checkpoint");
+  io::require_file(evaluator, "evaluator", "an evaluator checkpoint");
   auto chosen = nn::choose_backend({backend, device, false, threads});
   auto index = motion::scan_dataset(motion::data_root(data));
   return eval::evaluate_checkpoints(*chosen.backend, index, models, evaluator, alpha, gain, out_dir,
@@ -243,6 +273,7 @@ PYBIND11_MODULE(_emovae, m) {
   static py::exception<motion::DatasetError> dataset_error(m, "DatasetError", error.ptr());
   static py::exception<run::SafetensorsError> checkpoint_error(m, "CheckpointError", error.ptr());
   static py::exception<run::TrainingError> training_error(m, "TrainingError", error.ptr());
+  static py::exception<motion::JointMapError> joint_map_error(m, "JointMapError", error.ptr());
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);
@@ -254,6 +285,8 @@ PYBIND11_MODULE(_emovae, m) {
       dataset_error(e.what());
     } catch (const run::SafetensorsError& e) {
       checkpoint_error(e.what());
+    } catch (const motion::JointMapError& e) {
+      joint_map_error(e.what());
     } catch (const run::TrainingError& e) {
       training_error(e.what());
     } catch (const std::invalid_argument& e) {
@@ -344,6 +377,12 @@ PYBIND11_MODULE(_emovae, m) {
         return std::string(b);
       });
 
+  m.def("retarget", &retarget, "motion"_a, "target"_a, "joint_map"_a = py::none(),
+        "`motion` on another humanoid skeleton, by global orientations with a rest-pose correction per joint: `target` "
+        "a Skeleton (its rest pose the reference) or a Motion (its first frame the reference, its frame rate the "
+        "output's; Model.rig for the model's). joint_map: a JSON file from the target's joint names to the motion's "
+        "(null for a joint it lacks); else built in (Mixamo, CMU, mocapbank, Bandai-Namco) or guessed. Joints outside the "
+        "map take the target's reference pose. A map that cannot be made raises JointMapError.");
   m.def("read_bvh", [](const fs::path& path) { return motion::read_bvh(path); }, "path"_a,
         "Read a BVH file; a malformed one raises BvhError naming the file and the line.");
   m.def("parse_bvh", &motion::parse_bvh, "text"_a, "name"_a = "<text>", "Parse BVH text (errors name `name` and the line).");
@@ -397,19 +436,29 @@ PYBIND11_MODULE(_emovae, m) {
       .def(
           "generate",
           [](Model& mo, py::object content, py::object style, py::object emotion, float alpha, std::optional<float> gain,
-             bool sample, uint64_t seed) {
+             bool sample, uint64_t seed, const std::optional<fs::path>& joint_map) {
             py::list one;
             one.append(py::make_tuple(content, style, emotion, alpha));
-            return generate_many(mo, one, alpha, gain, sample, seed).front();
+            return generate_many(mo, one, alpha, gain, sample, seed, joint_map).front();
           },
           "content"_a, "style"_a, "emotion"_a = py::none(), "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
-          "seed"_a = 1,
+          "seed"_a = 1, "joint_map"_a = py::none(),
           "`content` performed with the emotion of `style` (each a Motion or a BVH path), as emovae generate: "
-          "emotion defaults to the style file's name; gain to the model's own.")
+          "emotion defaults to the style file's name; gain to the model's own. Clips of another humanoid skeleton are "
+          "retargeted onto the model's (joint_map: a JSON map file, else built in or guessed) and the result is on the "
+          "content's own skeleton.")
       .def("generate_many", &generate_many, "pairs"_a, "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
-           "seed"_a = 1,
+           "seed"_a = 1, "joint_map"_a = py::none(),
            "Many pairs in one device pass, as emovae generate --batch-plan: each pair (content, style[, emotion[, alpha]]) "
            "or a dict with those keys; returns the Motions in order.")
+      .def_property_readonly(
+          "rig",
+          [](const Model& mo) -> std::optional<motion::Motion> {
+            if (mo.state.rig.empty()) return std::nullopt;
+            return motion::parse_bvh(mo.state.rig, mo.path.string() + " (rig)");
+          },
+          "its skeleton in a typical pose of its data (one frame), what clips of other skeletons are retargeted onto; "
+          "None for a checkpoint written before retargeting")
       .def("__repr__", [](const Model& mo) {
         return "<emovae.Model " + mo.path.string() + ": " + model::to_string(mo.model->config().kind) + " on " +
                mo.backend->describe() + ">";

@@ -34,6 +34,9 @@ add_test(NAME NoVulkanDeviceIsAClearError
                  $<TARGET_FILE:emovae>)
 
 emovae_test(motion_test emovae_motion)
+# Retargeting, on the real captures of other skeletons beside the project (skipped without them).
+emovae_test(retarget_test emovae_model)
+target_compile_definitions(retarget_test PRIVATE EMOVAE_OTHER_SKELETONS="${PROJECT_SOURCE_DIR}/../shared/datasets/other-skeletons")
 
 # The command line's version, errors that name every bad file, missing inputs named as such.
 add_test(NAME CommandLineChecks COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:emovae>)
@@ -53,6 +56,10 @@ emovae_vulkan_test(training_test emovae_model)
 add_test(NAME TrainInterruptedByCtrlCResumes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/train_interrupt_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# A user's own captures on other skeletons, and a new user's mistakes, at the command line.
+add_test(NAME OwnSkeletonsAndNewUsersMistakes
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/own_skeleton_test.sh $<TARGET_FILE:emovae> ${PROJECT_SOURCE_DIR}/../shared/datasets/other-skeletons)
+set_tests_properties(OwnSkeletonsAndNewUsersMistakes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
 # The same seed and backend give byte-identical study tables.
 add_test(NAME StudyIsReproducible COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_reproducible_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

@@ -8,6 +8,7 @@
 
 #include "host/cli/commands.h"
 #include "host/io/atomic_file.h"
+#include "host/io/input_file.h"
 #include "host/run/checkpoint.h"
 #include "host/run/batch_plan.h"
 #include "host/run/workloads.h"
@@ -18,7 +19,7 @@ namespace fs = std::filesystem;
 namespace {
 
 struct GenerateArgs {
-  std::string model_path, content, style, emotion, out, plan, out_dir, clips_dir;
+  std::string model_path, content, style, emotion, out, plan, out_dir, clips_dir, joint_map;
   std::optional<std::string> data;
   bool table = false, sample = false;
   float alpha = 0.3f;
@@ -38,23 +39,34 @@ void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>&
 }
 
 // The model of a checkpoint, refusing one that is not a style-transfer model.
-std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const std::string& path, std::string& skeleton) {
+// Its skeleton and rig go into `settings`.
+std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const std::string& path,
+                                                   run::GenerationSettings& settings) {
   auto [model, state] = run::load_model(backend, path);
   if (model->config().kind != model::ModelKind::StyleVae)
     throw std::runtime_error(path + ": is an " + model::to_string(model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
-  skeleton = state.skeleton;
+  settings.skeleton = state.skeleton;
+  settings.rig = state.rig;
   return std::move(model);
 }
 
 void run_generate(const GenerateArgs& a) {
   // Missing inputs first, before anything is read or inferred from their names.
-  for (auto [flag, file] : {std::pair{"--model", &a.model_path}, {"--content", &a.content}, {"--style", &a.style},
-                            {"--batch-plan", &a.plan}})
-    if (!file->empty() && !fs::is_regular_file(*file)) throw std::runtime_error(*file + " (" + flag + "): no such file");
+  struct Input {
+    const char* flag;
+    const std::string* file;
+    const char* expected;
+  };
+  for (const Input& in : {Input{"--model", &a.model_path, "a checkpoint"}, {"--content", &a.content, "a BVH file"},
+                          {"--style", &a.style, "a BVH file"}, {"--batch-plan", &a.plan, "a CSV batch plan"},
+                          {"--joint-map", &a.joint_map, "a JSON joint map"}})
+    if (!in.file->empty()) io::require_file(*in.file, in.flag, in.expected);
   auto backend = open_backend(a.backend);
   run::GenerationSettings settings{a.sample, a.seed, "", a.gain};
-  auto model = load_generator_model(*backend, a.model_path, settings.skeleton);
+  auto model = load_generator_model(*backend, a.model_path, settings);
+  settings.joint_map = a.joint_map;
+  settings.tell = [](const std::string& text) { std::fprintf(stderr, "%s", text.c_str()); };
   std::vector<run::GenerationJob> jobs;
   fs::path out_dir;
   if (a.table || !a.plan.empty()) {
@@ -93,12 +105,15 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--emotion", a->emotion,
                       "the style's label, one of the model's styles (Bandai-Namco-1: its emotions; default: from the "
                       "style file's name)");
-  command->add_option("--alpha", a->alpha, "AdaIN blend: 0 keeps the content's latents, 1 takes the style's statistics")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0f, 1.0f));
+  // Alpha and gain are checked where generation starts (run::generate), for Python alike.
+  command->add_option("--alpha", a->alpha, "AdaIN blend in [0, 1]: 0 keeps the content's latents, 1 takes the style's statistics")
+      ->capture_default_str();
   command->add_option("--gain", a->gain,
-                      "a residual model's change, added this many times (default: the model's own; 1: as trained)")
-      ->check(CLI::Range(0.0f, 10.0f));
+                      "a residual model's change, added this many times, in [0, 10] (default: the model's own; 1: as trained)");
+  command->add_option("--joint-map", a->joint_map,
+                      "clips on another skeleton than the model's are retargeted onto it and back by a joint map, built in "
+                      "(Mixamo, CMU, mocapbank, Bandai-Namco) or guessed from the names, and printed; this JSON file gives "
+                      "it instead: an object from the model's joint names to the clip's, null for a joint the clip lacks");
   command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
   command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();
   command->add_option("--out", a->out, "output BVH (single pair)");

@@ -28,6 +28,7 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
                    {"kind", model::to_string(model.config().kind)},
                    {"config", model.config().to_json().dump()},
                    {"skeleton", state.skeleton},
+                   {"rig", state.rig},
                    {"training", nlohmann::json{{"step", state.step},
                                                {"epoch", state.epoch},
                                                {"batch_in_epoch", state.batch_in_epoch},
@@ -110,6 +111,7 @@ TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path
   TrainingState state;
   state.has_adam = has_adam;
   if (auto it = file.metadata.find("skeleton"); it != file.metadata.end()) state.skeleton = it->second;
+  if (auto it = file.metadata.find("rig"); it != file.metadata.end()) state.rig = it->second;
   if (auto it = file.metadata.find("training"); it != file.metadata.end()) {
     try {
       auto t = nlohmann::json::parse(it->second);

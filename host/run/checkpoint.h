@@ -23,6 +23,9 @@ struct TrainingState {
   std::vector<double> epoch_sums;
   uint64_t epoch_pairs = 0;
   std::string skeleton;  // Skeleton::signature() of the training motions
+  // The training skeleton in a typical pose, one-frame BVH text (TrainingData::rig): what clips of
+  // other skeletons are retargeted onto. Empty in checkpoints written before retargeting.
+  std::string rig;
   bool has_adam = true;
 };
 

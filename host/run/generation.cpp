@@ -1,11 +1,14 @@
 #include "host/run/generation.h"
 
 #include <algorithm>
+#include <cmath>
+#include <deque>
 #include <map>
 #include <stdexcept>
 
 #include "host/motion/dataset.h"
 #include "host/motion/features.h"
+#include "host/motion/retarget.h"
 
 namespace emovae::run {
 
@@ -19,17 +22,57 @@ std::optional<uint32_t> style_from_name(const std::filesystem::path& path, const
 
 namespace {
 
-// The features of clips, checked against the model: its skeleton, its feature count, frames.
-std::vector<std::vector<float>> clip_features(const std::vector<motion::Motion>& motions, const std::vector<std::string>& names,
-                                              const model::ModelConfig& config, const std::string& skeleton) {
+// The clips as the model takes them: on its skeleton, retargeted there where they are on
+// another (with the way back for content clips).
+struct ModelClips {
+  std::vector<const motion::Motion*> clips;
+  std::deque<motion::Motion> retargeted;
+  std::vector<std::optional<motion::Retargeting>> back;  // by clip: onto its own skeleton again
+};
+
+ModelClips on_model_skeleton(const std::vector<motion::Motion>& motions, const std::vector<std::string>& names,
+                             const GenerationSettings& settings) {
+  ModelClips out;
+  out.back.resize(motions.size());
+  std::optional<motion::RigPose> rig;
+  for (size_t i = 0; i < motions.size(); ++i) {
+    const motion::Motion& m = motions[i];
+    const std::string difference = settings.skeleton.empty() ? "" : m.skeleton.difference_from(settings.skeleton);
+    if (difference.empty()) {
+      out.clips.push_back(&m);
+      continue;
+    }
+    if (settings.rig.empty())
+      throw std::runtime_error(names[i] + ": another skeleton than the model was trained on: " + difference +
+                               "; this checkpoint stores no pose of its skeleton to retarget onto (it was written "
+                               "before retargeting): train it again to take clips of other skeletons");
+    if (!rig) {
+      motion::Motion pose = motion::parse_bvh(settings.rig, "the checkpoint's rig");
+      motion::JointMap map = motion::find_joint_map(pose.skeleton, "the model's skeleton");
+      rig = motion::RigPose{std::move(pose), std::move(map)};
+    }
+    if (m.frame_count == 0) throw std::runtime_error(names[i] + ": the clip has no frames");
+    motion::JointMap map = settings.joint_map.empty()
+                               ? motion::find_joint_map(m.skeleton, names[i])
+                               : motion::read_joint_map(settings.joint_map, rig->pose.skeleton, rig->map, m.skeleton);
+    if (settings.tell)
+      settings.tell(names[i] + ": retargeted onto the model's skeleton by its " +
+                    motion::describe_joint_map(map, m.skeleton, rig->map, rig->pose.skeleton));
+    const motion::RigPose own = motion::reference_pose(m, std::move(map));
+    out.retargeted.push_back(motion::Retargeting(own, *rig).apply(m));
+    out.clips.push_back(&out.retargeted.back());
+    out.back[i].emplace(*rig, own);
+  }
+  return out;
+}
+
+// The features of clips on the model's skeleton, checked against the model: feature count, frames.
+std::vector<std::vector<float>> clip_features(const std::vector<const motion::Motion*>& motions,
+                                              const std::vector<std::string>& names, const model::ModelConfig& config) {
   std::vector<std::vector<float>> features;
   for (size_t i = 0; i < motions.size(); ++i) {
-    const auto& m = motions[i];
+    const auto& m = *motions[i];
     const std::string& name = names[i];
-    if (!skeleton.empty()) {
-      std::string difference = m.skeleton.difference_from(skeleton);
-      if (!difference.empty()) throw std::runtime_error(name + ": another skeleton than the model was trained on: " + difference);
-    }
     auto layout = motion::feature_layout(m.skeleton);
     if (layout.feature_count() != config.features)
       throw std::runtime_error(name + ": its skeleton gives " + std::to_string(layout.feature_count()) +
@@ -42,27 +85,31 @@ std::vector<std::vector<float>> clip_features(const std::vector<motion::Motion>&
 
 }  // namespace
 
-std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& clips,
+std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& given,
                                      const std::vector<std::string>& names, const std::vector<ClipPair>& jobs,
                                      const GenerationSettings& settings) {
   const model::ModelConfig& c = model.config();
   if (c.kind != model::ModelKind::StyleVae)
     throw std::runtime_error("generation needs a style-transfer model; this is an " + model::to_string(c.kind) + " model");
-  if (names.size() != clips.size()) throw std::invalid_argument("generate: one name per clip");
+  if (names.size() != given.size()) throw std::invalid_argument("generate: one name per clip");
   for (const auto& job : jobs) {
     if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
       throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
     if (job.emotion >= c.labels)
       throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
                                   std::to_string(c.labels) + " labels");
-    if (job.content >= clips.size() || job.style >= clips.size())
+    if (job.content >= given.size() || job.style >= given.size())
       throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
-                                  " of " + std::to_string(clips.size()));
+                                  " of " + std::to_string(given.size()));
   }
   const float gain = settings.gain.value_or(c.gain);
+  if (!(gain >= 0.0f && gain <= kMaxGain))
+    throw std::invalid_argument("gain must lie in [0, " + std::to_string(int(kMaxGain)) + "], got " + std::to_string(gain));
   if (gain != 1.0f && !c.residual)
     throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
-  const auto features = clip_features(clips, names, c, settings.skeleton);
+  const ModelClips on_model = on_model_skeleton(given, names, settings);
+  const auto& clips = on_model.clips;
+  const auto features = clip_features(clips, names, c);
 
   // Content clips are encoded as `normal`; a style clip once per emotion it is used with.
   model::Generator generator(model);
@@ -75,16 +122,16 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
       content_at[job.content] = uint32_t(content_labels.size());
       const auto& f = features[job.content];
       content_clips.features.insert(content_clips.features.end(), f.begin(), f.end());
-      content_labels.resize(content_labels.size() + clips[job.content].frame_count, 0);
-      content_clips.frames.push_back(uint32_t(clips[job.content].frame_count));
+      content_labels.resize(content_labels.size() + clips[job.content]->frame_count, 0);
+      content_clips.frames.push_back(uint32_t(clips[job.content]->frame_count));
     }
     auto key = std::make_pair(job.style, job.emotion);
     if (!style_at.count(key)) {
       style_at[key] = uint32_t(style_labels.size());
       const auto& f = features[job.style];
       style_clips.features.insert(style_clips.features.end(), f.begin(), f.end());
-      style_labels.resize(style_labels.size() + clips[job.style].frame_count, job.emotion);
-      style_clips.frames.push_back(uint32_t(clips[job.style].frame_count));
+      style_labels.resize(style_labels.size() + clips[job.style]->frame_count, job.emotion);
+      style_clips.frames.push_back(uint32_t(clips[job.style]->frame_count));
     }
   }
   auto content_latents = generator.encode(content_clips, 0, content_labels, settings.sample, settings.seed);
@@ -93,23 +140,29 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   std::vector<model::LatentPair> pairs;
   std::vector<uint32_t> decoder_labels, content_rows;  // per output frame: its label, its content frame
   for (const ClipPair& job : jobs) {
-    const uint32_t content_frames = uint32_t(clips[job.content].frame_count);
+    const uint32_t content_frames = uint32_t(clips[job.content]->frame_count);
     pairs.push_back({content_at[job.content], content_frames, style_at[{job.style, job.emotion}],
-                     uint32_t(clips[job.style].frame_count), job.alpha});
+                     uint32_t(clips[job.style]->frame_count), job.alpha});
     decoder_labels.resize(decoder_labels.size() + content_frames, job.emotion);
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[job.content] + f);
   }
   auto mixed = generator.mix(content_latents, style_latents, pairs);
   auto decoded = generator.decode(mixed, decoder_labels, &content_clips, &content_rows, gain);
+  for (size_t k = 0; k < decoded.size(); ++k)
+    if (!std::isfinite(decoded[k]))
+      throw std::runtime_error("generation gave a non-finite feature (frame row " + std::to_string(k / c.features) +
+                               "): the model's weights or the clips are not usable");
 
   std::vector<motion::Motion> out;
   size_t row = 0;
   for (const ClipPair& job : jobs) {
-    const motion::Motion& content = clips[job.content];
+    const motion::Motion& content = *clips[job.content];
     auto layout = motion::feature_layout(content.skeleton);
     std::vector<float> frames(decoded.begin() + row * c.features, decoded.begin() + (row + content.frame_count) * c.features);
     row += content.frame_count;
-    out.push_back(motion::motion_from_features(frames, content.frame_count, content, layout));
+    motion::Motion generated = motion::motion_from_features(frames, content.frame_count, content, layout);
+    const auto& back = on_model.back[job.content];
+    out.push_back(back ? back->apply_change(given[job.content], content, generated) : std::move(generated));
   }
   return out;
 }

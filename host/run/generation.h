@@ -4,6 +4,7 @@
 // All jobs of a call go through the device together: unique clips encoded once, one AdaIN per
 // pair, one decoder pass over every output frame, in replayed chunks.
 #include <filesystem>
+#include <functional>
 #include <optional>
 #include <vector>
 
@@ -26,10 +27,22 @@ struct GenerationSettings {
   // A residual model's change is added this many times: 1 as trained, more to strengthen the
   // emotion, less to soften it (other models: must be 1). Unset: the model's own (config.gain).
   std::optional<float> gain;
+  // The model's skeleton in a typical pose (TrainingState::rig, BVH text). With it, clips of
+  // another humanoid skeleton are retargeted onto the model's (motion/retarget.h) and the
+  // generated clips written back on the content clip's own skeleton; without it they are refused.
+  std::string rig;
+  // A joint map file for those clips (motion::read_joint_map); empty: built in or guessed.
+  std::filesystem::path joint_map;
+  // Told the joint map of each retargeted clip, for a person to check (may be empty).
+  std::function<void(const std::string&)> tell;
 };
 
+// The largest gain generation takes: beyond it a residual model's change is no longer motion.
+constexpr float kMaxGain = 10.0f;
+
 // The generated motions in job order; those with an `out` path are also written (atomically).
-// Refuses clips whose skeleton is not the model's, naming the file.
+// Refuses clips of a skeleton that cannot be mapped onto the model's, naming the file, and
+// alpha or gain out of range ([0, 1], [0, kMaxGain]).
 std::vector<motion::Motion> generate(model::Model& model, const std::vector<GenerationJob>& jobs,
                                      const GenerationSettings& settings);
 

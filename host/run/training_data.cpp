@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "host/model/critic.h"
+#include "host/motion/body.h"
 #include "host/motion/features.h"
 #include "host/run/seed_mix.h"
 #include "host/run/weak_pairs.h"
@@ -27,6 +28,39 @@ void TrainingData::add_clip(const std::vector<float>& features, uint32_t count, 
   }
 }
 
+namespace {
+
+// The neutral frame nearest the mean of the neutral frames' features (a real pose, standing as
+// most of the data does), on its clip's skeleton, as one-frame BVH text with the reference root
+// (a first joint that is not the hips) at the origin.
+std::string typical_pose(const TrainingData& data, const std::vector<motion::Motion>& motions,
+                         const std::vector<size_t>& motion_of_clip) {
+  const std::vector<uint32_t>& rows = data.content.empty() ? data.all : data.content;
+  if (rows.empty()) return "";
+  const size_t n = data.feature_count;
+  std::vector<double> mean(n, 0.0);
+  for (uint32_t row : rows)
+    for (size_t k = 0; k < n; ++k) mean[k] += data.frames[size_t(row) * n + k];
+  for (double& m : mean) m /= double(rows.size());
+  uint32_t best = rows[0];
+  double best_distance = -1;
+  for (uint32_t row : rows) {
+    double d = 0;
+    for (size_t k = 0; k < n; ++k) d += (data.frames[size_t(row) * n + k] - mean[k]) * (data.frames[size_t(row) * n + k] - mean[k]);
+    if (best_distance < 0 || d < best_distance) best = row, best_distance = d;
+  }
+  const Clip& clip = data.clips[data.clip_of[best]];
+  const motion::Motion* source = &motions[motion_of_clip[data.clip_of[best]]];
+  motion::Motion pose{source->skeleton, source->frame_time, 1, {}};
+  pose.values.assign(source->frame(best - clip.first), source->frame(best - clip.first) + source->skeleton.channel_count());
+  const motion::Joint& root = pose.skeleton.joints[0];
+  if (motion::body_layout(pose.skeleton).centre != 0)
+    for (size_t c = 0; c < root.channels.size(); ++c) pose.values[root.first_channel + c] = 0.0;
+  return motion::format_bvh(pose);
+}
+
+}  // namespace
+
 TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options) {
   auto motions = motion::load_motions(index.motions);
   if (motions.empty()) throw std::runtime_error("the data set holds no motions");
@@ -37,6 +71,7 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
   const motion::FeatureLayout layout = motion::feature_layout(reference);
   data.feature_count = static_cast<uint32_t>(layout.feature_count());
   data.skeleton = reference.signature();
+  std::vector<size_t> motion_of_clip;  // by clip: its motion
   for (size_t i = 0; i < motions.size(); ++i) {
     if (!motions[i].skeleton.same_layout(reference))
       throw std::runtime_error(index.motions[i].bvh.string() + ": its skeleton differs from " +
@@ -46,8 +81,10 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
     if (styled && std::count(options.hold_out.begin(), options.hold_out.end(), entry.content)) continue;
     data.add_clip(motion::motion_features(motions[i], layout), uint32_t(motions[i].frame_count), entry.content,
                   entry.style);
+    motion_of_clip.push_back(i);
   }
   align_weak_pairs(data);
+  data.rig = typical_pose(data, motions, motion_of_clip);
   return data;
 }
 

@@ -22,6 +22,9 @@ struct TrainingData {
   data::StyleNames styles = data::paper_styles();
   uint32_t feature_count = 0;
   std::string skeleton;                         // Skeleton::signature() of the motions (empty for synthetic data)
+  // The skeleton with its offsets in one typical pose of the data, as BVH text (empty for synthetic
+  // data): how clips of other skeletons are retargeted onto the model's (motion/retarget.h).
+  std::string rig;
   std::vector<float> frames;                    // every frame, clip after clip: frame_count() x feature_count
   std::vector<Clip> clips;
   std::vector<uint32_t> clip_of;                // by frame row: its clip

@@ -9,9 +9,10 @@ results, same error messages).
     sad.channels        # numpy float32 [frames, channels]
     sad.positions()     # numpy float32 [frames, joints, 3], forward kinematics
     sad.write_bvh("kick_sad.bvh")
+    mine = m.generate("my_mixamo_walk.bvh", "dataset-1_walk_sad_001.bvh")  # any humanoid rig, back on it
 
 Errors: ``emovae.Error`` (a RuntimeError) and its kinds ``BvhError``, ``DatasetError``,
-``CheckpointError``, ``TrainingError``; bad arguments raise ValueError or TypeError.
+``CheckpointError``, ``TrainingError``, ``JointMapError``; bad arguments raise ValueError or TypeError.
 """
 import importlib.util as _importlib_util
 import sys as _sys
@@ -37,6 +38,7 @@ try:
         Dataset,
         DatasetError,
         Error,
+        JointMapError,
         Model,
         Motion,
         Skeleton,
@@ -49,6 +51,7 @@ try:
         load_model,
         parse_bvh,
         read_bvh,
+        retarget,
         train,
         variants,
     )
@@ -61,7 +64,7 @@ except ImportError as _error:
     ) from _error
 
 __all__ = [
-    "BvhError", "CheckpointError", "Clip", "Dataset", "DatasetError", "Error", "Model", "Motion", "Skeleton",
-    "TrainingError", "default_variant", "emotion_names", "evaluate", "features", "from_features", "load_model",
-    "parse_bvh", "read_bvh", "train", "variants",
+    "BvhError", "CheckpointError", "Clip", "Dataset", "DatasetError", "Error", "JointMapError", "Model", "Motion",
+    "Skeleton", "TrainingError", "default_variant", "emotion_names", "evaluate", "features", "from_features",
+    "load_model", "parse_bvh", "read_bvh", "retarget", "train", "variants",
 ]

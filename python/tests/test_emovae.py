@@ -318,3 +318,65 @@ def test_evaluate_writes_the_command_lines_tables(model_path, tmp_path):
         assert (tmp_path / "ours" / table).read_bytes() == (tmp_path / "cli" / table).read_bytes(), table
     with pytest.raises(emovae.Error, match="evaluator"):
         emovae.evaluate([model_path], model_path, out_dir=tmp_path / "wrong", backend="cpu")
+
+
+CAPTURES = Path(__file__).resolve().parents[2].parent / "shared" / "datasets" / "other-skeletons"
+
+
+@needs_data
+def test_a_capture_on_another_skeleton_comes_back_on_it(model_path, tmp_path):
+    if not (CAPTURES / "mixamo_freebvh.bvh").is_file():
+        pytest.skip(f"no captures of other skeletons at {CAPTURES}: skipped")
+    m = emovae.load_model(model_path, backend="cpu")
+    mixamo = emovae.read_bvh(CAPTURES / "mixamo_freebvh.bvh")
+    sad = m.generate(mixamo, clip("walk_sad_001"))
+    assert sad.skeleton.names == mixamo.skeleton.names and sad.skeleton.channel_order == mixamo.skeleton.channel_order
+    assert sad.frame_count == 69 and np.isfinite(sad.channels).all()
+    # Fingers and eyes are kept as they were; the body changes.
+    kept = [i for i, n in enumerate(mixamo.skeleton.names) if "Hand" in n and n[-1].isdigit()]
+    columns = np.cumsum([0] + [len(c) for c in mixamo.skeleton.channel_order])
+    for i in kept:
+        np.testing.assert_array_equal(sad.channels[:, columns[i]:columns[i + 1]], mixamo.channels[:, columns[i]:columns[i + 1]])
+    assert not np.array_equal(sad.channels, mixamo.channels)
+    # The command line writes the same file.
+    out = tmp_path / "sad.bvh"
+    cli = run_cli("generate", "--model", model_path, "--content", CAPTURES / "mixamo_freebvh.bvh", "--style",
+                  clip("walk_sad_001"), "--out", out, "--backend", "cpu")
+    assert cli.returncode == 0 and "joint map (Mixamo, built in)" in cli.stderr, cli.stderr
+    sad.write_bvh(tmp_path / "ours.bvh")
+    assert (tmp_path / "ours.bvh").read_bytes() == out.read_bytes()
+    # Retargeting by itself: onto the model's skeleton (its rig) and onto Mixamo's.
+    rig = m.rig
+    assert rig.frame_count == 1 and len(rig.skeleton) == 22
+    on_model = emovae.retarget(mixamo, rig)
+    assert len(on_model.skeleton) == 22 and on_model.frame_count == 69
+    walk = emovae.read_bvh(clip("walk_normal_001"))
+    on_mixamo = emovae.retarget(walk, mixamo.skeleton)
+    assert on_mixamo.skeleton.names == mixamo.skeleton.names and on_mixamo.frame_count == walk.frame_count
+    # A map file that leaves a limb out is refused, naming the joint.
+    bad = tmp_path / "map.json"
+    bad.write_text(json.dumps({"Hips": "mixamorig:Hips"}))
+    with pytest.raises(emovae.JointMapError, match="the model's joint 'Spine' .* is neither mapped nor named missing"):
+        m.generate(mixamo, clip("walk_sad_001"), joint_map=bad)
+    with pytest.raises(emovae.JointMapError, match="neither mapped nor named missing"):
+        emovae.retarget(mixamo, rig, joint_map=bad)
+    with pytest.raises(TypeError, match="target: expected a Skeleton or a Motion"):
+        emovae.retarget(mixamo, "rig.bvh")
+
+
+@needs_data
+def test_gain_and_alpha_are_checked_as_on_the_command_line(model_path):
+    m = emovae.load_model(model_path, backend="cpu")
+    for gain in (float("nan"), 1e6, -1.0):
+        with pytest.raises(ValueError, match=r"gain must lie in \[0, 10\]"):
+            m.generate(clip("kick_normal_001"), clip("walk_sad_001"), gain=gain)
+    with pytest.raises(ValueError, match=r"alpha must lie in \[0, 1\]"):
+        m.generate(clip("kick_normal_001"), clip("walk_sad_001"), alpha=float("nan"))
+
+
+def test_out_of_range_training_settings_are_refused_before_loading(tmp_path):
+    for settings, message in (({"learning_rate": float("nan")}, r"learning rate \(--lr, learning_rate\) must lie in \(0, 1\]"),
+                              ({"beta": -1.0}, r"KL weight"), ({"mixed_weight": float("inf")}, r"mixed term's weight")):
+        with pytest.raises(ValueError, match=message):
+            emovae.train(tmp_path / "x.safetensors", data=str(tmp_path / "no-data-set"), epochs=1, **settings)
+    assert not (tmp_path / "x.safetensors").exists()
