@@ -25,7 +25,7 @@ struct Variant {
 // The variants `emovae sweep` knows by name (docs/method.md describes each).
 const std::vector<Variant>& builtin_variants();
 // The variant `emovae train` and `emovae study` use unless told otherwise: the one the sweep's
-// choice rule picked on the held-out protocol (docs/method.md, README).
+// choice rule picked on the held-out protocol (docs/method.md, docs/results.md).
 constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
 // window, residual, latent, alpha, critic (the critic's weight), critic_input (a variant of the
