@@ -1,7 +1,8 @@
 #!/bin/sh
 # A user's own captures (Mixamo, mocapbank) through the command line, and what a new user tries:
 # two trainings into one file, --lr nan, --threads 100000, /dev/null as a clip, a damaged
-# checkpoint in a study folder, a joint map that leaves a limb out.
+# checkpoint in a study folder (and --retrain), a joint map that leaves a limb out; a batch plan
+# of clips on three skeletons.
 emovae="$1"
 captures="$2"
 . "$(dirname "$0")/with_data_set.sh"
@@ -49,6 +50,16 @@ grep -q "Toes_L <- (none" "$dir/gen2.txt" || { cat "$dir/gen2.txt"; fail "mocapb
 [ "$(grep -c -E '^\s*(ROOT|JOINT) ' "$dir/raised.bvh")" -eq 19 ] || fail "not 19 joints"
 grep -q "^Frames: 455" "$dir/raised.bvh" || fail "not 455 frames"
 
+# A batch plan with clips of three skeletons: each comes back on its own.
+printf 'content,style,emotion,out\n%s,%s,,mixamo_sad.bvh\n%s,%s,happy,mocapbank_happy.bvh\n%s,%s,,walk_sad.bvh\n' \
+  "$captures/mixamo_freebvh.bvh" "$sad" "$captures/mocapbank.bvh" "$captures/mixamo_freebvh.bvh" "$sad" "$sad" >"$dir/plan.csv"
+"$emovae" generate --model "$dir/m.safetensors" --batch-plan "$dir/plan.csv" --out-dir "$dir/batch" >"$dir/batch.txt" 2>&1 ||
+  { cat "$dir/batch.txt"; fail "a batch plan of other skeletons"; }
+[ "$(grep -c -E '^\s*(ROOT|JOINT) ' "$dir/batch/mixamo_sad.bvh")" -eq 55 ] || fail "the plan's Mixamo clip is not on Mixamo's skeleton"
+[ "$(grep -c -E '^\s*(ROOT|JOINT) ' "$dir/batch/mocapbank_happy.bvh")" -eq 19 ] || fail "the plan's mocapbank clip is not on its skeleton"
+[ "$(grep -c -E '^\s*(ROOT|JOINT) ' "$dir/batch/walk_sad.bvh")" -eq 22 ] || fail "the plan's Bandai-Namco clip is not on its skeleton"
+cmp -s "$dir/batch/mixamo_sad.bvh" "$dir/sad.bvh" || fail "the plan's Mixamo clip differs from the one generated alone"
+
 # A joint map that leaves a limb out is refused, naming the joint.
 printf '{"Hips": "Hips", "Spine": "Chest"}\n' >"$dir/map.json"
 "$emovae" generate --model "$dir/m.safetensors" --content "$captures/mocapbank.bvh" --style "$sad" --joint-map "$dir/map.json" \
@@ -72,4 +83,8 @@ printf 'not a checkpoint' >"$dir/study/model.safetensors"
   fail "a study went on over a damaged checkpoint"
 grep -q "delete $dir/study/model.safetensors to train it again from scratch (emovae study --retrain" "$dir/study.txt" ||
   { cat "$dir/study.txt"; fail "the damaged checkpoint's message does not say what to do"; }
+# ... and what it says works.
+"$emovae" study --seeds 1 --epochs 1 --evaluator-epochs 1 --out-dir "$dir/study" --retrain >"$dir/retrain.txt" 2>&1 ||
+  { cat "$dir/retrain.txt"; fail "study --retrain did not train the damaged model again"; }
+[ -f "$dir/study/report.html" ] || fail "study --retrain wrote no report"
 echo "own skeletons and a new user's mistakes: checked"
