@@ -50,6 +50,18 @@ grep -q "Toes_L <- (none" "$dir/gen2.txt" || { cat "$dir/gen2.txt"; fail "mocapb
 [ "$(grep -c -E '^\s*(ROOT|JOINT) ' "$dir/raised.bvh")" -eq 19 ] || fail "not 19 joints"
 grep -q "^Frames: 455" "$dir/raised.bvh" || fail "not 455 frames"
 
+# Blender's own importer takes both (CI installs Blender and requires this check; elsewhere it
+# runs where Blender is installed).
+if command -v blender >/dev/null 2>&1; then
+  blender -b --factory-startup --python "$(dirname "$0")/blender_import.py" -- \
+    "$dir/sad.bvh" 55 69 "$dir/raised.bvh" 19 455 >"$dir/blender.txt" 2>&1 || { cat "$dir/blender.txt"; fail "Blender's import"; }
+  grep "^imported" "$dir/blender.txt"
+elif [ -n "${EMOVAE_REQUIRE_BLENDER:-}" ]; then
+  fail "EMOVAE_REQUIRE_BLENDER is set and Blender is not installed"
+else
+  echo "Blender is not installed: the import into Blender is not checked here (.ci/run checks it)"
+fi
+
 # A batch plan with clips of three skeletons: each comes back on its own.
 printf 'content,style,emotion,out\n%s,%s,,mixamo_sad.bvh\n%s,%s,happy,mocapbank_happy.bvh\n%s,%s,,walk_sad.bvh\n' \
   "$captures/mixamo_freebvh.bvh" "$sad" "$captures/mocapbank.bvh" "$captures/mixamo_freebvh.bvh" "$sad" "$sad" >"$dir/plan.csv"
