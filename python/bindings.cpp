@@ -44,6 +44,11 @@ FloatArray channels_of(const motion::Motion& m) {
   return out;
 }
 
+double checked_frame_time(double frame_time) {
+  if (!(frame_time > 0) || !std::isfinite(frame_time)) throw py::value_error("frame_time: expected seconds > 0");
+  return frame_time;
+}
+
 void set_channels(motion::Motion& m, const py::array_t<double, py::array::c_style | py::array::forcecast>& values) {
   const size_t columns = m.skeleton.channel_count();
   if (values.ndim() != 2 || size_t(values.shape(1)) != columns)
@@ -348,10 +353,9 @@ PYBIND11_MODULE(_emovae, m) {
   py::class_<motion::Motion>(m, "Motion", "A BVH motion: a skeleton, its frames of channel values, the frame time.")
       .def(py::init([](const motion::Skeleton& skeleton, const py::array_t<double, py::array::c_style | py::array::forcecast>& channels,
                        double frame_time) {
-             if (!(frame_time > 0) || !std::isfinite(frame_time)) throw py::value_error("frame_time: expected seconds > 0");
              motion::Motion mo;
              mo.skeleton = skeleton;
-             mo.frame_time = frame_time;
+             mo.frame_time = checked_frame_time(frame_time);
              set_channels(mo, channels);
              return mo;
            }),
@@ -360,7 +364,10 @@ PYBIND11_MODULE(_emovae, m) {
       .def_property("channels", &channels_of, &set_channels,
                     "channel values, numpy float32 [frames, channels], in the file's column order (a copy; assign to "
                     "replace the frames)")
-      .def_readwrite("frame_time", &motion::Motion::frame_time, "seconds per frame")
+      .def_property(
+          "frame_time", [](const motion::Motion& mo) { return mo.frame_time; },
+          [](motion::Motion& mo, double frame_time) { mo.frame_time = checked_frame_time(frame_time); },
+          "seconds per frame")
       .def_readonly("frame_count", &motion::Motion::frame_count, "frames")
       .def_readonly("skeleton", &motion::Motion::skeleton, "the hierarchy")
       .def_property_readonly(

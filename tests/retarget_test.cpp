@@ -311,6 +311,9 @@ TEST_F(Captures, MapsAreGuessedFromTheNamesAndTheHierarchy) {
   EXPECT_EQ(joint_side("LowerBack"), 0);
   EXPECT_EQ(joint_side("upperarm.R"), 1);
   EXPECT_EQ(joint_side("Toes_L"), -1);
+  EXPECT_EQ(joint_side("Bip01 L Hand"), -1);  // 3ds Max's Biped
+  EXPECT_EQ(joint_side("Bip01 R Thigh"), 1);
+  EXPECT_EQ(joint_side("Control Rig"), 0);
   // Names without the words of a hand: no guess, and the message says what to do.
   Skeleton bare = mocapbank_.skeleton;
   for (size_t j = 0; j < bare.joints.size(); ++j) bare.joints[j].name = "b" + std::to_string(j);
@@ -320,6 +323,27 @@ TEST_F(Captures, MapsAreGuessedFromTheNamesAndTheHierarchy) {
   } catch (const JointMapError& e) {
     EXPECT_NE(std::string(e.what()).find("bare.bvh: could not guess which joint is the head"), std::string::npos) << e.what();
     EXPECT_NE(std::string(e.what()).find("--joint-map"), std::string::npos) << e.what();
+  }
+  // The head and the right arm hanging below the left upper arm: the arms' common ancestor is an
+  // arm itself, no chest to branch from, said as such.
+  auto chain = [](const std::vector<std::string>& names, const std::string& inner) {
+    std::string text;
+    for (const auto& n : names) text += "JOINT " + n + "\n{\nOFFSET 0 -1 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n";
+    text += inner.empty() ? "End Site\n{\nOFFSET 0 -1 0\n}\n" : inner;
+    for (size_t i = 0; i < names.size(); ++i) text += "}\n";
+    return text;
+  };
+  std::string hanging = "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n" +
+                              chain({"Spine", "LeftArm"}, chain({"LeftForeArm", "LeftHand"}, "") + chain({"Neck", "Head"}, "") +
+                                                               chain({"RightArm", "RightForeArm", "RightHand"}, "")) +
+                              chain({"LeftUpLeg", "LeftLeg", "LeftFoot"}, "") + chain({"RightUpLeg", "RightLeg", "RightFoot"}, "") +
+                              "}\nMOTION\nFrames: 1\nFrame Time: 0.033333\n";
+  for (int c = 0; c < 6 + 15 * 3; ++c) hanging += "0 ";  // the root's 6 channels, 15 joints' 3 each
+  try {
+    find_joint_map(parse_bvh(hanging, "hanging.bvh").skeleton, "hanging.bvh");
+    FAIL() << "an arm below the other arm was mapped";
+  } catch (const JointMapError& e) {
+    EXPECT_NE(std::string(e.what()).find("hanging.bvh: could not guess which joint is the chest"), std::string::npos) << e.what();
   }
 }
 

@@ -113,7 +113,8 @@ void add_generate_command(CLI::App& app) {
   command->add_option("--joint-map", a->joint_map,
                       "clips on another skeleton than the model's are retargeted onto it and back by a joint map, built in "
                       "(Mixamo, CMU, mocapbank, Bandai-Namco) or guessed from the names, and printed; this JSON file gives "
-                      "it instead: an object from the model's joint names to the clip's, null for a joint the clip lacks");
+                      "it instead, for every clip not on the model's skeleton (style clips too): an object from the "
+                      "model's joint names to the clip's, null for a joint the clip lacks");
   command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
   command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();
   command->add_option("--out", a->out, "output BVH (single pair)");

@@ -138,6 +138,7 @@ void add_study_commands(CLI::App& app) {
       fs::remove(checkpoint);
       fs::remove(log);
     };
+    const std::string retrain_hint = "emovae study --retrain trains every model of its folder again";
     std::vector<fs::path> models;
     for (uint32_t seed = 1; seed <= s->seeds; ++seed) {
       const std::string stem = s->seeds == 1 ? "model" : "model_seed" + std::to_string(seed);
@@ -145,13 +146,13 @@ void add_study_commands(CLI::App& app) {
       std::fprintf(stderr, "1/4 style-transfer VAE '%s', seed %u, %u epochs\n", variant.name.c_str(), seed, s->epochs);
       fresh(models.back(), dir / (stem + "_loss.csv"));
       if (run::train_or_resume(*backend, data, variant.config, s->epochs, 256, seed, models.back(),
-                               dir / (stem + "_loss.csv"), say))
+                               dir / (stem + "_loss.csv"), say, retrain_hint))
         render::plot_loss_csv(dir / (stem + "_loss.csv"), dir / (stem + "_loss." + s->format));
     }
     std::fprintf(stderr, "2/4 evaluator VAE, %u epochs\n", s->evaluator_epochs);
     fresh(dir / "evaluator.safetensors", dir / "evaluator_loss.csv");
     if (run::train_or_resume(*backend, data, model::ModelConfig::evaluator(), s->evaluator_epochs, 256, eval::kEvaluatorSeed,
-                             dir / "evaluator.safetensors", dir / "evaluator_loss.csv", say))
+                             dir / "evaluator.safetensors", dir / "evaluator_loss.csv", say, retrain_hint))
       render::plot_loss_csv(dir / "evaluator_loss.csv", dir / ("evaluator_loss." + s->format));
     std::fprintf(stderr, "3/4 generating the table workload and evaluating\n");
     const std::string report =

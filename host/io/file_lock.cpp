@@ -16,8 +16,14 @@ FileLock::FileLock(const std::filesystem::path& path, const std::string& what) :
     fd_ = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd_ < 0)
       throw std::runtime_error(lock_path_.string() + ": cannot create the lock file (" + std::strerror(errno) + ")");
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) break;
-    // Locked: but if the holder unlinked the file between our open and our lock, the lock is on a
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      if (errno == EWOULDBLOCK) break;  // held by another process
+      const std::string why = std::strerror(errno);
+      ::close(fd_);
+      fd_ = -1;
+      throw std::runtime_error(lock_path_.string() + ": cannot lock the lock file (" + why + ")");
+    }
+    // Ours: but if the holder unlinked the file between our open and our lock, the lock is on a
     // file no one else will find; take the one at the path instead.
     struct stat held {}, named {};
     if (::fstat(fd_, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&

@@ -225,8 +225,12 @@ JointMap guessed_map(const Skeleton& s, const std::string& name) {
   }
   map.joint[kChest] = common_ancestor(s, map.joint[kUpperArmL], map.joint[kUpperArmR]);
   map.joint[kHips] = common_ancestor(s, map.joint[kUpperLegL], map.joint[kUpperLegR]);
-  if (map.joint[kChest] < 0 || map.joint[kHips] < 0 || !is_ancestor(s, map.joint[kHips], map.joint[kChest]) ||
-      !is_ancestor(s, map.joint[kChest], map.joint[kHead]))
+  // The arms and legs branch from their common ancestor: neither arm (leg) is below the other.
+  auto branches_of = [&](int joint, int a, int b) { return joint >= 0 && is_ancestor(s, joint, a) && is_ancestor(s, joint, b); };
+  if (!branches_of(map.joint[kHips], map.joint[kUpperLegL], map.joint[kUpperLegR]))
+    throw missing("hips (where the legs branch, neither leg below the other)");
+  if (!branches_of(map.joint[kChest], map.joint[kUpperArmL], map.joint[kUpperArmR]) ||
+      !is_ancestor(s, map.joint[kHips], map.joint[kChest]) || !is_ancestor(s, map.joint[kChest], map.joint[kHead]))
     throw missing("chest (where the arms branch, below the head and above the hips)");
   for (int offset : {0, kShoulderR - kShoulderL}) {
     const int shoulder = child_towards(s, map.joint[kChest], map.joint[kUpperArmL + offset]);
@@ -251,10 +255,15 @@ int joint_side(const std::string& full_name) {
   if (n.find("left") != std::string::npos) return -1;
   if (n.find("right") != std::string::npos) return 1;
   const size_t size = n.size();
+  // hand_l, hand.L, "Bip01 L Hand" (3ds Max's Biped), l_hand_jnt.
+  auto marked = [&](const char* mark) {
+    return n.ends_with(mark) || n.find(std::string(mark) + "_") != std::string::npos ||
+           n.find(std::string(mark) + " ") != std::string::npos;
+  };
   for (const char* mark : {"_l", ".l", " l"})
-    if (n.ends_with(mark) || n.find(std::string(mark) + "_") != std::string::npos) return -1;
+    if (marked(mark)) return -1;
   for (const char* mark : {"_r", ".r", " r"})
-    if (n.ends_with(mark) || n.find(std::string(mark) + "_") != std::string::npos) return 1;
+    if (marked(mark)) return 1;
   if (size > 2 && (n.starts_with("l_") || n.starts_with("l."))) return -1;
   if (size > 2 && (n.starts_with("r_") || n.starts_with("r."))) return 1;
   // LHipJoint, RThumb: a capital L or R followed by another capital.

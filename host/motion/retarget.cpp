@@ -61,13 +61,15 @@ std::optional<Limb> limb_of(int role) {
 }
 
 // The way a limb bends in a pose: its lower bone across its upper one where the joint is bent
-// (15 degrees or more), else `straight` (the way such a limb bends from straight).
+// (15 degrees or more: the across part is sin 15 of the bone), else `straight` (the way such a
+// limb bends from straight).
 glm::dvec3 bend_of(const Pose& pose, const JointMap& map, int role, const Limb& limb, const glm::dvec3& straight) {
   const auto& p = pose.joints;
   const glm::dvec3 upper = glm::normalize(p[map.joint[limb.lower]] - p[map.joint[role]]);
   const glm::dvec3 lower = p[map.joint[limb.end]] - p[map.joint[limb.lower]];
   const glm::dvec3 across = lower - glm::dot(lower, upper) * upper;
-  return glm::length(across) > 0.25 * glm::length(lower) ? across : straight;
+  constexpr double kSin15 = 0.25881904510252074;
+  return glm::length(across) > kSin15 * glm::length(lower) ? across : straight;
 }
 
 glm::dvec3 snap_to_axis(const glm::dvec3& v) {
@@ -98,7 +100,7 @@ glm::dmat3 turn_between(glm::dvec3 u, glm::dvec3 v) {
 std::optional<glm::dmat3> frame_of(const glm::dvec3& along, const glm::dvec3& side) {
   const glm::dvec3 e1 = glm::normalize(along);
   const glm::dvec3 rest = side - glm::dot(side, e1) * e1;
-  if (glm::length(rest) < 1e-9 * glm::length(side)) return std::nullopt;
+  if (!(glm::length(rest) > 1e-9 * glm::length(side))) return std::nullopt;  // zero or along: no second axis
   const glm::dvec3 e2 = glm::normalize(rest);
   return glm::dmat3(e1, e2, glm::cross(e1, e2));
 }
@@ -139,7 +141,7 @@ glm::dmat3 blend(const glm::dmat3& a, const glm::dmat3& b, double w) {
   return glm::mat3_cast(glm::slerp(glm::quat_cast(a), glm::quat_cast(b), w));
 }
 
-// The joint of `to` each of its joints' part, where that part is mapped on both sides.
+// The part each joint of `s` carries (-1 for none): the parts mapped on both sides, by `map`.
 std::vector<int> role_of_joints(const Skeleton& s, const JointMap& map, const std::array<bool, kRoleCount>& mapped) {
   std::vector<int> role(s.joints.size(), -1);
   for (int r = 0; r < kRoleCount; ++r)
@@ -168,7 +170,16 @@ void place_hips(const Skeleton& s, int hips, const glm::dvec3& target, double* f
     if (!is_rotation(joint.channels[c])) frame[joint.first_channel + c] = shift[channel_axis(joint.channels[c])];
 }
 
+// Frame rates are compared to a thousandth of a frame per second (rate_of): a frame time must
+// give at least that.
+void check_frame_time(double frame_time, const std::string& what) {
+  if (!(frame_time > 0 && frame_time <= 1000))
+    throw std::invalid_argument("retargeting: " + what + " has a frame time of " + std::to_string(frame_time) +
+                                " s; expected seconds in (0, 1000]");
+}
+
 void check_layout(const Motion& clip, const Skeleton& expected, const char* what) {
+  check_frame_time(clip.frame_time, what);
   if (!clip.skeleton.same_layout(expected))
     throw std::invalid_argument(std::string("retargeting: ") + what + " is not on the skeleton it was set up for");
   if (clip.frame_count == 0) throw std::invalid_argument(std::string("retargeting: ") + what + " has no frames");
@@ -187,12 +198,17 @@ RigPose reference_pose(const Motion& clip, JointMap map) {
     upright = upright && glm::length(leg) > 0 && glm::dot(glm::normalize(up), glm::normalize(leg)) < -0.5;
   }
   Motion reference{s, clip.frame_time, 1, {}};
-  if (upright || clip.frame_count == 0) reference.values = std::move(rest);
-  else reference.values.assign(clip.frame(0), clip.frame(0) + s.channel_count());
+  if (upright) reference.values = std::move(rest);
+  else if (clip.frame_count > 0) reference.values.assign(clip.frame(0), clip.frame(0) + s.channel_count());
+  else
+    throw std::invalid_argument("the skeleton's rest pose does not stand upright (the head above the hips, the feet "
+                                "below), so it cannot be the reference pose: give a clip of it (its first frame is taken)");
   return {std::move(reference), std::move(map)};
 }
 
 Retargeting::Retargeting(const RigPose& from, const RigPose& to) : from_(from), to_(to) {
+  check_frame_time(from.pose.frame_time, "the one skeleton's reference pose");
+  check_frame_time(to.pose.frame_time, "the other skeleton's reference pose");
   const Pose pf = forward_kinematics(from.pose.skeleton, from.pose.values.data());
   const Pose pt = forward_kinematics(to.pose.skeleton, to.pose.values.data());
   auto at = [](const Pose& p, const JointMap& m, int r) { return p.joints[m.joint[r]]; };
@@ -206,9 +222,10 @@ Retargeting::Retargeting(const RigPose& from, const RigPose& to) : from_(from), 
   for (int r = 0; r < kRoleCount; ++r) mapped_[r] = from.map.joint[r] >= 0 && to.map.joint[r] >= 0;
 
   // Elbows bend forward and knees backward: each side's body forward (left x up) says where a
-  // straight limb would bend.
+  // straight limb would bend. Not normalised: where it is zero (legs on one spot), frame_of
+  // finds no second axis and the bone's smallest turn stands.
   auto forward_of = [&](const Pose& p, const JointMap& m) {
-    return glm::normalize(glm::cross(at(p, m, kUpperLegL) - at(p, m, kUpperLegR), at(p, m, kChest) - at(p, m, kHips)));
+    return glm::cross(at(p, m, kUpperLegL) - at(p, m, kUpperLegR), at(p, m, kChest) - at(p, m, kHips));
   };
   const glm::dvec3 forward_from = forward_of(pf, from.map), forward_to = forward_of(pt, to.map);
 
@@ -228,7 +245,9 @@ Retargeting::Retargeting(const RigPose& from, const RigPose& to) : from_(from), 
     for (int c : bone_towards(r)) {
       if (!mapped_[c]) continue;
       auto [df, dt] = bone(c);
-      if (glm::length(df) > 1e-6 * leg_from * scale_ && glm::length(dt) > 1e-6 * leg_to) {
+      // df is in from's world and units, dt in to's: each against its own legs, so the way back
+      // picks the same bones.
+      if (glm::length(df) > 1e-6 * leg_from && glm::length(dt) > 1e-6 * leg_to) {
         along = std::pair{df, dt};
         break;
       }

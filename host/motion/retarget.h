@@ -34,7 +34,8 @@ struct RigPose {
 // The reference pose of a clip's skeleton: its rest pose (every rotation zero, position channels
 // at the offsets) where that stands upright (the legs below the hips, the head above), as a T-
 // or A-pose does; else the clip's first frame (a rig whose rest pose is no pose, like
-// Bandai-Namco's, where every bone points along its parent's x axis).
+// Bandai-Namco's, where every bone points along its parent's x axis). Throws where the rest pose
+// is not upright and the clip has no frames.
 RigPose reference_pose(const Motion& clip, JointMap map);
 
 class Retargeting {
@@ -43,7 +44,8 @@ class Retargeting {
 
   // `clip` (on from's skeleton) on to's skeleton at to's frame rate: the mapped joints by their
   // corrected world orientations, every other joint's channels at to's reference pose, the hips
-  // at the scaled position.
+  // at the scaled position. Angles are the principal triple of each joint's order (the middle
+  // one within 90 degrees), as the data set's clips and so the model's features have them.
   Motion apply(const Motion& clip) const;
 
   // `content` (on to's skeleton, any frame rate) with the change that takes `from_content` to

@@ -58,10 +58,14 @@ ModelClips on_model_skeleton(const std::vector<motion::Motion>& motions, const s
     if (settings.tell)
       settings.tell(names[i] + ": retargeted onto the model's skeleton by its " +
                     motion::describe_joint_map(map, m.skeleton, rig->map, rig->pose.skeleton));
-    const motion::RigPose own = motion::reference_pose(m, std::move(map));
-    out.retargeted.push_back(motion::Retargeting(own, *rig).apply(m));
+    try {
+      const motion::RigPose own = motion::reference_pose(m, std::move(map));
+      out.retargeted.push_back(motion::Retargeting(own, *rig).apply(m));
+      out.back[i].emplace(*rig, own);
+    } catch (const std::invalid_argument& e) {  // a skeleton it cannot retarget: say whose
+      throw std::runtime_error(names[i] + ": " + e.what());
+    }
     out.clips.push_back(&out.retargeted.back());
-    out.back[i].emplace(*rig, own);
   }
   return out;
 }

@@ -258,7 +258,7 @@ TrainOptions resumable_options(uint32_t epochs, uint32_t batch, uint64_t seed, c
 
 bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
                      uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
-                     const std::function<void(const std::string&)>& report) {
+                     const std::function<void(const std::string&)>& report, const std::string& retrain_hint) {
   model::Model model(backend, conditioned_on(config, data));
   std::optional<Trainer> resumed;
   try {
@@ -266,7 +266,7 @@ bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model
   } catch (const SafetensorsError& e) {
     // A folder's damaged checkpoint: say what to do, not only what is wrong.
     throw TrainingError(std::string(e.what()) + "; this model cannot be resumed: delete " + out.string() +
-                        " to train it again from scratch (emovae study --retrain trains every model of its folder again)");
+                        " to train it again from scratch" + (retrain_hint.empty() ? "" : " (" + retrain_hint + ")"));
   }
   Trainer& trainer = *resumed;
   if (trainer.state().epoch >= epochs) return false;

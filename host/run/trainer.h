@@ -123,9 +123,10 @@ TrainOptions resumable_options(uint32_t epochs, uint32_t batch, uint64_t seed, c
 // Trains a model of `config` to `epochs` epochs into the checkpoint `out` (with its loss log):
 // from scratch, or resumed where `out` already exists, or kept where it already has them.
 // Ctrl-C saves and throws, naming the checkpoint to resume. `report` gets one line per few
-// epochs. Returns whether any training was done.
+// epochs. Returns whether any training was done. A damaged `out` is refused saying to delete it,
+// then `retrain_hint` (the caller's own way to train it again, if it has one).
 bool train_or_resume(nn::Backend& backend, const TrainingData& data, const model::ModelConfig& config, uint32_t epochs,
                      uint32_t batch, uint64_t seed, const std::filesystem::path& out, const std::filesystem::path& log,
-                     const std::function<void(const std::string&)>& report);
+                     const std::function<void(const std::string&)>& report, const std::string& retrain_hint = "");
 
 }  // namespace emovae::run

@@ -362,6 +362,13 @@ def test_a_capture_on_another_skeleton_comes_back_on_it(model_path, tmp_path):
         emovae.retarget(mixamo, rig, joint_map=bad)
     with pytest.raises(TypeError, match="target: expected a Skeleton or a Motion"):
         emovae.retarget(mixamo, "rig.bvh")
+    # Bandai-Namco's rest pose is no pose (every bone along its parent's x axis): its skeleton
+    # alone cannot be the reference, a Motion of it can.
+    with pytest.raises(ValueError, match="rest pose does not stand upright"):
+        emovae.retarget(mixamo, rig.skeleton)
+    # A frame time the resampling cannot use is refused where it is set.
+    with pytest.raises(ValueError, match="frame_time: expected seconds > 0"):
+        mixamo.frame_time = 0.0
 
 
 @needs_data
