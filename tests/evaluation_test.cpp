@@ -119,7 +119,13 @@ TEST(ScoresTest, FiguresCountBothOnlyWhereEmotionAndContentAreRecognisedTogether
   clips[3].emotion = 3;
   clips[3].closeness = 4;
   for (auto& c : clips) c.fid = 1;
+  clips[0].frame_change = 1.5;  // clip 1 has none (an older sweep's score file): the mean of those measured
+  clips[2].content_frame_change = 0.5;
+  clips[3].content_frame_change = 1.5;
   const Figures f = summarize(clips, 4);
+  EXPECT_EQ(f.frame_change[0], 1.5);
+  EXPECT_TRUE(std::isnan(f.frame_change[2]));
+  EXPECT_EQ(f.content_frame_change[2], 1.0);
   ASSERT_EQ(f.clips.size(), 4u);
   EXPECT_EQ(f.clips[0], 2u);
   EXPECT_EQ(f.emotion[0][0], 1.0);
@@ -133,6 +139,24 @@ TEST(ScoresTest, FiguresCountBothOnlyWhereEmotionAndContentAreRecognisedTogether
   EXPECT_DOUBLE_EQ(s.mean, 1.0 / 3);
   EXPECT_EQ(s.low, 0.2);
   EXPECT_EQ(s.high, 0.5);
+}
+
+TEST(ScoresTest, FrameChangeIsTheMeanChangePerFrameOnTheCircle) {
+  motion::Motion still = legs_clip(0, 0, 0);
+  EXPECT_EQ(frame_change(still), 0.0);
+  // Every rotation channel 0.5 degrees further each frame; then each one crossing +-180 by 1 degree.
+  motion::Motion turning = still, crossing = still;
+  for (size_t f = 0; f < still.frame_count; ++f)
+    for (const auto& joint : still.skeleton.joints)
+      for (size_t c = 3; c < 6; ++c) {
+        turning.frame(f)[joint.first_channel + c] += 0.5 * double(f);
+        crossing.frame(f)[joint.first_channel + c] = f % 2 ? -179.5 : 179.5;
+      }
+  EXPECT_NEAR(frame_change(turning), 0.5, 1e-12);
+  EXPECT_NEAR(frame_change(crossing), 1.0, 1e-12);
+  still.frame_count = 1;
+  still.values.resize(still.skeleton.channel_count());
+  EXPECT_EQ(frame_change(still), 0.0);
 }
 
 TEST(ScoresTest, ClosenessTakesAnglesOnTheCircleAndAlignsTakesInTime) {

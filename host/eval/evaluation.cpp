@@ -41,10 +41,11 @@ std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vecto
   return out;
 }
 
-// What is measured of a clip whatever its target: the recognizers' verdicts, closeness, FID.
+// What is measured of a clip whatever its target: the recognizers' verdicts, closeness, its and
+// its content clip's frame change, FID.
 struct Measured {
   Verdict verdict;
-  double closeness, fid;
+  double closeness, frame_change, content_frame_change, fid;
 };
 
 std::vector<Measured> measure(const std::vector<const motion::Motion*>& clips,
@@ -57,6 +58,7 @@ std::vector<Measured> measure(const std::vector<const motion::Motion*>& clips,
   for (size_t i = 0; i < clips.size(); ++i)
     out.push_back({recognizers.judge(describe(*clips[i])),
                    align ? aligned_closeness(*contents[i], *clips[i]) : closeness(*contents[i], *clips[i]),
+                   frame_change(*clips[i]), frame_change(*contents[i]),
                    frechet_distance(gaussians[i], gaussians[contents.size() + i])});
   return out;
 }
@@ -69,6 +71,8 @@ ClipScore scored(const Measured& m, uint32_t target, int content_label) {
     s.content_hit[r] = m.verdict.content[r] == content_label;
   }
   s.closeness = m.closeness;
+  s.frame_change = m.frame_change;
+  s.content_frame_change = m.content_frame_change;
   s.fid = m.fid;
   return s;
 }
@@ -212,6 +216,7 @@ std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& eva
         trained(without_style, emotion, [&](size_t k) { return real.entry(k).style != style; }).judge(real.descriptors(t));
     const Measured m{{by_emotion.emotion, by_content.content},
                      aligned_closeness(real.motion(normals[i]), real.motion(t)),
+                     frame_change(real.motion(t)), frame_change(real.motion(normals[i])),
                      frechet_distance(gaussians[i], gaussians[takes.size() + i])};
     out.push_back(scored(m, uint32_t(emotion), content));
   }
@@ -411,7 +416,8 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
                              ": mean, and the range over seeds in brackets)\n\n" + md.str() + "\n" + target +
                              ", content: shares of clips in which the recognizer finds the target " + target +
                              ", the content; both: the two in the same clip; closeness: mean absolute joint-angle "
-                             "difference to the content clip; FID: to the content clip, in the evaluator's latent "
+                             "difference to the content clip; frame change: mean absolute change of the joint "
+                             "angles from one frame to the next, of the clips and of their content clips; FID: to the content clip, in the evaluator's latent "
                              "space (means over " + over + ").\n\n# Recognition per target " + target + "\n\n" +
                              rmd.str() + "\n" + acc.str() + "\n# FID" +
                              (paper_labels ? " (the paper's Table 3)" : " per content and style") + "\n\n" + fid_md.str();

@@ -14,9 +14,21 @@ Figures summarize(const std::vector<ClipScore>& clips, size_t targets) {
   for (int r = 0; r < kRecognizers; ++r)
     for (auto* share : {&f.emotion[r], &f.content[r], &f.both[r]}) share->assign(targets, 0.0);
   f.closeness.assign(targets, 0.0);
-  f.fid.assign(targets, 0.0);
+  // Figures a clip may lack (NaN: a score file of an older sweep, a clip without an FID): means
+  // over the clips that have them.
+  struct Optional {
+    std::vector<double>& mean;
+    double ClipScore::*value;
+    std::vector<size_t> count;
+  };
+  std::array<Optional, 3> optional{{{f.frame_change, &ClipScore::frame_change, {}},
+                                    {f.content_frame_change, &ClipScore::content_frame_change, {}},
+                                    {f.fid, &ClipScore::fid, {}}}};
+  for (Optional& o : optional) {
+    o.mean.assign(targets, 0.0);
+    o.count.assign(targets, 0);
+  }
   f.clips.assign(targets, 0);
-  std::vector<size_t> with_fid(targets, 0);
   for (const ClipScore& c : clips) {
     if (c.emotion < 1 || c.emotion > targets)
       throw std::invalid_argument("a scored clip's target " + std::to_string(c.emotion) + " is not one of the " +
@@ -28,10 +40,11 @@ Figures summarize(const std::vector<ClipScore>& clips, size_t targets) {
       f.both[r][e] += c.emotion_hit[r] && c.content_hit[r];
     }
     f.closeness[e] += c.closeness;
-    if (std::isfinite(c.fid)) {
-      f.fid[e] += c.fid;
-      ++with_fid[e];
-    }
+    for (Optional& o : optional)
+      if (std::isfinite(c.*o.value)) {
+        o.mean[e] += c.*o.value;
+        ++o.count[e];
+      }
     ++f.clips[e];
   }
   for (size_t e = 0; e < targets; ++e) {
@@ -42,7 +55,7 @@ Figures summarize(const std::vector<ClipScore>& clips, size_t targets) {
       f.both[r][e] /= n;
     }
     f.closeness[e] /= n;
-    f.fid[e] = with_fid[e] ? f.fid[e] / double(with_fid[e]) : NAN;
+    for (Optional& o : optional) o.mean[e] = o.count[e] ? o.mean[e] / double(o.count[e]) : NAN;
   }
   return f;
 }
@@ -82,6 +95,14 @@ double aligned_closeness(const motion::Motion& a, const motion::Motion& b) {
   return sum / double(a.frame_count * layout.rotation_columns.size());
 }
 
+double frame_change(const motion::Motion& clip) {
+  if (clip.frame_count < 2) return 0;
+  const auto columns = motion::feature_layout(clip.skeleton).rotation_columns;
+  double sum = 0;
+  for (size_t f = 1; f < clip.frame_count; ++f) sum += rotation_difference(clip, f, clip, f - 1, columns);
+  return sum / double((clip.frame_count - 1) * columns.size());
+}
+
 Spread spread(const std::vector<double>& values) {
   if (values.empty()) return {NAN, NAN, NAN};
   Spread s{0, values[0], values[0]};
@@ -99,6 +120,8 @@ std::vector<std::string> figure_names(const std::string& target) {
     for (const std::string& what : {target, std::string("content"), std::string("both")})
       names.push_back(what + " (" + recognizer_name(r) + ")");
   names.push_back("closeness (degrees)");
+  names.push_back("frame change (degrees)");
+  names.push_back("content's frame change (degrees)");
   names.push_back("FID");
   return names;
 }
@@ -107,8 +130,7 @@ std::vector<double> figure_values(const Figures& f) {
   std::vector<double> v;
   for (int r = 0; r < kRecognizers; ++r)
     for (const auto* share : {&f.emotion[r], &f.content[r], &f.both[r]}) v.push_back(mean_of(*share));
-  v.push_back(mean_of(f.closeness));
-  v.push_back(mean_of(f.fid));
+  for (const auto* figure : {&f.closeness, &f.frame_change, &f.content_frame_change, &f.fid}) v.push_back(mean_of(*figure));
   return v;
 }
 
@@ -136,8 +158,11 @@ std::string spread_text(const Spread& s, bool share, const char* format) {
 }
 
 std::string figure_text(size_t k, const Spread& s) {
-  const size_t figures = figure_names().size();  // the shares, then closeness, then FID
-  return spread_text(s, k + 2 < figures, k + 2 == figures ? "%.1f" : "%.3f");
+  // The shares, then closeness, the two frame changes, FID.
+  constexpr size_t kShares = 3 * kRecognizers;
+  if (k < kShares) return spread_text(s, true);
+  if (k == kShares) return spread_text(s, false, "%.1f");
+  return spread_text(s, false, k + 1 < figure_names().size() ? "%.2f" : "%.3f");
 }
 
 }  // namespace emovae::eval

@@ -121,11 +121,17 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
 
 namespace {
 
+// A figure a clip may lack: null in the file.
+nlohmann::json optional_number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(); }
+double optional_number(const nlohmann::json& row, size_t k) {
+  return k < row.size() && !row.at(k).is_null() ? row.at(k).get<double>() : NAN;
+}
+
 nlohmann::json to_json(const std::vector<ClipScore>& clips) {
   nlohmann::json rows = nlohmann::json::array();
   for (const ClipScore& c : clips)
     rows.push_back({c.emotion, c.emotion_hit[0], c.emotion_hit[1], c.content_hit[0], c.content_hit[1], c.closeness,
-                    std::isfinite(c.fid) ? nlohmann::json(c.fid) : nlohmann::json()});
+                    optional_number(c.fid), optional_number(c.frame_change), optional_number(c.content_frame_change)});
   return {{"clips", rows}};
 }
 
@@ -141,7 +147,10 @@ std::vector<ClipScore> scores_from(const fs::path& path) {
       c.emotion_hit = {row.at(1).get<bool>(), row.at(2).get<bool>()};
       c.content_hit = {row.at(3).get<bool>(), row.at(4).get<bool>()};
       c.closeness = row.at(5).get<double>();
-      c.fid = row.at(6).is_null() ? NAN : row.at(6).get<double>();
+      c.fid = optional_number(row, 6);
+      // Score files of sweeps before the frame changes were measured have 7 fields.
+      c.frame_change = optional_number(row, 7);
+      c.content_frame_change = optional_number(row, 8);
       out.push_back(c);
     }
     return out;
