@@ -195,25 +195,23 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
 // `motion` on another skeleton: `target`, a Skeleton (in its rest pose, at the motion's frame
 // rate) or a Motion (its first frame the reference pose, its frame rate the output's).
 motion::Motion retarget(const motion::Motion& motion, const py::object& target, const std::optional<fs::path>& joint_map) {
-  motion::Motion reference;
+  motion::RigPose to;
   if (py::isinstance<motion::Motion>(target)) {
     const auto& t = target.cast<const motion::Motion&>();
     if (t.frame_count == 0) throw py::value_error("target: the Motion has no frames (its first is the reference pose)");
-    reference = {t.skeleton, t.frame_time, 1, std::vector<double>(t.frame(0), t.frame(0) + t.skeleton.channel_count())};
+    to.pose = {t.skeleton, t.frame_time, 1, std::vector<double>(t.frame(0), t.frame(0) + t.skeleton.channel_count())};
+    to.map = motion::find_joint_map(t.skeleton, "the target skeleton");
   } else if (py::isinstance<motion::Skeleton>(target)) {
-    reference = motion::reference_pose({target.cast<motion::Skeleton>(), motion.frame_time, 0, {}},
-                                       motion::find_joint_map(target.cast<motion::Skeleton>(), "the target skeleton"))
-                    .pose;
+    const auto& skeleton = target.cast<const motion::Skeleton&>();
+    to = motion::reference_pose({skeleton, motion.frame_time, 0, {}}, motion::find_joint_map(skeleton, "the target skeleton"));
   } else {
     throw py::type_error("target: expected a Skeleton or a Motion");
   }
   if (motion.frame_count == 0) throw py::value_error("motion: it has no frames");
-  motion::JointMap target_map = motion::find_joint_map(reference.skeleton, "the target skeleton");
   if (joint_map) io::require_file(*joint_map, "joint_map", "a JSON joint map");
-  motion::JointMap map = joint_map ? motion::read_joint_map(*joint_map, reference.skeleton, target_map, motion.skeleton)
+  motion::JointMap map = joint_map ? motion::read_joint_map(*joint_map, to.pose.skeleton, to.map, motion.skeleton)
                                    : motion::find_joint_map(motion.skeleton, "the motion");
-  return motion::Retargeting(motion::reference_pose(motion, std::move(map)), {std::move(reference), std::move(target_map)})
-      .apply(motion);
+  return motion::Retargeting(motion::reference_pose(motion, std::move(map)), to).apply(motion);
 }
 
 // emovae train / train-evaluator: to `epochs` epochs into `out`, resumed where `out` exists.

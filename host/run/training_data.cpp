@@ -46,13 +46,16 @@ std::string typical_pose(const TrainingData& data, const std::vector<motion::Mot
   double best_distance = -1;
   for (uint32_t row : rows) {
     double d = 0;
-    for (size_t k = 0; k < n; ++k) d += (data.frames[size_t(row) * n + k] - mean[k]) * (data.frames[size_t(row) * n + k] - mean[k]);
+    for (size_t k = 0; k < n; ++k) {
+      const double off = data.frames[size_t(row) * n + k] - mean[k];
+      d += off * off;
+    }
     if (best_distance < 0 || d < best_distance) best = row, best_distance = d;
   }
   const Clip& clip = data.clips[data.clip_of[best]];
-  const motion::Motion* source = &motions[motion_of_clip[data.clip_of[best]]];
-  motion::Motion pose{source->skeleton, source->frame_time, 1, {}};
-  pose.values.assign(source->frame(best - clip.first), source->frame(best - clip.first) + source->skeleton.channel_count());
+  const motion::Motion& source = motions[motion_of_clip[data.clip_of[best]]];
+  const double* frame = source.frame(best - clip.first);
+  motion::Motion pose{source.skeleton, source.frame_time, 1, std::vector<double>(frame, frame + source.skeleton.channel_count())};
   const motion::Joint& root = pose.skeleton.joints[0];
   if (motion::body_layout(pose.skeleton).centre != 0)
     for (size_t c = 0; c < root.channels.size(); ++c) pose.values[root.first_channel + c] = 0.0;
