@@ -89,8 +89,16 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   critic.critic_weight = 0.5f;
   ModelConfig change_critic = critic;
   change_critic.critic_input = model::CriticInput::Change;
-  return {{"paper", paper}, {"weak pairs", weak}, {"window 5", window}, {"residual, window 3", residual},
-          {"self", self},   {"residual + critic", critic}, {"residual + critic of changes", change_critic}};
+  ModelConfig adversary = critic;  // the critic trained beside the model
+  adversary.critic_training = model::CriticTraining::Adversarial;
+  return {{"paper", paper},
+          {"weak pairs", weak},
+          {"window 5", window},
+          {"residual, window 3", residual},
+          {"self", self},
+          {"residual + critic", critic},
+          {"residual + critic of changes", change_critic},
+          {"residual + adversarial critic", adversary}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -233,7 +241,10 @@ RunResult train(nn::Backend& backend, const run::TrainingData& data, const Model
   run::Trainer trainer(model, data, options);
   trainer.record_steps(true);
   trainer.run();
-  return {trainer.steps(), model.parameters().read(model::ParameterSet::Slot::Value)};
+  auto parameters = model.parameters().read(model::ParameterSet::Slot::Value);
+  if (config.has_adversary())  // trained beside the model: part of what must come out the same
+    parameters.merge(model.critic_parameters()->read(model::ParameterSet::Slot::Value));
+  return {trainer.steps(), parameters};
 }
 
 struct ParameterDifference {
@@ -280,6 +291,42 @@ TEST(TrainingTest, TheCriticsTermTeachesTheDecoderTheStyle) {
   fs::remove(options.out);
 }
 
+// The adversarial critic learns beside the model: with a negligible weight the model ignores
+// it and the critic alone learns to tell the generated windows (its extra class) from the real
+// takes' styles, so its error falls over the epochs well below the first step's, which is the
+// pretrained critic's (it has never seen a generated window; frozen, it would stay there).
+TEST(TrainingTest, TheAdversarialCriticLearnsToTellGeneratedWindowsFromReal) {
+  const run::TrainingData data = styled_data();
+  ModelConfig config = model_variants()[7].second;
+  config.critic_weight = 1e-6f;
+  run::TrainOptions options;
+  options.batch = 128;
+  options.epochs = 12;
+  options.seed = 2;
+  options.out = temp_path("adversary.safetensors");
+  model::Model model(testing::cpu(), config);
+  run::Trainer trainer(model, data, options);
+  ASSERT_TRUE(trainer.critic().has_value());  // trained on the real takes first
+  const auto pretrained = model.critic_parameters()->read(model::ParameterSet::Slot::Value);
+  trainer.record_steps(true);
+  trainer.run();
+  const auto& steps = trainer.steps();
+  const size_t adversary = model::loss_names(config).size() - 1, per_epoch = steps.size() / options.epochs;
+  ASSERT_EQ(model::loss_names(config)[adversary], "adversary");
+  auto epoch_mean = [&](size_t epoch) {
+    double sum = 0;
+    for (size_t s = epoch * per_epoch; s < (epoch + 1) * per_epoch; ++s) sum += steps[s].terms[adversary];
+    return sum / double(per_epoch);
+  };
+  // The first step's error is the pretrained critic's, before it ever saw a generated window.
+  const double first = steps[0].terms[adversary], last = epoch_mean(options.epochs - 1);
+  std::printf("adversary's error: first step %.4f, first epoch %.4f, last epoch %.4f\n", first, epoch_mean(0), last);
+  EXPECT_GT(first, 0);
+  EXPECT_LT(last, 0.5 * first);
+  EXPECT_NE(model.critic_parameters()->read(model::ParameterSet::Slot::Value), pretrained);
+  fs::remove(options.out);
+}
+
 // The first step's parameter gradients (every term: reconstructions, KLs, critic) on lavapipe
 // and on Eigen, from the same parameters and batch: sums of a few hundred products each, so
 // float32 rounding leaves them within ~sqrt(terms) 2^-24 ~ 1e-6 of each other relative to their
@@ -308,7 +355,12 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
       if (config.has_critic()) model.critic_parameters()->write(model::ParameterSet::Slot::Value, critic);
       run::Trainer trainer(model, data, options);
       trainer.run();
-      gradients[which++] = backend->read(model.parameters().flat_gradients());
+      gradients[which] = backend->read(model.parameters().flat_gradients());
+      if (config.has_adversary()) {  // and the critic's own step's
+        const auto critic_gradients = backend->read(model.critic_parameters()->flat_gradients());
+        gradients[which].insert(gradients[which].end(), critic_gradients.begin(), critic_gradients.end());
+      }
+      ++which;
     }
     double norm = 0, difference = 0;
     for (size_t k = 0; k < gradients[0].size(); ++k) {
@@ -325,7 +377,10 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // 50 steps from one seed on lavapipe and on Eigen, for every objective and model kind.
 // Loss terms: both backends compute the same sums up to float rounding, 1e-4 relative, plus
 // 1e-6 absolute for the KL terms, which cancel terms of order one (1 + log var - mu^2 - var):
-// their rounding is ~4 L u ~ 1e-6 absolute however small the KL itself becomes.
+// their rounding is ~4 L u ~ 1e-6 absolute however small the KL itself becomes. Once the
+// parameters have parted by rounding (below), a term may differ by more: where Eigen on 1 and
+// on 2 threads differ by more than that bound at a step, Vulkan may differ by twice their
+// difference (the KL terms of the critics' variants after 25 steps or so).
 // Parameters: the same gradients up to rounding (~1e-6 relative) change Adam's normalised
 // update (about lr per step) by a similar fraction; but where a gradient is ~0, or a ReLU unit
 // sits at its kink for some frame, rounding decides the step, and the trajectories part by up
@@ -354,12 +409,17 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
     ASSERT_EQ(gpu.steps.size(), 50u) << variant;
     ASSERT_EQ(cpu.steps.size(), 50u) << variant;
     const auto names = model::loss_names(config);
+    size_t measured = 0;  // terms whose bound is rounding's measured difference
     for (size_t s = 0; s < 50; ++s)
       for (size_t k = 0; k < cpu.steps[s].terms.size(); ++k) {
         const float a = gpu.steps[s].terms[k], b = cpu.steps[s].terms[k];
         const float floor = names[k].rfind("kl", 0) == 0 ? 1e-6f : 0.0f;
-        EXPECT_LE(std::abs(a - b), 1e-4f * std::abs(b) + floor) << variant << " step " << s << " term " << names[k];
+        const float rounding = 2 * std::abs(other_rounding.steps[s].terms[k] - b);
+        measured += rounding > 1e-4f * std::abs(b) + floor;
+        EXPECT_LE(std::abs(a - b), std::max(1e-4f * std::abs(b) + floor, rounding))
+            << variant << " step " << s << " term " << names[k];
       }
+    if (measured) std::printf("%s: %zu of the terms held to twice rounding's difference\n", variant.c_str(), measured);
     const double lr = config.learning_rate;
     const ParameterDifference backends = difference(cpu, gpu), rounding = difference(cpu, other_rounding);
     std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen 1 vs 2 "
@@ -383,8 +443,9 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   auto data = synthetic_data(150);
   const auto variants = model_variants();
-  // The paper's, weak pairs + window + residual, and the critic (trained again when resuming).
-  for (const auto* variant : {&variants[0], &variants[3], &variants[5]})
+  // The paper's, weak pairs + window + residual, the critic (trained again when resuming) and the
+  // adversarial critic (resumed from the checkpoint, with its Adam moments).
+  for (const auto* variant : {&variants[0], &variants[3], &variants[5], &variants[7]})
     for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
       const ModelConfig& config = variant->second;
       const std::string who = variant->first + " on " + backend->describe();
@@ -569,6 +630,26 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).to_json(), with_critic.to_json());
   EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).critic_weight, 0.03f);
   EXPECT_EQ(ModelConfig::from_json(with_critic.to_json()).critic_input, model::CriticInput::Change);
+  // An adversarial critic comes back, reads frames only, and is part of what a checkpoint must match.
+  ModelConfig adversary = with_critic;
+  adversary.critic_input = model::CriticInput::Frames;
+  adversary.critic_training = model::CriticTraining::Adversarial;
+  EXPECT_EQ(ModelConfig::from_json(adversary.to_json()).critic_training, model::CriticTraining::Adversarial);
+  EXPECT_NE(adversary.difference(with_critic).find("adversarial critic"), std::string::npos);
+  nlohmann::json on_changes = adversary.to_json();
+  on_changes["critic_input"] = "change";
+  EXPECT_THROW(ModelConfig::from_json(on_changes), std::runtime_error);
+  model::ModelOverrides asked;
+  asked.critic_training = "adversarial";
+  asked.critic_input = "change";
+  try {
+    asked.applied_to(with_critic);
+    ADD_FAILURE() << "an adversarial critic of changes was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("an adversarial critic reads frames"), std::string::npos) << e.what();
+  }
+  asked.critic_training = "sometimes";
+  EXPECT_THROW(asked.applied_to(with_critic), std::invalid_argument);
   nlohmann::json windowed = with_critic.to_json();
   windowed["window"] = 3;
   try {

@@ -149,6 +149,10 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "instead of the variant's: what the critic reads, frames (generated frames) or change (the "
                         "decoder's change, against the weak pairs' changes)")
         ->check(CLI::IsMember({"frames", "change"}));
+    command->add_option("--critic-training", a->overrides.critic_training,
+                        "instead of the variant's: frozen (trained before the model) or adversarial (also trained "
+                        "beside it, every step, against the generated windows; frames only)")
+        ->check(CLI::IsMember({"frozen", "adversarial"}));
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },

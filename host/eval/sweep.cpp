@@ -63,7 +63,7 @@ const std::vector<Variant>& builtin_variants() {
 }
 
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
-const std::string kVariantKeys = "objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, from";
+const std::string kVariantKeys = "objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, critic_training, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -99,6 +99,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "gain") v.config.gain = std::stof(value);
         else if (key == "critic") v.config.critic_weight = std::stof(value);
         else if (key == "critic_input") v.config.critic_input = model::critic_input_from_string(value);
+        else if (key == "critic_training") v.config.critic_training = model::critic_training_from_string(value);
         else if (key == "from") {
           const Variant source = parse_variants({value}).front();
           v.config = source.config;

@@ -28,7 +28,7 @@ const std::vector<Variant>& builtin_variants();
 // choice rule picked on the held-out protocol (docs/method.md, docs/results.md).
 constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
-// window, residual, latent, alpha, critic (the critic's weight), critic_input (a variant of the
+// window, residual, latent, alpha, critic (the critic's weight), critic_input, critic_training (a variant of the
 // paper's configuration), gain (generation), and from=OTHER (generate with OTHER's trained
 // models: its configuration, this gain).
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs);

@@ -19,6 +19,9 @@ std::string ModelConfig::critic_problem() const {
   // frame per row.
   if (!residual || !has_mixed_term() || window != 1)
     return "a critic needs the residual decoder, a mixed term (objective paper or weak-pairs) and window 1";
+  // Real takes are frames; the change a real take makes exists only where it has a normal take.
+  if (critic_training == CriticTraining::Adversarial && critic_input != CriticInput::Frames)
+    return "an adversarial critic reads frames (critic_input frames), not changes";
   return "";
 }
 
@@ -50,6 +53,16 @@ CriticInput critic_input_from_string(const std::string& name) {
   throw std::invalid_argument("unknown critic input '" + name + "': expected frames or change");
 }
 
+std::string to_string(CriticTraining training) {
+  return training == CriticTraining::Frozen ? "frozen" : "adversarial";
+}
+
+CriticTraining critic_training_from_string(const std::string& name) {
+  if (name == "frozen") return CriticTraining::Frozen;
+  if (name == "adversarial") return CriticTraining::Adversarial;
+  throw std::invalid_argument("unknown critic training '" + name + "': expected frozen or adversarial");
+}
+
 nlohmann::json ModelConfig::to_json() const {
   return {{"kind", to_string(kind)},   {"features", features}, {"labels", labels},
           {"latent", latent},          {"hidden", hidden},     {"beta", beta},
@@ -57,7 +70,7 @@ nlohmann::json ModelConfig::to_json() const {
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
           {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
-          {"critic_input", to_string(critic_input)}};
+          {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -97,6 +110,13 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
         throw std::runtime_error(std::string("model config: field 'critic_input': ") + e.what());
       }
     }
+    if (j.contains("critic_training")) {
+      try {
+        c.critic_training = critic_training_from_string(j.at("critic_training").get<std::string>());
+      } catch (const std::invalid_argument& e) {
+        throw std::runtime_error(std::string("model config: field 'critic_training': ") + e.what());
+      }
+    }
     // Checkpoints from before "styles" hold the paper's labels (style models) or none (the evaluator).
     if (j.contains("styles")) c.styles = j.at("styles").get<data::StyleNames>();
     else c.styles = c.kind == ModelKind::Evaluator ? data::StyleNames{} : data::paper_styles();
@@ -125,6 +145,9 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   if (hidden != o.hidden) return "hidden layer sizes (" + nlohmann::json(hidden).dump() + " vs " + nlohmann::json(o.hidden).dump() + ")";
   if (window != o.window) return "window (" + std::to_string(window) + " vs " + std::to_string(o.window) + " frames)";
   if (residual != o.residual) return std::string("residual decoder (") + (residual ? "yes" : "no") + " vs " + (o.residual ? "yes" : "no") + ")";
+  // An adversarial critic's weights belong to the model's training state (a frozen one's do not).
+  if (has_adversary() != o.has_adversary())
+    return std::string("adversarial critic (") + (has_adversary() ? "yes" : "no") + " vs " + (o.has_adversary() ? "yes" : "no") + ")";
   return "";
 }
 
@@ -161,6 +184,7 @@ ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
   if (residual) config.residual = *residual;
   if (critic_weight) config.critic_weight = *critic_weight;
   if (critic_input) config.critic_input = critic_input_from_string(*critic_input);
+  if (critic_training) config.critic_training = critic_training_from_string(*critic_training);
   if (const std::string problem = config.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);
   return config;
 }

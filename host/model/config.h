@@ -25,6 +25,13 @@ enum class Objective { Paper, Self, WeakPairs };
 //   zero change for normal) in training and the decoder's change: a style of changing a motion
 //   that it can learn from some contents and ask of any other.
 enum class CriticInput { Frames, Change };
+// How the window critic learns (ModelConfig::critic_training):
+// - Frozen: trained on the real takes before the model, then only passed through (it is fooled
+//   within ten epochs: docs/method.md);
+// - Adversarial: also trained beside the model, every step, to tell the generated windows (one
+//   class more) from the real takes' styles, so that what fools it today does not tomorrow. Its
+//   weights and Adam moments are then part of the training state, in the checkpoint.
+enum class CriticTraining { Frozen, Adversarial };
 
 struct ModelConfig {
   ModelKind kind = ModelKind::StyleVae;
@@ -59,6 +66,7 @@ struct ModelConfig {
   // that have no take in it, without saying "stay neutral". Residual decoder, mixed term, W = 1.
   float critic_weight = 0.0f;
   CriticInput critic_input = CriticInput::Frames;
+  CriticTraining critic_training = CriticTraining::Frozen;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }
@@ -66,6 +74,7 @@ struct ModelConfig {
   uint32_t decoder_outputs() const { return window_width(); }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
   bool has_critic() const { return kind == ModelKind::StyleVae && critic_weight > 0; }
+  bool has_adversary() const { return has_critic() && critic_training == CriticTraining::Adversarial; }
   // Empty when the critic's weight fits the rest of the model; else what does not.
   std::string critic_problem() const;
   void set_styles(const data::StyleNames& names);  // and labels
@@ -87,6 +96,7 @@ struct ModelOverrides {
   std::optional<uint32_t> window;
   std::optional<bool> residual;
   std::optional<std::string> critic_input;  // frames, change
+  std::optional<std::string> critic_training;  // frozen, adversarial
   // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
   // [0, 100], alpha in [0, 1].
   void check_ranges() const;
@@ -99,5 +109,7 @@ std::string to_string(Objective objective);
 Objective objective_from_string(const std::string& name);  // throws listing the names
 std::string to_string(CriticInput input);
 CriticInput critic_input_from_string(const std::string& name);  // throws listing the names
+std::string to_string(CriticTraining training);
+CriticTraining critic_training_from_string(const std::string& name);  // throws listing the names
 
 }  // namespace emovae::model

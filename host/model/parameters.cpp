@@ -50,6 +50,10 @@ void ParameterSet::initialize(uint64_t seed) {
     for (auto& v : values) v = dist(rng);
     backend_.write(value(s.name), values);
   }
+  reset_moments();
+}
+
+void ParameterSet::reset_moments() {
   std::vector<float> zeros(m_.elements(), 0.0f);
   backend_.write(m_, zeros);
   backend_.write(v_, zeros);

@@ -30,7 +30,9 @@ class ParameterSet {
   const nn::Tensor& flat_v() const { return v_; }
   size_t count() const;  // trainable floats, padding excluded
 
-  void initialize(uint64_t seed);
+  void initialize(uint64_t seed);  // and zero moments
+  // Adam's moments to zero: an optimiser that starts afresh on values trained by another.
+  void reset_moments();
   // Dense host copies (group, row, column order) of values, m or v, by parameter name.
   enum class Slot { Value, AdamM, AdamV };
   std::map<std::string, std::vector<float>> read(Slot slot) const;

@@ -85,13 +85,24 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);  // zero: a step without windows has no critic term
   if (c.has_critic()) critic_windows_ = batch / kCriticWindow;
   if (critic_windows_ > 0) {
-    const uint32_t frames = critic_windows_ * kCriticWindow;
-    critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), frames);
-    if (c.critic_input == CriticInput::Frames) generated_ = memory_.alloc(frames, c.features);
-    d_generated_ = memory_.alloc(frames, c.features);
-    critic_target_ = memory_.alloc(critic_windows_, c.labels);
-    d_critic_ = memory_.alloc(critic_windows_, c.labels);
+    const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
+    const uint32_t shown = c.has_adversary() ? 2 * critic_windows_ : critic_windows_;  // windows the critic reads
+    critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), shown * kCriticWindow);
+    if (c.critic_input == CriticInput::Frames) critic_input_ = memory_.alloc(shown * kCriticWindow, c.features);
+    d_generated_ = memory_.alloc(shown * kCriticWindow, c.features);
+    critic_target_ = memory_.alloc(critic_windows_, classes);
+    d_critic_ = memory_.alloc(shown, classes);  // zero for the real windows: the model's term is on its own
     critic_sq_ = memory_.alloc(critic_windows_, 1);
+    if (c.has_adversary()) {
+      for (auto& in : inputs_) {
+        in.real_frames = memory_.alloc(frames, 3, nn::HostAccess::Input);
+        in.critic_labels = memory_.alloc(shown, 1, nn::HostAccess::Input);
+        in.critic_control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+      }
+      adversary_target_ = memory_.alloc(shown, classes);
+      d_adversary_ = memory_.alloc(shown, classes);
+      adversary_sq_ = memory_.alloc(shown, 1);
+    }
   }
   record(0);
   record(1);
@@ -109,7 +120,7 @@ void TrainingStep::record(int set) {
 
   b.begin_plan();
   for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.decoder_labels, &in.mixed_targets, &in.mixed_weights,
-                              &in.control})
+                              &in.control, &in.real_frames, &in.critic_labels, &in.critic_control})
     if (t->valid()) b.upload(*t);
   b.gather_windows(table_, in.frames, c.window, encoder_frames);
   if (c.labels > 0) {
@@ -144,22 +155,35 @@ void TrainingStep::record(int set) {
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));
   if (critic_windows_ > 0) {
-    // The windows' generated frames (content + change) or their change, scored by the frozen
-    // critic against the batch's style; its gradient joins the mixed rows' reconstruction
-    // gradient (the change's, either way).
-    const uint32_t frames = critic_windows_ * kCriticWindow;
-    const float critic_scale = 1.0f / float(critic_windows_ * c.labels);
+    // The windows' generated frames (content + change) or their change, scored by the critic
+    // against the batch's style; its gradient joins the mixed rows' reconstruction gradient (the
+    // change's, either way). Only the generated windows' rows of d_critic_ are ever written.
+    const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
+    const float critic_scale = 1.0f / float(critic_windows_ * classes);
     const nn::Tensor change = decoder_->output().row_range(own, frames);
-    const nn::Tensor critic_input = c.critic_input == CriticInput::Frames ? generated_ : change;
+    const nn::Tensor critic_input = c.critic_input == CriticInput::Frames ? critic_input_ : change;
     if (c.critic_input == CriticInput::Frames)
-      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, generated_);
+      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_input_.row_range(0, frames));
+    if (c.has_adversary()) b.gather_windows(table_, in.real_frames, 1, critic_input_.row_range(frames, frames));
     critic_->record_forward(critic_input);
     b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
-    b.mse(critic_->output(), critic_target_, nullptr, c.critic_weight * critic_scale, true, d_critic_, critic_sq_);
+    b.mse(critic_->output().row_range(0, critic_windows_), critic_target_, nullptr, c.critic_weight * critic_scale, true,
+          d_critic_.row_range(0, critic_windows_), critic_sq_);
     b.segment_sums(critic_sq_, critic_windows_, critic_scale, losses_.row_range(blocks + groups, 1));
     critic_->record_backward(critic_input, d_critic_, &d_generated_, false);
     const nn::Tensor d_mixed = d_output_.row_range(own, frames);
-    b.add_scaled(d_mixed, d_generated_, 1.0f, d_mixed);
+    b.add_scaled(d_mixed, d_generated_.row_range(0, frames), 1.0f, d_mixed);
+    if (c.has_adversary()) {
+      // The critic's own step, from the same scores (the critic before this step's update, as
+      // the model's term saw it): generated windows as the generated class, real ones as their
+      // styles. Its gradient reaches only its own parameters: the generated frames are data here.
+      const uint32_t shown = 2 * critic_windows_;
+      const float adversary_scale = 1.0f / float(shown * classes);
+      b.onehot(in.critic_labels, adversary_target_);
+      b.mse(critic_->output(), adversary_target_, nullptr, adversary_scale, true, d_adversary_, adversary_sq_);
+      b.segment_sums(adversary_sq_, shown, adversary_scale, losses_.row_range(blocks + groups + 1, 1));
+      critic_->record_backward(critic_input, d_adversary_, nullptr);
+    }
   }
   b.store_in_slot(losses_, in.control, ring_);
 
@@ -172,6 +196,10 @@ void TrainingStep::record(int set) {
   encoder_->record_backward(encoder_input_, d_stats_, nullptr);
   const ParameterSet& p = model_.parameters();
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
+  if (c.has_adversary() && critic_windows_ > 0) {  // a batch too small for a window leaves the critic as it is
+    const ParameterSet& q = *model_.critic_parameters();
+    b.adam(q.flat_values(), q.flat_gradients(), q.flat_m(), q.flat_v(), in.critic_control, {});
+  }
   plans_[set] = memory_.end_plan();
 }
 
@@ -180,6 +208,7 @@ std::vector<std::string> loss_names(const ModelConfig& c) {
   if (!c.has_mixed_term()) return {"recon_content", "recon_style", "kl_content", "kl_style"};
   std::vector<std::string> names{"recon_content", "recon_style", "recon_mixed", "kl_content", "kl_style"};
   if (c.has_critic()) names.push_back("critic");
+  if (c.has_adversary()) names.push_back("adversary");
   return names;
 }
 
@@ -187,7 +216,11 @@ float total_loss(const ModelConfig& config, const std::vector<float>& terms) {
   const auto names = loss_names(config);
   float total = 0;
   for (size_t i = 0; i < terms.size() && i < names.size(); ++i) {
-    const float weight = names[i].rfind("kl", 0) == 0 ? config.beta : names[i] == "critic" ? config.critic_weight : 1.0f;
+    // The adversary's error is the critic's loss, not the model's.
+    const float weight = names[i].rfind("kl", 0) == 0 ? config.beta
+                         : names[i] == "critic"       ? config.critic_weight
+                         : names[i] == "adversary"    ? 0.0f
+                                                      : 1.0f;
     total += weight * terms[i];
   }
   return total;

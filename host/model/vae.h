@@ -53,6 +53,10 @@ struct StepInputs {
   nn::Tensor mixed_targets;   // [B, 3]: the frames the mixed latents reconstruct (mixed term)
   nn::Tensor mixed_weights;   // [B, 1]: their weights (mixed term)
   nn::Tensor control;         // seed, step, learning rate, Adam corrections, loss slot
+  // An adversarial critic's (ModelConfig::has_adversary): the rows of the real windows it is
+  // shown [windows x kCriticWindow, 3], the classes of its windows [2 x windows, 1] (generated
+  // ones first, then the real ones' styles), and its own control (its learning rate).
+  nn::Tensor real_frames, critic_labels, critic_control;
 };
 
 class TrainingStep {
@@ -78,13 +82,16 @@ class TrainingStep {
       d_output_, sq_rows_, losses_;
   // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
   // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
+  // critic_input_ (Frames) holds them, then (adversarial) as many frames of real windows.
   uint32_t critic_windows_ = 0;
-  nn::Tensor generated_, d_generated_, critic_target_, d_critic_, critic_sq_;  // generated_: Frames only
+  nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
+  nn::Tensor adversary_target_, d_adversary_, adversary_sq_;  // the adversary's own squared error
 };
 
 // The loss terms a training step reports: the mean reconstruction MSE of each decoder block,
 // then the batch-mean KL of each encoder, then (with a critic) the critic's mean squared error
-// over the step's generated windows.
+// over the step's generated windows against their style, then (adversarial) the critic's own
+// error over generated and real windows against their classes (not part of the model's loss).
 std::vector<std::string> loss_names(const ModelConfig& config);
 
 // Total training loss from the loss terms: reconstructions + beta * KLs + mu * critic.

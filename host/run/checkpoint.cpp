@@ -38,15 +38,19 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
                                                {"epoch_sums", state.epoch_sums},
                                                {"epoch_pairs", state.epoch_pairs}}
                                     .dump()}};
-  const auto& params = model.parameters();
-  auto values = params.read(model::ParameterSet::Slot::Value);
-  auto m = params.read(model::ParameterSet::Slot::AdamM);
-  auto v = params.read(model::ParameterSet::Slot::AdamV);
-  for (const auto& spec : params.specs()) {
-    auto shape = shape_of(spec);
-    file.tensors[spec.name] = {shape, std::move(values[spec.name])};
-    file.tensors["adam_m." + spec.name] = {shape, std::move(m[spec.name])};
-    file.tensors["adam_v." + spec.name] = {shape, std::move(v[spec.name])};
+  // An adversarial critic trains beside the model: its weights and moments are training state.
+  std::vector<const model::ParameterSet*> sets{&model.parameters()};
+  if (model.config().has_adversary()) sets.push_back(model.critic_parameters());
+  for (const model::ParameterSet* params : sets) {
+    auto values = params->read(model::ParameterSet::Slot::Value);
+    auto m = params->read(model::ParameterSet::Slot::AdamM);
+    auto v = params->read(model::ParameterSet::Slot::AdamV);
+    for (const auto& spec : params->specs()) {
+      auto shape = shape_of(spec);
+      file.tensors[spec.name] = {shape, std::move(values[spec.name])};
+      file.tensors["adam_m." + spec.name] = {shape, std::move(m[spec.name])};
+      file.tensors["adam_v." + spec.name] = {shape, std::move(v[spec.name])};
+    }
   }
   write_safetensors(path, file);
 }
@@ -71,15 +75,12 @@ model::ModelConfig checkpoint_config(const std::filesystem::path& path) {
 }
 
 namespace {
-TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path, model::Model& model) {
-  model::ModelConfig stored = config_of(file, path);
-  std::string difference = model.config().difference(stored);
-  if (!difference.empty())
-    throw SafetensorsError(path.string() + ": the checkpoint's model differs in " + difference +
-                           " (this model vs the checkpoint)");
+// Loads every tensor of `parameters` (and Adam's moments, if the file has them all; returns
+// whether it does), refusing a missing tensor, another shape or a non-finite value by name.
+bool load_parameters(SafetensorsFile& file, const std::filesystem::path& path, model::ParameterSet& parameters) {
   std::map<std::string, std::vector<float>> values, m, v;
   bool has_adam = true;
-  for (const auto& spec : model.parameters().specs()) {
+  for (const auto& spec : parameters.specs()) {
     auto expected = shape_of(spec);
     auto take = [&](const std::string& name, std::map<std::string, std::vector<float>>& into, bool required) {
       auto it = file.tensors.find(name);
@@ -103,11 +104,22 @@ TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path
     take(spec.name, values, true);
     has_adam = take("adam_m." + spec.name, m, false) && take("adam_v." + spec.name, v, false) && has_adam;
   }
-  model.parameters().write(model::ParameterSet::Slot::Value, values);
+  parameters.write(model::ParameterSet::Slot::Value, values);
   if (has_adam) {
-    model.parameters().write(model::ParameterSet::Slot::AdamM, m);
-    model.parameters().write(model::ParameterSet::Slot::AdamV, v);
+    parameters.write(model::ParameterSet::Slot::AdamM, m);
+    parameters.write(model::ParameterSet::Slot::AdamV, v);
   }
+  return has_adam;
+}
+
+TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path, model::Model& model) {
+  model::ModelConfig stored = config_of(file, path);
+  std::string difference = model.config().difference(stored);
+  if (!difference.empty())
+    throw SafetensorsError(path.string() + ": the checkpoint's model differs in " + difference +
+                           " (this model vs the checkpoint)");
+  bool has_adam = load_parameters(file, path, model.parameters());
+  if (model.config().has_adversary()) has_adam = load_parameters(file, path, *model.critic_parameters()) && has_adam;
   TrainingState state;
   state.has_adam = has_adam;
   if (auto it = file.metadata.find("skeleton"); it != file.metadata.end()) state.skeleton = it->second;

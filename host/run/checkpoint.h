@@ -1,7 +1,8 @@
 #pragma once
 // A model checkpoint: weights, Adam moments, where training stands, and the model's
 // configuration, in one safetensors file. Parameters keep their names ("decoder.fc0.weight");
-// Adam's moments are "adam_m.NAME" and "adam_v.NAME". The content/style encoders are stored
+// Adam's moments are "adam_m.NAME" and "adam_v.NAME"; an adversarial critic's are stored the same way
+// ("critic.fc0.weight"), as it trains beside the model. The content/style encoders are stored
 // stacked as "encoders.*" with the first index 0 = content, 1 = style.
 #include <filesystem>
 #include <memory>

@@ -17,13 +17,6 @@ constexpr uint32_t kBatchWindows = 64;
 constexpr uint32_t kStride = 8;  // frames between window starts (an epoch draws its offset)
 constexpr float kLearningRate = 1e-3f;
 
-// A window of a clip's rows from `first_row` (clamped to `clip_last`). A change window (critic of
-// changes) is of a normal clip, `take` naming which of its aligned takes in `style` gives the
-// changed frames (style 0: none, a zero change).
-struct Window {
-  uint32_t first_row, clip_last, style, take;
-};
-
 // The window starts of a clip, kStride apart from `offset` (a clip shorter than a window gives
 // one, its last frame repeated).
 template <class Add>
@@ -37,10 +30,10 @@ void clip_windows(const Clip& clip, uint32_t offset, const Add& add) {
     add(start, last);
 }
 
-// Frames: every clip in the model's styles. Change: every normal clip with aligned takes, once
-// per aligned take and once unchanged (the normal class).
-std::vector<Window> epoch_windows(const TrainingData& data, model::CriticInput input, uint32_t offset) {
-  std::vector<Window> windows;
+}  // namespace
+
+std::vector<CriticWindow> critic_windows(const TrainingData& data, model::CriticInput input, uint32_t offset) {
+  std::vector<CriticWindow> windows;
   for (const Clip& clip : data.clips) {
     const int style = data::style_position(data.styles, clip.style);
     if (style < 0) continue;
@@ -62,8 +55,6 @@ std::vector<Window> epoch_windows(const TrainingData& data, model::CriticInput i
   return windows;
 }
 
-}  // namespace
-
 CriticReport train_critic(model::Model& model, const TrainingData& data, const nn::Tensor& table, uint64_t seed) {
   const model::ModelConfig& c = model.config();
   model::ParameterSet* parameters = model.critic_parameters();
@@ -71,13 +62,14 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   nn::Backend& b = model.backend();
   CriticReport report;
   const bool change = c.critic_input == model::CriticInput::Change;
-  report.windows = uint32_t(epoch_windows(data, c.critic_input, 0).size());
+  report.windows = uint32_t(critic_windows(data, c.critic_input, 0).size());
   if (report.windows == 0)
     throw std::runtime_error(change ? "the critic of changes has no weak pairs to learn from (no content has both a "
                                       "neutral take and a take in the model's styles)"
                                     : "the critic has no real clips in the model's styles to learn from");
   const uint32_t batch = std::min(kBatchWindows, report.windows), frames = batch * model::kCriticWindow;
-  const float scale = 1.0f / float(batch * c.labels);
+  const uint32_t classes = model::critic_classes(c);  // an adversary's generated class is never a target here
+  const float scale = 1.0f / float(batch * classes);
   parameters->initialize(mix(seed ^ 0xC417C0DEull));  // apart from the model's own draws
 
   model::Mlp critic(b, *parameters, model::critic_shape(c), frames);
@@ -87,10 +79,10 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   const nn::Tensor base_index = change ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
   const nn::Tensor labels = memory.alloc(batch, 1, nn::HostAccess::Input);
   const nn::Tensor control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
-  const nn::Tensor input = memory.alloc(frames, c.features), target = memory.alloc(batch, c.labels);
+  const nn::Tensor input = memory.alloc(frames, c.features), target = memory.alloc(batch, classes);
   const nn::Tensor changed = change ? memory.alloc(frames, c.features) : nn::Tensor{};
   const nn::Tensor base = change ? memory.alloc(frames, c.features) : nn::Tensor{};
-  const nn::Tensor d_output = memory.alloc(batch, c.labels), sq_rows = memory.alloc(batch, 1);
+  const nn::Tensor d_output = memory.alloc(batch, classes), sq_rows = memory.alloc(batch, 1);
   const nn::Tensor loss = memory.alloc(1, 1, nn::HostAccess::Result);
   b.begin_plan();
   for (const nn::Tensor* t : {&index, &base_index, &labels, &control})
@@ -116,7 +108,7 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   uint64_t step = 0;
   for (uint32_t epoch = 0; epoch < kEpochs; ++epoch) {
     std::mt19937_64 rng(mix(seed ^ mix(epoch + 1)));
-    std::vector<Window> windows = epoch_windows(data, c.critic_input, uint32_t(rng() % kStride));
+    std::vector<CriticWindow> windows = critic_windows(data, c.critic_input, uint32_t(rng() % kStride));
     std::shuffle(windows.begin(), windows.end(), rng);
     double sum = 0;
     size_t steps = 0, right = 0;
@@ -125,7 +117,7 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
       base_rows.clear();
       label_values.clear();
       for (size_t w = first; w < first + batch; ++w) {
-        const Window& win = windows[w];
+        const CriticWindow& win = windows[w];
         for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
           const uint32_t row = std::min(win.first_row + i, win.clip_last);
           const uint32_t shown = change && win.style > 0 ? data.aligned[win.style][row][win.take] : row;
@@ -145,8 +137,8 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
       if (epoch + 1 == kEpochs) {
         const std::vector<float> s = b.read(critic.output());  // the scores, read once the step is done
         for (uint32_t r = 0; r < batch; ++r) {
-          const auto row = s.begin() + std::ptrdiff_t(r) * c.labels;
-          right += uint32_t(std::max_element(row, row + c.labels) - row) == uint32_t(label_values[r]);
+          const auto row = s.begin() + std::ptrdiff_t(r) * classes;
+          right += uint32_t(std::max_element(row, row + classes) - row) == uint32_t(label_values[r]);
         }
       }
     }

@@ -14,6 +14,20 @@
 
 namespace emovae::run {
 
+// A window of kCriticWindow rows of a clip from `first_row` (clamped to `clip_last`: a clip
+// shorter than a window repeats its last frame), labelled with its style. A change window
+// (critic of changes) is of a normal clip, `take` naming which of its aligned takes in `style`
+// gives the changed frames (style 0: none, a zero change).
+struct CriticWindow {
+  uint32_t first_row, clip_last, style, take;
+};
+
+// The windows a critic learns from, 8 frames apart from `offset`. Frames: every clip in the
+// model's styles (what an adversarial critic is also shown as real, beside the model). Change:
+// every normal clip with aligned takes, once per aligned take and once unchanged (the normal
+// class).
+std::vector<CriticWindow> critic_windows(const TrainingData& data, model::CriticInput input, uint32_t offset);
+
 struct CriticReport {
   uint32_t windows = 0;             // per epoch
   std::vector<float> epoch_losses;  // mean squared error per epoch

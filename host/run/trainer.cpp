@@ -6,10 +6,13 @@
 #include <cstdio>
 #include <fstream>
 #include <optional>
+#include <random>
 #include <sstream>
 
 #include "host/io/atomic_file.h"
+#include "host/model/critic.h"
 #include "host/run/safetensors.h"
+#include "host/run/seed_mix.h"
 
 namespace emovae::run {
 namespace {
@@ -90,7 +93,15 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   table_ = memory_.alloc(data.frame_count(), data.feature_count);
   model.backend().write(table_, data.frames);
   ring_ = memory_.alloc(kRingSlots, uint32_t(model::loss_names(model.config()).size()), nn::HostAccess::Result);
-  if (c.has_critic() && options_.train_critic) critic_ = train_critic(model, data, table_, options_.seed);
+  if (c.has_critic() && options_.train_critic && !(c.has_adversary() && options_.resume)) {
+    critic_ = train_critic(model, data, table_, options_.seed);
+    // Beside the model, its Adam counts the model's steps: it starts afresh on what it learned.
+    if (c.has_adversary()) model.critic_parameters()->reset_moments();
+  }
+  if (c.has_adversary()) {
+    real_windows_ = critic_windows(data, model::CriticInput::Frames, 0);
+    if (real_windows_.empty()) throw TrainingError("the adversarial critic has no real clips in the model's styles to learn from");
+  }
   g_stop = false;
 }
 
@@ -136,9 +147,29 @@ void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch
   }
   const nn::AdamConfig adam;
   const double t = double(global_step + 1);
-  backend.write_control(in.control, {options_.seed, global_step, c.learning_rate,
-                                     float(1.0 - std::pow(double(adam.beta1), t)),
-                                     float(1.0 - std::pow(double(adam.beta2), t)), slot});
+  nn::StepControl control{options_.seed, global_step, c.learning_rate, float(1.0 - std::pow(double(adam.beta1), t)),
+                          float(1.0 - std::pow(double(adam.beta2), t)), slot};
+  backend.write_control(in.control, control);
+  if (c.has_adversary() && in.real_frames.valid()) {
+    // As many real windows as generated ones, drawn uniformly from every real take by the step
+    // alone (a resumed run draws the same); labels: the generated class, then their styles.
+    std::mt19937_64 rng(mix(options_.seed ^ mix(global_step ^ 0xAD5E55A7ull)));
+    const uint32_t windows = in.critic_labels.rows / 2;
+    indices_.clear();
+    values_.assign(windows, float(model::critic_classes(c) - 1));
+    for (uint32_t w = 0; w < windows; ++w) {
+      const CriticWindow& win = real_windows_[rng() % real_windows_.size()];
+      for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
+        const uint32_t row = std::min(win.first_row + i, win.clip_last);
+        indices_.insert(indices_.end(), {row, row, row});
+      }
+      values_.push_back(float(win.style));
+    }
+    backend.write_indices(in.real_frames, indices_);
+    backend.write(in.critic_labels, values_);
+    control.learning_rate = c.learning_rate * model::kAdversaryLearningRateRatio;
+    backend.write_control(in.critic_control, control);
+  }
 }
 
 void Trainer::read_losses(std::vector<Pending>& pending, size_t count) {

@@ -30,7 +30,8 @@ struct TrainOptions {
   uint32_t checkpoint_every = 5;  // epochs
   uint64_t max_steps = 0;         // stop (with a checkpoint) after this many steps in this run; 0: no limit
   // A model with a critic: train it first (run/critic_training.h), or keep the critic parameters
-  // the model holds (a critic trained once and shared, as the backend tests do).
+  // the model holds (a critic trained once and shared, as the backend tests do). An adversarial
+  // critic resumes from the checkpoint instead, as it goes on training beside the model.
   bool train_critic = true;
 };
 
@@ -107,6 +108,7 @@ class Trainer {
   bool record_steps_ = false;
   bool interrupted_ = false;
   std::optional<CriticReport> critic_;
+  std::vector<CriticWindow> real_windows_;  // an adversarial critic's real windows, drawn from each step
   std::vector<uint32_t> indices_;
   std::vector<float> values_;
   // The epoch in progress, for progress reports.

@@ -111,7 +111,7 @@ def train(out: PathLike, data: Optional[str] = None, variant: Optional[str] = No
           objective: Optional[str] = None, mixed_weight: Optional[float] = None,
           learning_rate: Optional[float] = None, beta: Optional[float] = None, alpha: Optional[float] = None,
           window: Optional[int] = None, residual: Optional[bool] = None, critic_weight: Optional[float] = None,
-          critic_input: Optional[str] = None,
+          critic_input: Optional[str] = None, critic_training: Optional[str] = None,
           backend: str = "auto", device: str = "", threads: int = 0,
           progress: Optional[Callable[[dict[str, Any]], None]] = None) -> list[dict[str, Any]]: ...
 def evaluate(models: Sequence[PathLike], evaluator: PathLike, data: Optional[str] = None,

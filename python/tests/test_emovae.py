@@ -189,6 +189,15 @@ def test_train_takes_the_command_lines_settings(model_path, tmp_path):
     assert emovae.load_model(critic, backend="cpu").config["critic_weight"] == pytest.approx(0.05)
     assert emovae.load_model(critic, backend="cpu").config["critic_input"] == "change"
     assert len(records[0]["terms"]) == 6  # the five of weak pairs and the critic's
+    # An adversarial critic trains beside the model: its error is a seventh term, its weights are
+    # in the checkpoint; it reads frames only.
+    adversary = tmp_path / "adversary.safetensors"
+    records = emovae.train(adversary, epochs=1, critic_weight=0.05, critic_training="adversarial", backend="cpu")
+    assert emovae.load_model(adversary, backend="cpu").config["critic_training"] == "adversarial"
+    assert len(records[0]["terms"]) == 7
+    with pytest.raises(ValueError, match="an adversarial critic reads frames"):
+        emovae.train(tmp_path / "z.safetensors", critic_weight=0.05, critic_input="change",
+                     critic_training="adversarial", epochs=1, backend="cpu")
     with pytest.raises(ValueError, match="a critic needs the residual decoder"):
         emovae.train(tmp_path / "y.safetensors", variant="paper", critic_weight=0.05, epochs=1, backend="cpu")
     # Resuming a checkpoint of another model is refused, naming the setting.
