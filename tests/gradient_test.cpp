@@ -173,64 +173,75 @@ TEST(GradientTest, WeightedMseThroughTanh) {
 // well inside the tolerance.
 TEST(GradientTest, WindowCriticIntoItsFrames) {
   auto& b = cpu();
-  model::ModelConfig config;
-  config.features = 12;
-  const model::MlpShape shape = model::critic_shape(config);
-  model::ParameterSet parameters(b, model::mlp_parameters(shape));
-  parameters.initialize(7);
-  const uint32_t windows = 2, frames = windows * model::kCriticWindow;
-  model::Mlp critic(b, parameters, shape, frames);
-  Tensor x = tensor_with(b, 1, frames, config.features, uniform_values(frames * config.features, -1, 1, 13));
-  Tensor target = tensor_with(b, 1, windows, config.labels, {0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
-  Tensor d_scores = b.alloc(windows, config.labels), sq = b.alloc(windows, 1), dx = b.alloc(frames, config.features);
-  const float scale = 0.7f, step = 1e-3f;
-  b.begin_plan();
-  critic.record_forward(x);
-  b.mse(critic.output(), target, nullptr, scale, true, d_scores, sq);
-  auto forward = b.end_plan();
-  b.begin_plan();
-  critic.record_backward(x, d_scores, &dx, false);
-  auto backward = b.end_plan();
-  b.run(forward);
-  b.run(backward);
-  const auto grad = b.read(dx);
-  auto objective = [&] {
+  // Frames, and frames beside their velocities (computed in the forward plan from the frames,
+  // and passed back into them): the gradient is with respect to the frames either way.
+  for (const auto input : {model::CriticInput::Frames, model::CriticInput::Velocities}) {
+    model::ModelConfig config;
+    config.features = 12;
+    config.critic_input = input;
+    const std::string what = model::to_string(input);
+    const model::MlpShape shape = model::critic_shape(config);
+    model::ParameterSet parameters(b, model::mlp_parameters(shape));
+    parameters.initialize(7);
+    const uint32_t windows = 2, frames = windows * model::kCriticWindow, width = model::critic_inputs(config);
+    model::Mlp critic(b, parameters, shape, frames);
+    Tensor x = b.alloc(frames, width);
+    const Tensor x_frames = x.col_range(0, config.features);
+    b.write(x_frames, uniform_values(frames * config.features, -1, 1, 13));
+    Tensor target = tensor_with(b, 1, windows, config.labels, {0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
+    Tensor d_scores = b.alloc(windows, config.labels), sq = b.alloc(windows, 1), dx = b.alloc(frames, width);
+    const float scale = 0.7f, step = 1e-3f;
+    const bool velocities = input == model::CriticInput::Velocities;
+    b.begin_plan();
+    if (velocities) model::record_velocities(b, x, config.features);
+    critic.record_forward(x);
+    b.mse(critic.output(), target, nullptr, scale, true, d_scores, sq);
+    auto forward = b.end_plan();
+    b.begin_plan();
+    critic.record_backward(x, d_scores, &dx, false);
+    if (velocities) model::record_velocities_backward(b, dx, config.features);
+    auto backward = b.end_plan();
     b.run(forward);
-    double sum = 0;
-    for (float v : b.read(sq)) sum += scale * double(v);
-    return sum;
-  };
-  auto unit_signs = [&] {
-    std::vector<bool> signs;
-    for (size_t layer = 0; layer + 1 < shape.sizes.size() - 1; ++layer)
-      for (float v : b.read(critic.activation(layer))) signs.push_back(v > 0);
-    return signs;
-  };
-  auto values = b.read(x);
-  size_t checked = 0;
-  int reported = 0;
-  for (size_t i = 0; i < values.size(); ++i) {
-    const float saved = values[i];
-    values[i] = saved + step;
-    b.write(x, values);
-    const double up = objective();
-    const auto up_signs = unit_signs();
-    values[i] = saved - step;
-    b.write(x, values);
-    const double down = objective();
-    const auto down_signs = unit_signs();
-    values[i] = saved;
-    b.write(x, values);
-    if (up_signs != down_signs) continue;  // across a kink
-    ++checked;
-    const double numeric = (up - down) / (2.0 * step);
-    if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
-      ADD_FAILURE() << "critic dx element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
+    b.run(backward);
+    const auto grad = b.read(dx.col_range(0, config.features));
+    auto objective = [&] {
+      b.run(forward);
+      double sum = 0;
+      for (float v : b.read(sq)) sum += scale * double(v);
+      return sum;
+    };
+    auto unit_signs = [&] {
+      std::vector<bool> signs;
+      for (size_t layer = 0; layer + 1 < shape.sizes.size() - 1; ++layer)
+        for (float v : b.read(critic.activation(layer))) signs.push_back(v > 0);
+      return signs;
+    };
+    auto values = b.read(x_frames);
+    size_t checked = 0;
+    int reported = 0;
+    for (size_t i = 0; i < values.size(); ++i) {
+      const float saved = values[i];
+      values[i] = saved + step;
+      b.write(x_frames, values);
+      const double up = objective();
+      const auto up_signs = unit_signs();
+      values[i] = saved - step;
+      b.write(x_frames, values);
+      const double down = objective();
+      const auto down_signs = unit_signs();
+      values[i] = saved;
+      b.write(x_frames, values);
+      if (up_signs != down_signs) continue;  // across a kink
+      ++checked;
+      const double numeric = (up - down) / (2.0 * step);
+      if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
+        ADD_FAILURE() << what << ": critic dx element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
+    }
+    EXPECT_GT(checked, values.size() * 9 / 10) << what << ": too many elements sit at a ReLU kink to check";
+    double largest = 0;
+    for (float g : grad) largest = std::max(largest, double(std::abs(g)));
+    EXPECT_GT(largest, 1e-3) << what << ": the critic passes no gradient to its frames";
   }
-  EXPECT_GT(checked, values.size() * 9 / 10) << "too many elements sit at a ReLU kink to check";
-  double largest = 0;
-  for (float g : grad) largest = std::max(largest, double(std::abs(g)));
-  EXPECT_GT(largest, 1e-3) << "the critic passes no gradient to its frames";
 }
 
 }  // namespace

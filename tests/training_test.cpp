@@ -91,6 +91,8 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   change_critic.critic_input = model::CriticInput::Change;
   ModelConfig adversary = critic;  // the critic trained beside the model
   adversary.critic_training = model::CriticTraining::Adversarial;
+  ModelConfig velocities = adversary;  // reading frames beside their velocities
+  velocities.critic_input = model::CriticInput::Velocities;
   return {{"paper", paper},
           {"weak pairs", weak},
           {"window 5", window},
@@ -98,7 +100,8 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
           {"self", self},
           {"residual + critic", critic},
           {"residual + critic of changes", change_critic},
-          {"residual + adversarial critic", adversary}};
+          {"residual + adversarial critic", adversary},
+          {"residual + adversarial critic of velocities", velocities}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -186,10 +189,10 @@ run::TrainingData styled_data() {
 }
 
 // The critic learns to tell styles apart where they differ, the same way from the same seed,
-// from windows of real takes or from the weak pairs' changes.
+// from windows of real takes, from the weak pairs' changes, or from frames and velocities.
 TEST(TrainingTest, TheCriticLearnsTheStylesOfItsWindowsDeterministically) {
   const run::TrainingData data = styled_data();
-  for (const size_t variant : {5, 6}) {
+  for (const size_t variant : {5, 6, 8}) {
     const ModelConfig config = model_variants()[variant].second;
     const std::string what = model_variants()[variant].first;
     auto critic_of = [&](uint64_t seed, run::CriticReport& report) {

@@ -20,8 +20,8 @@ std::string ModelConfig::critic_problem() const {
   if (!residual || !has_mixed_term() || window != 1)
     return "a critic needs the residual decoder, a mixed term (objective paper or weak-pairs) and window 1";
   // Real takes are frames; the change a real take makes exists only where it has a normal take.
-  if (critic_training == CriticTraining::Adversarial && critic_input != CriticInput::Frames)
-    return "an adversarial critic reads frames (critic_input frames), not changes";
+  if (critic_training == CriticTraining::Adversarial && !critic_reads_frames())
+    return "an adversarial critic reads frames (critic_input frames or velocities), not changes";
   return "";
 }
 
@@ -45,12 +45,15 @@ Objective objective_from_string(const std::string& name) {
   throw std::invalid_argument("unknown objective '" + name + "': expected paper, self or weak-pairs");
 }
 
-std::string to_string(CriticInput input) { return input == CriticInput::Frames ? "frames" : "change"; }
+std::string to_string(CriticInput input) {
+  return input == CriticInput::Frames ? "frames" : input == CriticInput::Change ? "change" : "velocities";
+}
 
 CriticInput critic_input_from_string(const std::string& name) {
   if (name == "frames") return CriticInput::Frames;
   if (name == "change") return CriticInput::Change;
-  throw std::invalid_argument("unknown critic input '" + name + "': expected frames or change");
+  if (name == "velocities") return CriticInput::Velocities;
+  throw std::invalid_argument("unknown critic input '" + name + "': expected frames, change or velocities");
 }
 
 std::string to_string(CriticTraining training) {

@@ -23,8 +23,11 @@ enum class Objective { Paper, Self, WeakPairs };
 // - Frames: windows of frames, real takes in training and generated frames (content + change);
 // - Change: windows of changes to a normal take, the weak pairs' (aligned take - normal take, a
 //   zero change for normal) in training and the decoder's change: a style of changing a motion
-//   that it can learn from some contents and ask of any other.
-enum class CriticInput { Frames, Change };
+//   that it can learn from some contents and ask of any other;
+// - Velocities: windows of frames as Frames, each frame beside its velocity (the frame minus the
+//   one before it in its window): how fast a pose changes, which the recognizers read and which
+//   a critic of poses alone can miss.
+enum class CriticInput { Frames, Change, Velocities };
 // How the window critic learns (ModelConfig::critic_training):
 // - Frozen: trained on the real takes before the model, then only passed through (it is fooled
 //   within ten epochs: docs/method.md);
@@ -75,6 +78,7 @@ struct ModelConfig {
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
   bool has_critic() const { return kind == ModelKind::StyleVae && critic_weight > 0; }
   bool has_adversary() const { return has_critic() && critic_training == CriticTraining::Adversarial; }
+  bool critic_reads_frames() const { return critic_input != CriticInput::Change; }  // generated frames, real takes
   // Empty when the critic's weight fits the rest of the model; else what does not.
   std::string critic_problem() const;
   void set_styles(const data::StyleNames& names);  // and labels
@@ -95,7 +99,7 @@ struct ModelOverrides {
   std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
-  std::optional<std::string> critic_input;  // frames, change
+  std::optional<std::string> critic_input;  // frames, change, velocities
   std::optional<std::string> critic_training;  // frozen, adversarial
   // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
   // [0, 100], alpha in [0, 1].

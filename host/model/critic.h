@@ -15,6 +15,16 @@ namespace emovae::model {
 
 constexpr uint32_t kCriticWindow = 32;  // frames: the product of the critic's folds (1 x 4 x 8)
 
+// Columns of each row the critic reads: a frame (or change), or a frame beside its velocity.
+uint32_t critic_inputs(const ModelConfig& config);
+// Velocities (CriticInput::Velocities): `windows` holds windows of kCriticWindow frames in its
+// first `features` columns; the next `features` of each row get the frame minus the frame
+// before it in its window. A window's first row's are never written: they stay 0, as allocated.
+void record_velocities(nn::Backend& backend, const nn::Tensor& windows, uint32_t features);
+// Its backward, in place: each row's velocity gradient is added into its frame's gradient and
+// taken from the previous frame's, within its window.
+void record_velocities_backward(nn::Backend& backend, const nn::Tensor& d_windows, uint32_t features);
+
 // The critic's scores: one per style label, and for an adversarial critic the generated class
 // (index config.labels) last.
 uint32_t critic_classes(const ModelConfig& config);

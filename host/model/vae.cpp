@@ -88,8 +88,8 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
     const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
     const uint32_t shown = c.has_adversary() ? 2 * critic_windows_ : critic_windows_;  // windows the critic reads
     critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), shown * kCriticWindow);
-    if (c.critic_input == CriticInput::Frames) critic_input_ = memory_.alloc(shown * kCriticWindow, c.features);
-    d_generated_ = memory_.alloc(shown * kCriticWindow, c.features);
+    if (c.critic_reads_frames()) critic_input_ = memory_.alloc(shown * kCriticWindow, critic_inputs(c));
+    d_generated_ = memory_.alloc(shown * kCriticWindow, critic_inputs(c));
     critic_target_ = memory_.alloc(critic_windows_, classes);
     d_critic_ = memory_.alloc(shown, classes);  // zero for the real windows: the model's term is on its own
     critic_sq_ = memory_.alloc(critic_windows_, 1);
@@ -161,18 +161,21 @@ void TrainingStep::record(int set) {
     const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
     const float critic_scale = 1.0f / float(critic_windows_ * classes);
     const nn::Tensor change = decoder_->output().row_range(own, frames);
-    const nn::Tensor critic_input = c.critic_input == CriticInput::Frames ? critic_input_ : change;
-    if (c.critic_input == CriticInput::Frames)
-      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_input_.row_range(0, frames));
-    if (c.has_adversary()) b.gather_windows(table_, in.real_frames, 1, critic_input_.row_range(frames, frames));
+    const nn::Tensor critic_input = c.critic_reads_frames() ? critic_input_ : change;
+    const nn::Tensor critic_frames = critic_input.col_range(0, c.features);
+    if (c.critic_reads_frames())
+      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_frames.row_range(0, frames));
+    if (c.has_adversary()) b.gather_windows(table_, in.real_frames, 1, critic_frames.row_range(frames, frames));
+    if (c.critic_input == CriticInput::Velocities) record_velocities(b, critic_input, c.features);
     critic_->record_forward(critic_input);
     b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
     b.mse(critic_->output().row_range(0, critic_windows_), critic_target_, nullptr, c.critic_weight * critic_scale, true,
           d_critic_.row_range(0, critic_windows_), critic_sq_);
     b.segment_sums(critic_sq_, critic_windows_, critic_scale, losses_.row_range(blocks + groups, 1));
     critic_->record_backward(critic_input, d_critic_, &d_generated_, false);
+    if (c.critic_input == CriticInput::Velocities) record_velocities_backward(b, d_generated_, c.features);
     const nn::Tensor d_mixed = d_output_.row_range(own, frames);
-    b.add_scaled(d_mixed, d_generated_.row_range(0, frames), 1.0f, d_mixed);
+    b.add_scaled(d_mixed, d_generated_.col_range(0, c.features).row_range(0, frames), 1.0f, d_mixed);
     if (c.has_adversary()) {
       // The critic's own step, from the same scores (the critic before this step's update, as
       // the model's term saw it): generated windows as the generated class, real ones as their

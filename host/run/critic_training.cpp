@@ -37,7 +37,7 @@ std::vector<CriticWindow> critic_windows(const TrainingData& data, model::Critic
   for (const Clip& clip : data.clips) {
     const int style = data::style_position(data.styles, clip.style);
     if (style < 0) continue;
-    if (input == model::CriticInput::Frames) {
+    if (input != model::CriticInput::Change) {
       clip_windows(clip, offset, [&](uint32_t start, uint32_t last) { windows.push_back({start, last, uint32_t(style), 0}); });
       continue;
     }
@@ -79,7 +79,7 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   const nn::Tensor base_index = change ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
   const nn::Tensor labels = memory.alloc(batch, 1, nn::HostAccess::Input);
   const nn::Tensor control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
-  const nn::Tensor input = memory.alloc(frames, c.features), target = memory.alloc(batch, classes);
+  const nn::Tensor input = memory.alloc(frames, model::critic_inputs(c)), target = memory.alloc(batch, classes);
   const nn::Tensor changed = change ? memory.alloc(frames, c.features) : nn::Tensor{};
   const nn::Tensor base = change ? memory.alloc(frames, c.features) : nn::Tensor{};
   const nn::Tensor d_output = memory.alloc(batch, classes), sq_rows = memory.alloc(batch, 1);
@@ -92,7 +92,8 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
     b.gather_windows(table, base_index, 1, base);
     b.add_scaled(changed, base, -1.0f, input);
   } else {
-    b.gather_windows(table, index, 1, input);
+    b.gather_windows(table, index, 1, input.col_range(0, c.features));
+    if (c.critic_input == model::CriticInput::Velocities) model::record_velocities(b, input, c.features);
   }
   b.onehot(labels, target);
   critic.record_forward(input);

@@ -22,7 +22,7 @@ struct CriticWindow {
   uint32_t first_row, clip_last, style, take;
 };
 
-// The windows a critic learns from, 8 frames apart from `offset`. Frames: every clip in the
+// The windows a critic learns from, 8 frames apart from `offset`. Frames (and velocities): every clip in the
 // model's styles (what an adversarial critic is also shown as real, beside the model). Change:
 // every normal clip with aligned takes, once per aligned take and once unchanged (the normal
 // class).
