@@ -268,6 +268,16 @@ ParameterDifference difference(const RunResult& a, const RunResult& b) {
   return d;
 }
 
+// The runs that watch a critic's error over epochs: 12 epochs of batches of 128 (4 windows).
+run::TrainOptions critic_run_options(const std::string& name) {
+  run::TrainOptions options;
+  options.batch = 128;
+  options.epochs = 12;
+  options.seed = 2;
+  options.out = temp_path(name + ".safetensors");
+  return options;
+}
+
 // The critic's term reaches the decoder: trained with a real weight, the generated windows come
 // to look more like the batch's style to the critic than with a negligible one (the same
 // critic, the same batches: only the weight differs).
@@ -276,11 +286,7 @@ TEST(TrainingTest, TheCriticsTermTeachesTheDecoderTheStyle) {
   ModelConfig weighted = model_variants()[5].second, negligible = weighted;
   weighted.critic_weight = 1.0f;
   negligible.critic_weight = 1e-6f;
-  run::TrainOptions options;
-  options.batch = 128;
-  options.epochs = 12;
-  options.seed = 2;
-  options.out = temp_path("critic.safetensors");
+  const run::TrainOptions options = critic_run_options("critic");
   auto last_epoch_critic = [&](const ModelConfig& config) {
     const auto steps = train(testing::cpu(), data, config, options).steps;
     const size_t critic = model::loss_names(config).size() - 1, per_epoch = steps.size() / options.epochs;
@@ -302,11 +308,7 @@ TEST(TrainingTest, TheAdversarialCriticLearnsToTellGeneratedWindowsFromReal) {
   const run::TrainingData data = styled_data();
   ModelConfig config = model_variants()[7].second;
   config.critic_weight = 1e-6f;
-  run::TrainOptions options;
-  options.batch = 128;
-  options.epochs = 12;
-  options.seed = 2;
-  options.out = temp_path("adversary.safetensors");
+  const run::TrainOptions options = critic_run_options("adversary");
   model::Model model(testing::cpu(), config);
   run::Trainer trainer(model, data, options);
   ASSERT_TRUE(trainer.critic().has_value());  // trained on the real takes first
