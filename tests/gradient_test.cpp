@@ -173,9 +173,10 @@ TEST(GradientTest, WeightedMseThroughTanh) {
 // well inside the tolerance.
 TEST(GradientTest, WindowCriticIntoItsFrames) {
   auto& b = cpu();
-  // Frames, and frames beside their velocities (computed in the forward plan from the frames,
-  // and passed back into them): the gradient is with respect to the frames either way.
-  for (const auto input : {model::CriticInput::Frames, model::CriticInput::Velocities}) {
+  // Frames, frames beside their velocities (computed in the forward plan from the frames, and
+  // passed back into them), and pairs (the candidate frames beside fixed normal ones): the
+  // gradient is with respect to the candidate frames each time.
+  for (const auto input : {model::CriticInput::Frames, model::CriticInput::Velocities, model::CriticInput::Pairs}) {
     model::ModelConfig config;
     config.features = 12;
     config.critic_input = input;
@@ -186,8 +187,10 @@ TEST(GradientTest, WindowCriticIntoItsFrames) {
     const uint32_t windows = 2, frames = windows * model::kCriticWindow, width = model::critic_inputs(config);
     model::Mlp critic(b, parameters, shape, frames);
     Tensor x = b.alloc(frames, width);
-    const Tensor x_frames = x.col_range(0, config.features);
+    const uint32_t candidate = model::critic_candidate_column(config);
+    const Tensor x_frames = x.col_range(candidate, config.features);
     b.write(x_frames, uniform_values(frames * config.features, -1, 1, 13));
+    if (candidate > 0) b.write(x.col_range(0, candidate), uniform_values(frames * candidate, -1, 1, 14));
     Tensor target = tensor_with(b, 1, windows, config.labels, {0, 0, 1, 0, 0, 0, 1, 0, 0, 0});
     Tensor d_scores = b.alloc(windows, config.labels), sq = b.alloc(windows, 1), dx = b.alloc(frames, width);
     const float scale = 0.7f, step = 1e-3f;
@@ -203,7 +206,7 @@ TEST(GradientTest, WindowCriticIntoItsFrames) {
     auto backward = b.end_plan();
     b.run(forward);
     b.run(backward);
-    const auto grad = b.read(dx.col_range(0, config.features));
+    const auto grad = b.read(dx.col_range(candidate, config.features));
     auto objective = [&] {
       b.run(forward);
       double sum = 0;

@@ -93,6 +93,8 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   adversary.critic_training = model::CriticTraining::Adversarial;
   ModelConfig velocities = adversary;  // reading frames beside their velocities
   velocities.critic_input = model::CriticInput::Velocities;
+  ModelConfig pairs = adversary;  // reading each generated frame beside the normal one it changes
+  pairs.critic_input = model::CriticInput::Pairs;
   return {{"paper", paper},
           {"weak pairs", weak},
           {"window 5", window},
@@ -101,7 +103,8 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
           {"residual + critic", critic},
           {"residual + critic of changes", change_critic},
           {"residual + adversarial critic", adversary},
-          {"residual + adversarial critic of velocities", velocities}};
+          {"residual + adversarial critic of velocities", velocities},
+          {"residual + adversarial critic of pairs", pairs}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -189,10 +192,11 @@ run::TrainingData styled_data() {
 }
 
 // The critic learns to tell styles apart where they differ, the same way from the same seed,
-// from windows of real takes, from the weak pairs' changes, or from frames and velocities.
+// from windows of real takes, from the weak pairs' changes, from frames and velocities, or
+// from pairs of normal and aligned frames.
 TEST(TrainingTest, TheCriticLearnsTheStylesOfItsWindowsDeterministically) {
   const run::TrainingData data = styled_data();
-  for (const size_t variant : {5, 6, 8}) {
+  for (const size_t variant : {5, 6, 8, 9}) {
     const ModelConfig config = model_variants()[variant].second;
     const std::string what = model_variants()[variant].first;
     auto critic_of = [&](uint64_t seed, run::CriticReport& report) {
@@ -383,22 +387,24 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // Loss terms: both backends compute the same sums up to float rounding, 1e-4 relative, plus
 // 1e-6 absolute for the KL terms, which cancel terms of order one (1 + log var - mu^2 - var):
 // their rounding is ~4 L u ~ 1e-6 absolute however small the KL itself becomes. Once the
-// parameters have parted by rounding (below), a term may differ by more: where Eigen on 1 and
-// on 2 threads differ by more than that bound at a step, Vulkan may differ by twice their
-// difference (the KL terms of the critics' variants after 25 steps or so).
+// parameters have parted by rounding (below), a term may differ by more: where Eigen on 1 or 3
+// threads differs from 2 threads by more than that bound at a step, Vulkan may differ by twice
+// the larger difference (the KL terms of the critics' variants after 25 steps or so).
 // Parameters: the same gradients up to rounding (~1e-6 relative) change Adam's normalised
 // update (about lr per step) by a similar fraction; but where a gradient is ~0, or a ReLU unit
 // sits at its kink for some frame, rounding decides the step, and the trajectories part by up
 // to ~lr per such step, growing with the steps. How far rounding alone takes them apart is
-// measured, not guessed: the same 50 steps on Eigen with 1 and with 2 threads (other blocking,
-// other rounding, same math). Vulkan may differ from Eigen by the larger of lr and twice that,
+// measured, not guessed: the same 50 steps on Eigen with 1 and with 3 threads against 2 (other
+// blockings, other rounding, same math; one blocking alone may happen to round as 2 threads do
+// where another does not: the critic of pairs parts by 1e-8 on 1 thread, by 1e-4 on 3). Vulkan
+// may differ from Eigen by the larger of lr and twice the larger of the two,
 // at most and on average (1e-4 lr on average where rounding leaves no trace). A wrong gradient
 // moves whole tensors apart by ~lr every step: a mean difference far above either bound.
 // A critic trains on the clips' styles: on the factor-model clips, where every style is drawn
 // from one distribution, it learns noise, so the critics' variants train on styles that differ.
 TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
   const auto plain = synthetic_data(700), styled = styled_data();
-  nn::CpuBackend one_thread(1);
+  nn::CpuBackend one_thread(1), three_threads(3);
   for (const auto& [variant, config] : model_variants()) {
     const run::TrainingData& data = config.has_critic() ? styled : plain;
     run::TrainOptions options;
@@ -410,7 +416,8 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
     const auto* shared = config.has_critic() ? &critic : nullptr;
     auto gpu = train(testing::vulkan(), data, config, options, 50, shared);
     auto cpu = train(testing::cpu(), data, config, options, 50, shared);
-    auto other_rounding = train(one_thread, data, config, options, 50, shared);
+    const RunResult other_roundings[] = {train(one_thread, data, config, options, 50, shared),
+                                         train(three_threads, data, config, options, 50, shared)};
     ASSERT_EQ(gpu.steps.size(), 50u) << variant;
     ASSERT_EQ(cpu.steps.size(), 50u) << variant;
     const auto names = model::loss_names(config);
@@ -419,15 +426,18 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
       for (size_t k = 0; k < cpu.steps[s].terms.size(); ++k) {
         const float a = gpu.steps[s].terms[k], b = cpu.steps[s].terms[k];
         const float floor = names[k].rfind("kl", 0) == 0 ? 1e-6f : 0.0f;
-        const float rounding = 2 * std::abs(other_rounding.steps[s].terms[k] - b);
+        float rounding = 0;
+        for (const RunResult& other : other_roundings) rounding = std::max(rounding, 2 * std::abs(other.steps[s].terms[k] - b));
         measured += rounding > 1e-4f * std::abs(b) + floor;
         EXPECT_LE(std::abs(a - b), std::max(1e-4f * std::abs(b) + floor, rounding))
             << variant << " step " << s << " term " << names[k];
       }
     if (measured) std::printf("%s: %zu of the terms held to twice rounding's difference\n", variant.c_str(), measured);
     const double lr = config.learning_rate;
-    const ParameterDifference backends = difference(cpu, gpu), rounding = difference(cpu, other_rounding);
-    std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen 1 vs 2 "
+    const ParameterDifference backends = difference(cpu, gpu), one = difference(cpu, other_roundings[0]),
+                              three = difference(cpu, other_roundings[1]);
+    const ParameterDifference rounding{std::max(one.max, three.max), std::max(one.mean, three.mean)};
+    std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen 1 or 3 vs 2 "
                 "threads) max %.3g, mean %.3g\n",
                 variant.c_str(), backends.max, backends.mean, rounding.max, rounding.mean);
     EXPECT_LT(backends.max, std::max(lr, 2 * rounding.max)) << variant;

@@ -147,9 +147,9 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "docs/method.md)");
     command->add_option("--critic-input", a->overrides.critic_input,
                         "instead of the variant's: what the critic reads, frames (generated frames), change (the "
-                        "decoder's change, against the weak pairs' changes) or velocities (frames beside their "
-                        "frame-to-frame change)")
-        ->check(CLI::IsMember({"frames", "change", "velocities"}));
+                        "decoder's change, against the weak pairs' changes), velocities (frames beside their "
+                        "frame-to-frame change) or pairs (the normal frame beside the frame that stands for it)")
+        ->check(CLI::IsMember({"frames", "change", "velocities", "pairs"}));
     command->add_option("--critic-training", a->overrides.critic_training,
                         "instead of the variant's: frozen (trained before the model) or adversarial (also trained "
                         "beside it, every step, against the generated windows; frames only)")

@@ -21,7 +21,7 @@ std::string ModelConfig::critic_problem() const {
     return "a critic needs the residual decoder, a mixed term (objective paper or weak-pairs) and window 1";
   // Real takes are frames; the change a real take makes exists only where it has a normal take.
   if (critic_training == CriticTraining::Adversarial && !critic_reads_frames())
-    return "an adversarial critic reads frames (critic_input frames or velocities), not changes";
+    return "an adversarial critic reads frames (critic_input frames, velocities or pairs), not changes";
   return "";
 }
 
@@ -46,14 +46,21 @@ Objective objective_from_string(const std::string& name) {
 }
 
 std::string to_string(CriticInput input) {
-  return input == CriticInput::Frames ? "frames" : input == CriticInput::Change ? "change" : "velocities";
+  switch (input) {
+    case CriticInput::Frames: return "frames";
+    case CriticInput::Change: return "change";
+    case CriticInput::Velocities: return "velocities";
+    case CriticInput::Pairs: return "pairs";
+  }
+  return "";
 }
 
 CriticInput critic_input_from_string(const std::string& name) {
   if (name == "frames") return CriticInput::Frames;
   if (name == "change") return CriticInput::Change;
   if (name == "velocities") return CriticInput::Velocities;
-  throw std::invalid_argument("unknown critic input '" + name + "': expected frames, change or velocities");
+  if (name == "pairs") return CriticInput::Pairs;
+  throw std::invalid_argument("unknown critic input '" + name + "': expected frames, change, velocities or pairs");
 }
 
 std::string to_string(CriticTraining training) {

@@ -26,8 +26,12 @@ enum class Objective { Paper, Self, WeakPairs };
 //   that it can learn from some contents and ask of any other;
 // - Velocities: windows of frames as Frames, each frame beside its velocity (the frame minus the
 //   one before it in its window): how fast a pose changes, which the recognizers read and which
-//   a critic of poses alone can miss.
-enum class CriticInput { Frames, Change, Velocities };
+//   a critic of poses alone can miss;
+// - Pairs: windows of pairs of frames, a normal take's beside the frame that stands for it: the
+//   weak pairs' aligned take (labelled with its style) or the normal frame itself (normal) in
+//   training, the generated frame in the model's term. It judges a frame as a version of the
+//   motion it came from, so a change of content reads as wrong, whatever the style.
+enum class CriticInput { Frames, Change, Velocities, Pairs };
 // How the window critic learns (ModelConfig::critic_training):
 // - Frozen: trained on the real takes before the model, then only passed through (it is fooled
 //   within ten epochs: docs/method.md);
@@ -99,7 +103,7 @@ struct ModelOverrides {
   std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
-  std::optional<std::string> critic_input;  // frames, change, velocities
+  std::optional<std::string> critic_input;  // frames, change, velocities, pairs
   std::optional<std::string> critic_training;  // frozen, adversarial
   // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
   // [0, 100], alpha in [0, 1].

@@ -3,8 +3,10 @@
 namespace emovae::model {
 
 uint32_t critic_inputs(const ModelConfig& c) {
-  return c.critic_input == CriticInput::Velocities ? 2 * c.features : c.features;
+  return c.critic_input == CriticInput::Velocities || c.critic_input == CriticInput::Pairs ? 2 * c.features : c.features;
 }
+
+uint32_t critic_candidate_column(const ModelConfig& c) { return c.critic_input == CriticInput::Pairs ? c.features : 0; }
 
 namespace {
 // Rows [first, first + count) of columns [col, col + features): one part of a window.

@@ -15,8 +15,12 @@ namespace emovae::model {
 
 constexpr uint32_t kCriticWindow = 32;  // frames: the product of the critic's folds (1 x 4 x 8)
 
-// Columns of each row the critic reads: a frame (or change), or a frame beside its velocity.
+// Columns of each row the critic reads: a frame (or change), a frame beside its velocity, or a
+// normal frame beside the frame that stands for it (pairs).
 uint32_t critic_inputs(const ModelConfig& config);
+// The first of those columns that holds the generated (or real take's) frame: 0, or, for pairs,
+// after the normal frame.
+uint32_t critic_candidate_column(const ModelConfig& config);
 // Velocities (CriticInput::Velocities): `windows` holds windows of kCriticWindow frames in its
 // first `features` columns; the next `features` of each row get the frame minus the frame
 // before it in its window. A window's first row's are never written: they stay 0, as allocated.

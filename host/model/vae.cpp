@@ -96,6 +96,7 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
     if (c.has_adversary()) {
       for (auto& in : inputs_) {
         in.real_frames = memory_.alloc(frames, 3, nn::HostAccess::Input);
+        if (c.critic_input == CriticInput::Pairs) in.real_base_frames = memory_.alloc(frames, 3, nn::HostAccess::Input);
         in.critic_labels = memory_.alloc(shown, 1, nn::HostAccess::Input);
         in.critic_control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
       }
@@ -120,7 +121,8 @@ void TrainingStep::record(int set) {
 
   b.begin_plan();
   for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.decoder_labels, &in.mixed_targets, &in.mixed_weights,
-                              &in.control, &in.real_frames, &in.critic_labels, &in.critic_control})
+                              &in.control, &in.real_frames, &in.real_base_frames,
+                              &in.critic_labels, &in.critic_control})
     if (t->valid()) b.upload(*t);
   b.gather_windows(table_, in.frames, c.window, encoder_frames);
   if (c.labels > 0) {
@@ -162,10 +164,18 @@ void TrainingStep::record(int set) {
     const float critic_scale = 1.0f / float(critic_windows_ * classes);
     const nn::Tensor change = decoder_->output().row_range(own, frames);
     const nn::Tensor critic_input = c.critic_reads_frames() ? critic_input_ : change;
-    const nn::Tensor critic_frames = critic_input.col_range(0, c.features);
+    const uint32_t candidate = critic_candidate_column(c);  // where the generated (or real) frames go
+    const nn::Tensor critic_frames = critic_input.col_range(candidate, c.features);
+    const nn::Tensor normal_frames = critic_input.col_range(0, c.features);  // pairs: what they stand for
     if (c.critic_reads_frames())
       b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_frames.row_range(0, frames));
-    if (c.has_adversary()) b.gather_windows(table_, in.real_frames, 1, critic_frames.row_range(frames, frames));
+    if (c.critic_input == CriticInput::Pairs)
+      b.gather_windows(table_, in.frames.row_range(0, frames), 1, normal_frames.row_range(0, frames));
+    if (c.has_adversary()) {
+      b.gather_windows(table_, in.real_frames, 1, critic_frames.row_range(frames, frames));
+      if (c.critic_input == CriticInput::Pairs)
+        b.gather_windows(table_, in.real_base_frames, 1, normal_frames.row_range(frames, frames));
+    }
     if (c.critic_input == CriticInput::Velocities) record_velocities(b, critic_input, c.features);
     critic_->record_forward(critic_input);
     b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
@@ -175,7 +185,7 @@ void TrainingStep::record(int set) {
     critic_->record_backward(critic_input, d_critic_, &d_generated_, false);
     if (c.critic_input == CriticInput::Velocities) record_velocities_backward(b, d_generated_, c.features);
     const nn::Tensor d_mixed = d_output_.row_range(own, frames);
-    b.add_scaled(d_mixed, d_generated_.col_range(0, c.features).row_range(0, frames), 1.0f, d_mixed);
+    b.add_scaled(d_mixed, d_generated_.col_range(candidate, c.features).row_range(0, frames), 1.0f, d_mixed);
     if (c.has_adversary()) {
       // The critic's own step, from the same scores (the critic before this step's update, as
       // the model's term saw it): generated windows as the generated class, real ones as their

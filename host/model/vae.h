@@ -54,9 +54,10 @@ struct StepInputs {
   nn::Tensor mixed_weights;   // [B, 1]: their weights (mixed term)
   nn::Tensor control;         // seed, step, learning rate, Adam corrections, loss slot
   // An adversarial critic's (ModelConfig::has_adversary): the rows of the real windows it is
-  // shown [windows x kCriticWindow, 3], the classes of its windows [2 x windows, 1] (generated
-  // ones first, then the real ones' styles), and its own control (its learning rate).
-  nn::Tensor real_frames, critic_labels, critic_control;
+  // shown [windows x kCriticWindow, 3] (for pairs also of the normal frames they stand for), the
+  // classes of its windows [2 x windows, 1] (generated ones first, then the real ones' styles),
+  // and its own control (its learning rate).
+  nn::Tensor real_frames, real_base_frames, critic_labels, critic_control;
 };
 
 class TrainingStep {

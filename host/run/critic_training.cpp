@@ -37,7 +37,7 @@ std::vector<CriticWindow> critic_windows(const TrainingData& data, model::Critic
   for (const Clip& clip : data.clips) {
     const int style = data::style_position(data.styles, clip.style);
     if (style < 0) continue;
-    if (input != model::CriticInput::Change) {
+    if (input != model::CriticInput::Change && input != model::CriticInput::Pairs) {
       clip_windows(clip, offset, [&](uint32_t start, uint32_t last) { windows.push_back({start, last, uint32_t(style), 0}); });
       continue;
     }
@@ -48,11 +48,16 @@ std::vector<CriticWindow> critic_windows(const TrainingData& data, model::Critic
         for (uint32_t k = 0; k < data.aligned[e][clip.first].size(); ++k) takes.push_back({e, k});
     if (takes.empty()) continue;
     clip_windows(clip, offset, [&](uint32_t start, uint32_t last) {
-      windows.push_back({start, last, 0, 0});
-      for (const auto& [e, k] : takes) windows.push_back({start, last, e, k});
+      windows.push_back({start, last, 0, 0, true});
+      for (const auto& [e, k] : takes) windows.push_back({start, last, e, k, true});
     });
   }
   return windows;
+}
+
+WindowFrame window_frame(const TrainingData& data, const CriticWindow& w, uint32_t i) {
+  const uint32_t row = std::min(w.first_row + i, w.clip_last);
+  return {row, w.paired && w.style > 0 ? data.aligned[w.style][row][w.take] : row};
 }
 
 CriticReport train_critic(model::Model& model, const TrainingData& data, const nn::Tensor& table, uint64_t seed) {
@@ -62,9 +67,10 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
   nn::Backend& b = model.backend();
   CriticReport report;
   const bool change = c.critic_input == model::CriticInput::Change;
+  const bool paired = change || c.critic_input == model::CriticInput::Pairs;  // reads normal frames too
   report.windows = uint32_t(critic_windows(data, c.critic_input, 0).size());
   if (report.windows == 0)
-    throw std::runtime_error(change ? "the critic of changes has no weak pairs to learn from (no content has both a "
+    throw std::runtime_error(paired ? "the critic of changes or pairs has no weak pairs to learn from (no content has both a "
                                       "neutral take and a take in the model's styles)"
                                     : "the critic has no real clips in the model's styles to learn from");
   const uint32_t batch = std::min(kBatchWindows, report.windows), frames = batch * model::kCriticWindow;
@@ -74,9 +80,9 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
 
   model::Mlp critic(b, *parameters, model::critic_shape(c), frames);
   nn::Allocations memory(b);  // after the critic: its plan is freed before the critic's activations
-  // Rows of the windows' frames; for changes also of the normal frames they change.
+  // Rows of the windows' frames; for changes and pairs also of the normal frames they stand for.
   const nn::Tensor index = memory.alloc(frames, 3, nn::HostAccess::Input);
-  const nn::Tensor base_index = change ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
+  const nn::Tensor base_index = paired ? memory.alloc(frames, 3, nn::HostAccess::Input) : nn::Tensor{};
   const nn::Tensor labels = memory.alloc(batch, 1, nn::HostAccess::Input);
   const nn::Tensor control = memory.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
   const nn::Tensor input = memory.alloc(frames, model::critic_inputs(c)), target = memory.alloc(batch, classes);
@@ -91,6 +97,9 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
     b.gather_windows(table, index, 1, changed);
     b.gather_windows(table, base_index, 1, base);
     b.add_scaled(changed, base, -1.0f, input);
+  } else if (c.critic_input == model::CriticInput::Pairs) {
+    b.gather_windows(table, base_index, 1, input.col_range(0, c.features));
+    b.gather_windows(table, index, 1, input.col_range(model::critic_candidate_column(c), c.features));
   } else {
     b.gather_windows(table, index, 1, input.col_range(0, c.features));
     if (c.critic_input == model::CriticInput::Velocities) model::record_velocities(b, input, c.features);
@@ -120,15 +129,14 @@ CriticReport train_critic(model::Model& model, const TrainingData& data, const n
       for (size_t w = first; w < first + batch; ++w) {
         const CriticWindow& win = windows[w];
         for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
-          const uint32_t row = std::min(win.first_row + i, win.clip_last);
-          const uint32_t shown = change && win.style > 0 ? data.aligned[win.style][row][win.take] : row;
+          const auto [row, shown] = window_frame(data, win, i);
           rows.insert(rows.end(), {shown, shown, shown});
           base_rows.insert(base_rows.end(), {row, row, row});
         }
         label_values.push_back(float(win.style));
       }
       b.write_indices(index, rows);
-      if (change) b.write_indices(base_index, base_rows);
+      if (paired) b.write_indices(base_index, base_rows);
       b.write(labels, label_values);
       const double t = double(step + 1);
       b.write_control(control, {seed, step, kLearningRate, float(1.0 - std::pow(double(adam.beta1), t)),

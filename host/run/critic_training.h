@@ -20,12 +20,20 @@ namespace emovae::run {
 // gives the changed frames (style 0: none, a zero change).
 struct CriticWindow {
   uint32_t first_row, clip_last, style, take;
+  bool paired = false;  // a normal clip's window, its frames standing for the aligned take's (style > 0)
 };
 
+// Frame i of a window: the row of its clip, and the row shown for it (the aligned take's for a
+// paired window in an emotion, else the same row).
+struct WindowFrame {
+  uint32_t row, shown;
+};
+WindowFrame window_frame(const TrainingData& data, const CriticWindow& window, uint32_t i);
+
 // The windows a critic learns from, 8 frames apart from `offset`. Frames (and velocities): every clip in the
-// model's styles (what an adversarial critic is also shown as real, beside the model). Change:
-// every normal clip with aligned takes, once per aligned take and once unchanged (the normal
-// class).
+// model's styles (what an adversarial critic is also shown as real, beside the model). Change
+// and pairs: every normal clip with aligned takes, once per aligned take and once unchanged (the
+// normal class).
 std::vector<CriticWindow> critic_windows(const TrainingData& data, model::CriticInput input, uint32_t offset);
 
 struct CriticReport {

@@ -99,7 +99,8 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
     if (c.has_adversary()) model.critic_parameters()->reset_moments();
   }
   if (c.has_adversary()) {
-    real_windows_ = critic_windows(data, model::CriticInput::Frames, 0);
+    // Pairs: normal windows standing for their aligned takes (or themselves); else any real take's.
+    real_windows_ = critic_windows(data, c.critic_input == model::CriticInput::Pairs ? c.critic_input : model::CriticInput::Frames, 0);
     if (real_windows_.empty()) throw TrainingError("the adversarial critic has no real clips in the model's styles to learn from");
   }
   g_stop = false;
@@ -156,16 +157,19 @@ void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch
     std::mt19937_64 rng(mix(options_.seed ^ mix(global_step ^ 0xAD5E55A7ull)));
     const uint32_t windows = in.critic_labels.rows / 2;
     indices_.clear();
+    base_indices_.clear();
     values_.assign(windows, float(model::critic_classes(c) - 1));
     for (uint32_t w = 0; w < windows; ++w) {
       const CriticWindow& win = real_windows_[rng() % real_windows_.size()];
       for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
-        const uint32_t row = std::min(win.first_row + i, win.clip_last);
-        indices_.insert(indices_.end(), {row, row, row});
+        const auto [row, shown] = window_frame(data_, win, i);
+        indices_.insert(indices_.end(), {shown, shown, shown});
+        base_indices_.insert(base_indices_.end(), {row, row, row});
       }
       values_.push_back(float(win.style));
     }
     backend.write_indices(in.real_frames, indices_);
+    if (in.real_base_frames.valid()) backend.write_indices(in.real_base_frames, base_indices_);
     backend.write(in.critic_labels, values_);
     control.learning_rate = c.learning_rate * model::kAdversaryLearningRateRatio;
     backend.write_control(in.critic_control, control);

@@ -109,7 +109,7 @@ class Trainer {
   bool interrupted_ = false;
   std::optional<CriticReport> critic_;
   std::vector<CriticWindow> real_windows_;  // an adversarial critic's real windows, drawn from each step
-  std::vector<uint32_t> indices_;
+  std::vector<uint32_t> indices_, base_indices_;
   std::vector<float> values_;
   // The epoch in progress, for progress reports.
   std::chrono::steady_clock::time_point epoch_start_;
