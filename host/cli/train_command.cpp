@@ -152,7 +152,7 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
         ->check(CLI::IsMember({"frames", "change", "velocities", "pairs"}));
     command->add_option("--critic-training", a->overrides.critic_training,
                         "instead of the variant's: frozen (trained before the model) or adversarial (also trained "
-                        "beside it, every step, against the generated windows; frames only)")
+                        "beside it, every step, against the generated windows; frames, velocities or pairs)")
         ->check(CLI::IsMember({"frozen", "adversarial"}));
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
