@@ -83,7 +83,8 @@ class TrainingStep {
       d_output_, sq_rows_, losses_;
   // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
   // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
-  // critic_input_ (Frames) holds them, then (adversarial) as many frames of real windows.
+  // critic_input_ (any input but changes) holds them, then (adversarial) as many frames of real
+  // windows; velocities and pairs take two column blocks (model/critic.h).
   uint32_t critic_windows_ = 0;
   nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
   nn::Tensor adversary_target_, d_adversary_, adversary_sq_;  // the adversary's own squared error
