@@ -152,7 +152,7 @@ Request request_of(const py::handle& item, size_t k) {
 
 std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, float default_alpha, std::optional<float> gain,
                                           bool sample, uint64_t seed, const std::optional<fs::path>& joint_map) {
-  if (m.model->config().kind != model::ModelKind::StyleVae)
+  if (!m.model->config().is_stylizer())
     throw std::runtime_error(m.path.string() + ": is an " + model::to_string(m.model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
   std::vector<motion::Motion> clips;
@@ -478,22 +478,26 @@ PYBIND11_MODULE(_emovae, m) {
          uint32_t epochs, uint32_t batch, uint64_t seed, const std::optional<fs::path>& log, const std::vector<std::string>& hold_out,
          const std::vector<std::string>& styles, const std::string& neutral, std::optional<std::string> objective, std::optional<float> mixed_weight, std::optional<float> learning_rate,
          std::optional<float> beta, std::optional<float> alpha, std::optional<uint32_t> window, std::optional<bool> residual,
-         std::optional<float> critic_weight, std::optional<std::string> critic_input, std::optional<std::string> critic_training, const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
+         std::optional<float> critic_weight, std::optional<std::string> critic_input, std::optional<std::string> critic_training,
+         std::optional<float> cycle_weight, std::optional<float> smooth_weight, const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
         return train(out, data, variant, evaluator, epochs, batch, seed, log, hold_out, styles, neutral,
                      {.objective = objective, .mixed_weight = mixed_weight, .learning_rate = learning_rate, .beta = beta,
-                      .alpha = alpha, .critic_weight = critic_weight, .window = window, .residual = residual,
-                      .critic_input = critic_input, .critic_training = critic_training},
+                      .alpha = alpha, .critic_weight = critic_weight, .cycle_weight = cycle_weight,
+                      .smooth_weight = smooth_weight, .window = window, .residual = residual, .critic_input = critic_input,
+                      .critic_training = critic_training},
                      backend, device, threads, progress);
       },
       "out"_a, "data"_a = py::none(), "variant"_a = py::none(), "evaluator"_a = false, "epochs"_a = 200, "batch"_a = 256,
       "seed"_a = 1, "log"_a = py::none(), "hold_out"_a = std::vector<std::string>{}, "styles"_a = std::vector<std::string>{},
       "neutral"_a = "normal", "objective"_a = py::none(),
       "mixed_weight"_a = py::none(), "learning_rate"_a = py::none(), "beta"_a = py::none(), "alpha"_a = py::none(),
-      "window"_a = py::none(), "residual"_a = py::none(), "critic_weight"_a = py::none(), "critic_input"_a = py::none(), "critic_training"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
+      "window"_a = py::none(), "residual"_a = py::none(), "critic_weight"_a = py::none(), "critic_input"_a = py::none(), "critic_training"_a = py::none(),
+      "cycle_weight"_a = py::none(), "smooth_weight"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
       "progress"_a = nullptr,
       "emovae train (or, with evaluator=True, train-evaluator): to `epochs` epochs into the checkpoint `out`, resuming "
       "where it exists. `variant` (default: emovae.default_variant) with any of objective, mixed_weight, learning_rate, "
-      "beta, alpha, window, residual, critic_weight, critic_input, critic_training set instead of its own, as the command line's flags; hold_out: contents whose "
+      "beta, alpha, window, residual, critic_weight, critic_input, critic_training, cycle_weight, smooth_weight (the temporal "
+      "model's, variant='temporal') set instead of its own, as the command line's flags; hold_out: contents whose "
       "styled takes are left out; styles, neutral: the labels the model is conditioned on, as --styles and --neutral "
       "(default: the paper's four emotions on Bandai-Namco-1, else all the data set's styles). `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
       "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");

@@ -215,6 +215,76 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
   testing::expect_no_validation_messages();
 }
 
+// The temporal model (model/temporal.h): a content clip and its label, no style clip needed.
+// Both backends give the same motion (features within 1e-4 as above); a clip shorter than the
+// model's 32 frames is generated; at gain 0 the content comes back; each clip's frames are its
+// own (the same alone as beside another clip); a long clip's pieces are blended as documented.
+TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends) {
+  const std::string skeleton = chain_clip(1, 0).skeleton.signature();
+  motion::write_bvh(chain_clip(20, 8), dir_ / "short_temporal.bvh");
+  auto make = [&](nn::Backend& backend) {
+    auto m = std::make_unique<model::Model>(backend, model::ModelConfig::temporal());
+    m->parameters().initialize(6);
+    return m;
+  };
+  auto cpu_model = make(testing::cpu()), gpu_model = make(testing::vulkan());
+  std::vector<run::GenerationJob> jobs = {job(0.3f, 2), {dir_ / "short_temporal.bvh", dir_ / "style.bvh", 3, 0.3f, {}}};
+  auto a = run::generate(*cpu_model, jobs, {false, 1, skeleton});
+  auto b = run::generate(*gpu_model, jobs, {false, 1, skeleton});
+  ASSERT_EQ(a[0].frame_count, 70u);
+  ASSERT_EQ(a[1].frame_count, 20u);
+  auto layout = motion::feature_layout(a[0].skeleton);
+  for (size_t j = 0; j < 2; ++j) {
+    auto features = motion_features(a[j], layout);
+    for (size_t f = 0; f < a[j].frame_count; ++f)
+      for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
+        const size_t col = layout.rotation_columns[k];
+        const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
+        ASSERT_LE(std::abs(std::remainder(a[j].frame(f)[col] - b[j].frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
+            << "clip " << j << " frame " << f << " channel " << col;
+      }
+  }
+  const motion::Motion content = motion::read_bvh(dir_ / "content.bvh"), short_clip = motion::read_bvh(dir_ / "short_temporal.bvh");
+  model::Generator g(*cpu_model);
+  const auto content_features = motion_features(content, layout), short_features = motion_features(short_clip, layout);
+  const auto alone = g.stylize({content_features, {70}}, {2});
+  EXPECT_EQ(g.stylize({content_features, {70}}, {2}, 0.0f), content_features);
+  model::Clips both{short_features, {20, 70}};
+  both.features.insert(both.features.end(), content_features.begin(), content_features.end());
+  const auto together = g.stylize(both, {3, 2});
+  for (size_t i = 0; i < alone.size(); ++i)  // one rounding of each sum, whatever the chunk: 1e-6
+    ASSERT_NEAR(together[short_features.size() + i], alone[i], 1e-6) << "feature " << i;
+  // 48 frames are two pieces, from frames 0 and 16: where they overlap, the change is their
+  // mean weighted by min(i + 1, 32 - i) at frame i of each piece. With a window of 1 frame a
+  // piece reads no frame outside it (a wider window reads its neighbours in the take, as in
+  // training), so each is stylised as a clip of its own would be.
+  model::ModelConfig one_frame = model::ModelConfig::temporal();
+  one_frame.window = 1;
+  model::Model narrow(testing::cpu(), one_frame);
+  narrow.parameters().initialize(6);
+  model::Generator gn(narrow);
+  const size_t F = 132;
+  auto frames_of = [&](size_t first, size_t count) {
+    return std::vector<float>(content_features.begin() + first * F, content_features.begin() + (first + count) * F);
+  };
+  const auto blended = gn.stylize({frames_of(0, 48), {48}}, {2});
+  const auto first_piece = gn.stylize({frames_of(0, 32), {32}}, {2}), second_piece = gn.stylize({frames_of(16, 32), {32}}, {2});
+  double largest_change = 0;
+  for (size_t f = 0; f < 48; ++f)
+    for (size_t k = 0; k < F; ++k) {
+      const double w0 = f < 32 ? double(std::min(f + 1, 32 - f)) : 0.0;
+      const double w1 = f >= 16 ? double(std::min(f - 16 + 1, 32 - (f - 16))) : 0.0;
+      const double c0 = f < 32 ? first_piece[f * F + k] - content_features[f * F + k] : 0.0;
+      const double c1 = f >= 16 ? second_piece[(f - 16) * F + k] - content_features[f * F + k] : 0.0;
+      const double expected = (w0 * c0 + w1 * c1) / (w0 + w1);
+      largest_change = std::max(largest_change, std::abs(expected));
+      ASSERT_NEAR(blended[f * F + k] - content_features[f * F + k], expected, 1e-6) << "frame " << f << " feature " << k;
+    }
+  EXPECT_GT(largest_change, 1e-3);  // an initialised model changes the clip
+  EXPECT_THROW(g.stylize({content_features, {70}}, {5}), std::invalid_argument);  // 5 labels: 0..4
+  testing::expect_no_validation_messages();
+}
+
 // A long clip (200,000 frames, about 1.9 hours at 30 fps) goes through the chunked encoder and
 // decoder and one AdaIN over all its frames, and matches Eigen frame for frame. In the pass that
 // imitates a discrete GPU only (it takes a while; the other pass shares its code paths).

@@ -12,6 +12,7 @@
 #include <functional>
 
 #include "host/model/critic.h"
+#include "host/model/temporal.h"
 #include "support/backends.h"
 
 namespace emovae {
@@ -245,6 +246,100 @@ TEST(GradientTest, WindowCriticIntoItsFrames) {
     for (float g : grad) largest = std::max(largest, double(std::abs(g)));
     EXPECT_GT(largest, 1e-3) << what << ": the critic passes no gradient to its frames";
   }
+}
+
+// The temporal model's way from frames to their change (model/temporal.h): the content
+// encoder's folded layers, instance normalisation per clip, the decoder beside fixed labels,
+// its output unfolded into frames, then the step's squared error against a target and its
+// smoothness term (frame-to-frame differences within each clip). The gradient into the encoder's
+// input against central differences of that loss, skipping elements where a perturbation moves
+// a hidden unit across its ReLU kink, as for the critic; a step of 1e-3 as there.
+TEST(GradientTest, TemporalModelFromFramesToItsChange) {
+  auto& b = cpu();
+  model::ModelConfig config = model::ModelConfig::temporal();
+  config.features = 8;
+  config.latent = 4;
+  config.hidden = {8};
+  config.window = 3;
+  config.labels = 3;
+  const model::MlpShape encoder_shape = model::temporal_encoder_shape(config), decoder_shape = model::temporal_decoder_shape(config);
+  auto specs = model::mlp_parameters(encoder_shape);
+  for (const auto& spec : model::mlp_parameters(decoder_shape)) specs.push_back(spec);
+  model::ParameterSet parameters(b, specs);
+  parameters.initialize(5);
+  const uint32_t clips = 2, frames = clips * model::kTemporalClip, steps = clips * model::kTemporalSteps;
+  const uint32_t F = config.features, D = config.latent;
+  model::Mlp encoder(b, parameters, encoder_shape, frames), decoder(b, parameters, decoder_shape, steps);
+  const model::InstanceNorm norm(b, D, config.adain_epsilon);
+  Tensor x = tensor_with(b, 1, frames, config.window_width(), uniform_values(frames * config.window_width(), -1, 1, 21));
+  Tensor decoder_input = b.alloc(steps, D + config.labels), d_decoder_input = b.alloc(steps, D + config.labels);
+  std::vector<float> labels(steps * config.labels, 0.0f);
+  for (uint32_t r = 0; r < steps; ++r) labels[r * config.labels + r % config.labels] = 1.0f;
+  b.write(decoder_input.col_range(D, config.labels), labels);
+  Tensor target = tensor_with(b, 1, frames, F, uniform_values(frames * F, -0.2f, 0.2f, 22));
+  Tensor zeros = b.alloc(1, F), d_change = b.alloc(steps, model::kTemporalStride * F), sq = b.alloc(frames, 1);
+  const uint32_t differences = clips * (model::kTemporalClip - 1);
+  Tensor diff = b.alloc(differences, F), d_diff = b.alloc(differences, F), diff_sq = b.alloc(differences, 1);
+  Tensor d_codes = b.alloc(steps, D), dx = b.alloc(frames, config.window_width());
+  const Tensor change = decoder.output().unfold_rows(model::kTemporalStride), d_frames = d_change.unfold_rows(model::kTemporalStride);
+  const float scale = 0.7f, smooth = 0.4f;
+  b.begin_plan();
+  encoder.record_forward(x);
+  norm.record(encoder.output(), decoder_input.col_range(0, D));
+  decoder.record_forward(decoder_input);
+  b.mse(change, target, nullptr, scale, false, d_frames, sq);
+  model::record_frame_differences(b, change, diff);
+  b.mse(diff, zeros, nullptr, smooth, false, d_diff, diff_sq);
+  auto forward = b.end_plan();
+  b.begin_plan();
+  model::record_frame_differences_backward(b, d_diff, d_frames);
+  decoder.record_backward(decoder_input, d_change, &d_decoder_input);
+  norm.record_backward(encoder.output(), d_decoder_input.col_range(0, D), d_codes);  // adds into d_codes: zero
+  encoder.record_backward(x, d_codes, &dx, false);
+  auto backward = b.end_plan();
+  b.run(forward);
+  b.run(backward);
+  const auto grad = b.read(dx);
+  auto objective = [&] {
+    b.run(forward);
+    double sum = 0;
+    for (float v : b.read(sq)) sum += scale * double(v);
+    for (float v : b.read(diff_sq)) sum += smooth * double(v);
+    return sum;
+  };
+  auto unit_signs = [&] {
+    std::vector<bool> signs;
+    for (const model::Mlp* mlp : {&encoder, &decoder})
+      for (size_t layer = 0; layer + 1 < 3; ++layer)
+        for (float v : b.read(mlp->activation(layer))) signs.push_back(v > 0);
+    return signs;
+  };
+  const float step = 1e-3f;
+  auto values = b.read(x);
+  size_t checked = 0;
+  int reported = 0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const float saved = values[i];
+    values[i] = saved + step;
+    b.write(x, values);
+    const double up = objective();
+    const auto up_signs = unit_signs();
+    values[i] = saved - step;
+    b.write(x, values);
+    const double down = objective();
+    const auto down_signs = unit_signs();
+    values[i] = saved;
+    b.write(x, values);
+    if (up_signs != down_signs) continue;  // across a kink
+    ++checked;
+    const double numeric = (up - down) / (2.0 * step);
+    if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
+      ADD_FAILURE() << "temporal dx element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
+  }
+  EXPECT_GT(checked, values.size() * 9 / 10) << "too many elements sit at a ReLU kink to check";
+  double largest = 0;
+  for (float g : grad) largest = std::max(largest, double(std::abs(g)));
+  EXPECT_GT(largest, 1e-3) << "no gradient reaches the frames";
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <random>
 
 #include "host/model/critic.h"
+#include "host/model/temporal.h"
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
 #include "host/run/trainer.h"
@@ -95,6 +96,12 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   velocities.critic_input = model::CriticInput::Velocities;
   ModelConfig pairs = adversary;  // reading each generated frame beside the normal one it changes
   pairs.critic_input = model::CriticInput::Pairs;
+  // The temporal model (model/temporal.h), alone and with an adversarial critic of velocities.
+  const ModelConfig temporal = ModelConfig::temporal();
+  ModelConfig temporal_adversary = temporal;
+  temporal_adversary.critic_weight = 0.5f;
+  temporal_adversary.critic_training = model::CriticTraining::Adversarial;
+  temporal_adversary.critic_input = model::CriticInput::Velocities;
   return {{"paper", paper},
           {"weak pairs", weak},
           {"window 5", window},
@@ -104,7 +111,9 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
           {"residual + critic of changes", change_critic},
           {"residual + adversarial critic", adversary},
           {"residual + adversarial critic of velocities", velocities},
-          {"residual + adversarial critic of pairs", pairs}};
+          {"residual + adversarial critic of pairs", pairs},
+          {"temporal", temporal},
+          {"temporal + adversarial critic of velocities", temporal_adversary}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -458,9 +467,10 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   auto data = synthetic_data(150);
   const auto variants = model_variants();
-  // The paper's, weak pairs + window + residual, the critic (trained again when resuming) and the
-  // adversarial critic (resumed from the checkpoint, with its Adam moments).
-  for (const auto* variant : {&variants[0], &variants[3], &variants[5], &variants[7]})
+  // The paper's, weak pairs + window + residual, the critic (trained again when resuming), the
+  // adversarial critic (resumed from the checkpoint, with its Adam moments), and the temporal
+  // model alone and with an adversarial critic.
+  for (const auto* variant : {&variants[0], &variants[3], &variants[5], &variants[7], &variants[10], &variants[11]})
     for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
       const ModelConfig& config = variant->second;
       const std::string who = variant->first + " on " + backend->describe();
@@ -495,6 +505,56 @@ TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
       EXPECT_EQ(lines, 4u) << who;
       for (const auto& p : {options.out, *options.log, first.out, *first.log}) fs::remove(p);
     }
+}
+
+// The temporal model's epoch: clips of 32 consecutive frames of one take (a take shorter than
+// that repeats its last frame), every half clip, covering every frame of every style's takes; each clip's own
+// style; targets: the aligned take's frame for a normal clip whose content has one (weight 1),
+// the clip itself where it is already in the batch's style (weight 1), else none (weight 0).
+TEST(TrainingTest, TemporalEpochsCutEveryTakeIntoClipsWithTheirStylesAndTargets) {
+  const auto data = synthetic_data(101);
+  const ModelConfig config = ModelConfig::temporal();
+  const auto batches = run::epoch_batches(data, config, 64, 7, 0);
+  std::vector<int> covered(data.frame_count(), 0);
+  size_t aligned = 0, none = 0, own = 0;
+  for (const auto& b : batches) {
+    ASSERT_GE(b.emotion, 1u);
+    ASSERT_LT(b.emotion, 5u);
+    ASSERT_EQ(b.style_rows.size(), b.clip_styles.size() * model::kTemporalClip);
+    ASSERT_LE(b.clip_styles.size(), 2u);
+    ASSERT_EQ(b.mixed_targets.size(), b.style_rows.size());
+    for (size_t k = 0; k < b.clip_styles.size(); ++k) {
+      const uint32_t first = b.style_rows[k * model::kTemporalClip];
+      const run::Clip& clip = data.clips[data.clip_of[first]];
+      EXPECT_EQ(data::paper_styles()[b.clip_styles[k]], clip.style);
+      for (uint32_t f = 0; f < model::kTemporalClip; ++f) {
+        const size_t i = k * model::kTemporalClip + f;
+        const uint32_t row = b.style_rows[i];
+        ASSERT_EQ(row, std::min(first + f, clip.first + clip.count - 1));  // consecutive, inside its take
+        covered[row]++;
+        const auto& takes = data.aligned[b.emotion][row];
+        if (b.clip_styles[k] == 0 && !takes.empty()) {
+          EXPECT_NE(std::find(takes.begin(), takes.end(), b.mixed_targets[i]), takes.end());
+          EXPECT_EQ(b.mixed_weights[i], 1.0f);
+          ++aligned;
+        } else if (b.clip_styles[k] == b.emotion) {
+          EXPECT_EQ(b.mixed_targets[i], row);
+          EXPECT_EQ(b.mixed_weights[i], 1.0f);
+          ++own;
+        } else {
+          EXPECT_EQ(b.mixed_weights[i], 0.0f);
+          ++none;
+        }
+      }
+    }
+  }
+  EXPECT_GT(aligned, 0u);
+  EXPECT_GT(own, 0u);
+  EXPECT_GT(none, 0u);
+  for (uint32_t row = 0; row < data.frame_count(); ++row) EXPECT_GT(covered[row], 0) << "row " << row;
+  const auto again = run::epoch_batches(data, config, 64, 7, 0);
+  EXPECT_EQ(again[3].style_rows, batches[3].style_rows);
+  EXPECT_NE(run::epoch_batches(data, config, 64, 7, 1)[0].style_rows, batches[0].style_rows);
 }
 
 // Weak pairs: where the batch's emotion has a take of the content frame's content, the mixed
@@ -673,6 +733,34 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("field 'critic_weight': a critic needs the residual decoder"), std::string::npos)
         << e.what();
+  }
+  // The temporal model's config comes back, its weights with it; one whose views cannot be made
+  // (channels not in vec4 texels), which would not add a change, or whose critic cannot read its
+  // clips is refused naming why.
+  ModelConfig temporal = ModelConfig::temporal();
+  temporal.cycle_weight = 0.25f;
+  temporal.smooth_weight = 3.0f;
+  temporal.critic_weight = 0.1f;
+  temporal.critic_input = model::CriticInput::Velocities;
+  const ModelConfig back = ModelConfig::from_json(temporal.to_json());
+  EXPECT_EQ(back.to_json(), temporal.to_json());
+  EXPECT_EQ(back.kind, model::ModelKind::Temporal);
+  EXPECT_EQ(back.cycle_weight, 0.25f);
+  EXPECT_EQ(back.smooth_weight, 3.0f);
+  EXPECT_NE(temporal.difference(ModelConfig{}).find("kind"), std::string::npos);
+  for (const auto& [field, value, message] :
+       {std::tuple<std::string, nlohmann::json, std::string>{"hidden", nlohmann::json::array({250}), "multiples of 4"},
+        {"residual", false, "adds a change"},
+        {"critic_input", "pairs", "reads its generated clips"},
+        {"kind", "spectral", "expected style-vae, temporal or evaluator"}}) {
+    nlohmann::json bad = temporal.to_json();
+    bad[field] = value;
+    try {
+      ModelConfig::from_json(bad);
+      ADD_FAILURE() << field << " " << value.dump() << " was accepted";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(message), std::string::npos) << e.what();
+    }
   }
 }
 

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "host/cli/commands.h"
+#include "host/eval/sweep.h"
 #include "host/motion/dataset.h"
 #include "host/run/step_timing.h"
 
@@ -122,7 +123,9 @@ void add_bench_command(CLI::App& app) {
   auto repeats = std::make_shared<int>(15);
   auto profile = std::make_shared<bool>(false);
   auto load = std::make_shared<int>(0);
+  auto variant = std::make_shared<std::string>("paper");
   auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
+  train->add_option("--variant", *variant, "the model variant to time (emovae sweep's names; the temporal model: temporal)");
   // cpu first: lavapipe leaves worker threads behind that slow an Eigen run after it.
   train->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
   train->add_option("--device", options->device, "Vulkan device index or name substring");
@@ -130,7 +133,12 @@ void add_bench_command(CLI::App& app) {
   train->add_flag("--profile", *profile, "also time each op of the step at batch 256 (timing adds some cost)");
   train->add_option("--load", *load, "also time each row with this many busy threads beside it")
       ->check(CLI::Range(0, 64));
-  train->callback([options, repeats, kinds, profile, load] {
+  train->callback([options, repeats, kinds, profile, load, variant] {
+    const model::ModelConfig config = eval::parse_variants({*variant}).front().config;
+    std::printf("%s (%s): %.3g FLOPs per %s in the step's matrix products (the paper's model: %.3g per pair)\n\n",
+                variant->c_str(), model::to_string(config.kind).c_str(), run::training_flops_per_pair(config),
+                config.kind == model::ModelKind::Temporal ? "frame" : "pair",
+                run::training_flops_per_pair(model::ModelConfig{}));
     std::vector<std::pair<std::string, std::vector<run::OpShare>>> profiles;
     const std::string loaded = *load ? " | pairs/s, " + std::to_string(*load) + " busy thread(s) beside | kept" : "";
     std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | copies | barriers | host to device "
@@ -144,7 +152,7 @@ void add_bench_command(CLI::App& app) {
       backend->set_profiling(*profile);
       const double per_dispatch = kind == "vulkan" ? dispatch_overhead_ms(*backend) : 0.0;
       for (uint32_t batch : {64u, 256u, 1024u}) {
-        run::StepTiming t = run::time_training_step(*backend, model::ModelConfig{}, batch, *repeats);
+        run::StepTiming t = run::time_training_step(*backend, config, batch, *repeats);
         std::string cost = "-";
         if (kind == "vulkan") {
           char buf[64];
@@ -155,7 +163,7 @@ void add_bench_command(CLI::App& app) {
         std::string under_load;
         if (*load) {
           BusyThreads busy(*load);
-          const double loaded_ms = run::time_training_step(*backend, model::ModelConfig{}, batch, *repeats).wall_ms;
+          const double loaded_ms = run::time_training_step(*backend, config, batch, *repeats).wall_ms;
           char buf[64];
           std::snprintf(buf, sizeof buf, " | %.0f | %.0f%%", batch / loaded_ms * 1e3, 100.0 * t.wall_ms / loaded_ms);
           under_load = buf;

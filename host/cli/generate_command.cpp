@@ -43,7 +43,7 @@ void write_index(const fs::path& out_dir, const std::vector<run::GenerationJob>&
 std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const std::string& path,
                                                    run::GenerationSettings& settings) {
   auto [model, state] = run::load_model(backend, path);
-  if (model->config().kind != model::ModelKind::StyleVae)
+  if (!model->config().is_stylizer())
     throw std::runtime_error(path + ": is an " + model::to_string(model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
   settings.skeleton = state.skeleton;

@@ -154,6 +154,12 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "instead of the variant's: frozen (trained before the model) or adversarial (also trained "
                         "beside it, every step, against the generated windows; frames, velocities or pairs)")
         ->check(CLI::IsMember({"frozen", "adversarial"}));
+    command->add_option("--cycle-weight", a->overrides.cycle_weight,
+                        "instead of the variant's (a temporal model): weight of the cycle term, the stylised clip "
+                        "back in its own style");
+    command->add_option("--smooth-weight", a->overrides.smooth_weight,
+                        "instead of the variant's (a temporal model): weight of the smoothness term, the "
+                        "frame-to-frame change of the change it adds");
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },

@@ -447,7 +447,7 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
   for (const fs::path& path : models) {
     say("generating and scoring the table workload of " + path.string());
     auto [model, state] = run::load_model(backend, path);
-    if (model->config().kind != model::ModelKind::StyleVae)
+    if (!model->config().is_stylizer())
       throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
                                " checkpoint; --model takes the style-transfer model");
     reports.push_back(evaluate(*model, state.skeleton, *evaluator, real, recognizers,

@@ -1,5 +1,7 @@
 #include "host/eval/sweep.h"
 
+#include "host/model/temporal.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include "host/eval/protocol.h"
 #include "host/eval/report.h"
 #include "host/io/atomic_file.h"
+#include "host/model/temporal.h"
 #include "host/render/figure.h"
 #include "host/render/plot.h"
 #include "host/run/checkpoint.h"
@@ -57,13 +60,16 @@ const std::vector<Variant>& builtin_variants() {
         residual_01,
         with_gain(residual_01, 1.25f),
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
+        Variant{"temporal", model::ModelConfig::temporal()},
     };
   }();
   return variants;
 }
 
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
-const std::string kVariantKeys = "objective, mixed_weight, window, residual, latent, alpha, gain, critic, critic_input, critic_training, from";
+const std::string kVariantKeys =
+    "kind (first: style-vae or temporal), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
+    "critic_training, cycle, smooth, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -90,11 +96,18 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
       const auto eq = field.find('=');
       const std::string key = field.substr(0, eq), value = eq == std::string::npos ? "" : field.substr(eq + 1);
       try {
-        if (key == "objective") v.config.objective = model::objective_from_string(value);
+        if (key == "kind") {
+          const model::ModelKind kind = model::model_kind_from_string(value);
+          if (kind == model::ModelKind::Evaluator) throw std::invalid_argument("the evaluator is not a style model");
+          v.config = kind == model::ModelKind::Temporal ? model::ModelConfig::temporal() : model::ModelConfig{};
+        } else if (key == "objective") v.config.objective = model::objective_from_string(value);
         else if (key == "mixed_weight") v.config.mixed_weight = std::stof(value);
         else if (key == "window") v.config.window = uint32_t(std::stoul(value));
         else if (key == "residual") v.config.residual = value == "1" || value == "true";
         else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
+        else if (key == "hidden") v.config.hidden = {uint32_t(std::stoul(value))};
+        else if (key == "cycle") v.config.cycle_weight = std::stof(value);
+        else if (key == "smooth") v.config.smooth_weight = std::stof(value);
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
         else if (key == "critic") v.config.critic_weight = std::stof(value);
@@ -113,8 +126,9 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
     if (v.config.gain != 1.0f && !v.config.residual)
       throw std::invalid_argument("variant '" + spec + "': a gain other than 1 needs a residual model");
-    if (const std::string problem = v.config.critic_problem(); !problem.empty())
-      throw std::invalid_argument("variant '" + spec + "': " + problem);
+    const std::string problem =
+        v.config.kind == model::ModelKind::Temporal ? model::temporal_problem(v.config) : v.config.critic_problem();
+    if (!problem.empty()) throw std::invalid_argument("variant '" + spec + "': " + problem);
     out.push_back(v);
   }
   return out;

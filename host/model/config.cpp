@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "host/model/temporal.h"
+
 namespace emovae::model {
 
 void ModelConfig::set_styles(const data::StyleNames& names) {
@@ -14,7 +16,12 @@ std::string ModelConfig::critic_problem() const {
   if (!(critic_weight >= 0.0f && critic_weight <= 100.0f))
     return "the critic's weight is " + std::to_string(critic_weight) + ", expected a value in [0, 100]";
   if (critic_weight == 0.0f) return "";
-  if (kind != ModelKind::StyleVae) return "only a style model has a critic";
+  if (!is_stylizer()) return "only a style model has a critic";
+  // The temporal model's critic reads the clips it generates, 32 frames each (model/temporal.h).
+  if (kind == ModelKind::Temporal)
+    return critic_input == CriticInput::Frames || critic_input == CriticInput::Velocities
+               ? ""
+               : "a temporal model's critic reads its generated clips (critic_input frames or velocities)";
   // The critic reads the residual decoder's mixed rows (their change, or content + change), one
   // frame per row.
   if (!residual || !has_mixed_term() || window != 1)
@@ -33,7 +40,33 @@ ModelConfig ModelConfig::evaluator() {
   return c;
 }
 
-std::string to_string(ModelKind kind) { return kind == ModelKind::StyleVae ? "style-vae" : "evaluator"; }
+ModelConfig ModelConfig::temporal() {
+  ModelConfig c;
+  c.kind = ModelKind::Temporal;
+  c.latent = 32;
+  c.hidden = {256};
+  c.window = 5;
+  c.residual = true;  // it always adds a change to the clip it is given
+  c.learning_rate = 5e-4f;
+  // Its instance normalisation divides each content channel by its deviation over a clip: a
+  // channel that hardly moves would be blown up (by 1/sqrt(eps), 300x at AdaIN's 1e-5) into
+  // noise, rounding and all, and training parts between backends within a few steps. At 1e-2 a
+  // channel of deviation below 0.1 is damped instead (measured: TrainingTest's 50 steps).
+  c.adain_epsilon = 1e-2f;
+  c.objective = Objective::WeakPairs;  // aligned takes are its direct targets where they exist
+  return c;
+}
+
+std::string to_string(ModelKind kind) {
+  return kind == ModelKind::StyleVae ? "style-vae" : kind == ModelKind::Temporal ? "temporal" : "evaluator";
+}
+
+ModelKind model_kind_from_string(const std::string& name) {
+  if (name == "style-vae") return ModelKind::StyleVae;
+  if (name == "evaluator") return ModelKind::Evaluator;
+  if (name == "temporal") return ModelKind::Temporal;
+  throw std::invalid_argument("unknown model kind '" + name + "': expected style-vae, temporal or evaluator");
+}
 std::string to_string(Objective objective) {
   return objective == Objective::Paper ? "paper" : objective == Objective::Self ? "self" : "weak-pairs";
 }
@@ -80,7 +113,8 @@ nlohmann::json ModelConfig::to_json() const {
           {"learning_rate", learning_rate}, {"objective", to_string(objective)},
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
           {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
-          {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)}};
+          {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)},
+          {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -90,10 +124,11 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     return j.at(name);
   };
   try {
-    std::string kind = field("kind").get<std::string>();
-    if (kind != "style-vae" && kind != "evaluator")
-      throw std::runtime_error("model config: field 'kind' is '" + kind + "', expected style-vae or evaluator");
-    c.kind = kind == "style-vae" ? ModelKind::StyleVae : ModelKind::Evaluator;
+    try {
+      c.kind = model_kind_from_string(field("kind").get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(std::string("model config: field 'kind': ") + e.what());
+    }
     c.features = field("features").get<uint32_t>();
     c.labels = field("labels").get<uint32_t>();
     c.latent = field("latent").get<uint32_t>();
@@ -113,6 +148,8 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("residual")) c.residual = j.at("residual").get<bool>();
     if (j.contains("gain")) c.gain = j.at("gain").get<float>();
     if (j.contains("critic_weight")) c.critic_weight = j.at("critic_weight").get<float>();
+    if (j.contains("cycle_weight")) c.cycle_weight = j.at("cycle_weight").get<float>();
+    if (j.contains("smooth_weight")) c.smooth_weight = j.at("smooth_weight").get<float>();
     if (j.contains("critic_input")) {
       try {
         c.critic_input = critic_input_from_string(j.at("critic_input").get<std::string>());
@@ -136,6 +173,9 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (!(c.gain >= 0.0f && c.gain <= 10.0f) || (c.gain != 1.0f && !c.residual))
       throw std::runtime_error("model config: field 'gain' is " + std::to_string(c.gain) +
                                ", expected 1, or a value in [0, 10] for a residual model");
+    if (c.kind == ModelKind::Temporal)
+      if (const std::string problem = temporal_problem(c); !problem.empty())
+        throw std::runtime_error("model config: a temporal model's fields: " + problem);
     if (c.window == 0 || c.window % 2 == 0)
       throw std::runtime_error("model config: field 'window' is " + std::to_string(c.window) + ", expected an odd count of frames");
     if (const std::string problem = c.critic_problem(); !problem.empty())
@@ -181,6 +221,8 @@ void ModelOverrides::check_ranges() const {
   check_range("the AdaIN blend (--alpha, alpha)", alpha, 0.0f, 1.0f, false);
   check_range("the mixed term's weight (--mixed-weight, mixed_weight)", mixed_weight, 0.0f, 100.0f, false);
   check_range("the critic's weight (--critic-weight, critic_weight)", critic_weight, 0.0f, 100.0f, false);
+  check_range("the cycle term's weight (--cycle-weight, cycle_weight)", cycle_weight, 0.0f, 100.0f, false);
+  check_range("the smoothness term's weight (--smooth-weight, smooth_weight)", smooth_weight, 0.0f, 100.0f, false);
 }
 
 ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
@@ -193,6 +235,8 @@ ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
   if (mixed_weight) config.mixed_weight = *mixed_weight;
   if (residual) config.residual = *residual;
   if (critic_weight) config.critic_weight = *critic_weight;
+  if (cycle_weight) config.cycle_weight = *cycle_weight;
+  if (smooth_weight) config.smooth_weight = *smooth_weight;
   if (critic_input) config.critic_input = critic_input_from_string(*critic_input);
   if (critic_training) config.critic_training = critic_training_from_string(*critic_training);
   if (const std::string problem = config.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);

@@ -10,7 +10,12 @@
 
 namespace emovae::model {
 
-enum class ModelKind { StyleVae, Evaluator };
+// - StyleVae: the paper's style-transfer VAE of frames (model/vae.h);
+// - Evaluator: the FID's VAE, one encoder and one decoder, not conditioned;
+// - Temporal: a style model of clips over time (model/temporal.h): a content code per few frames,
+//   normalised over each clip, decoded with a style label into a change of the clip; trained on
+//   every clip of every style and content.
+enum class ModelKind { StyleVae, Evaluator, Temporal };
 // The style VAE's training objective (docs/method.md):
 // - Paper: the paper's reading. The mixed latent of a content and a style frame, decoded with
 //   the style's emotion, reconstructs the content frame (weight mixed_weight).
@@ -74,13 +79,19 @@ struct ModelConfig {
   float critic_weight = 0.0f;
   CriticInput critic_input = CriticInput::Frames;
   CriticTraining critic_training = CriticTraining::Frozen;
+  // The temporal model's weights (model/temporal.h): of the cycle term (its own style back from
+  // the stylised clip) and of the smoothness term (frame-to-frame change of the change it adds).
+  float cycle_weight = 1.0f;
+  float smooth_weight = 1.0f;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }
   uint32_t decoder_inputs() const { return latent + labels + (residual ? window_width() : 0); }
   uint32_t decoder_outputs() const { return window_width(); }
+  // Style models (conditioned on style labels, generating emotional versions of motions).
+  bool is_stylizer() const { return kind != ModelKind::Evaluator; }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
-  bool has_critic() const { return kind == ModelKind::StyleVae && critic_weight > 0; }
+  bool has_critic() const { return is_stylizer() && critic_weight > 0; }
   bool has_adversary() const { return has_critic() && critic_training == CriticTraining::Adversarial; }
   bool critic_reads_frames() const { return critic_input != CriticInput::Change; }  // generated frames, real takes
   // Empty when the critic's weight fits the rest of the model; else what does not.
@@ -90,6 +101,9 @@ struct ModelConfig {
   uint32_t style_index(const std::string& name) const { return data::style_index(styles, name); }
 
   static ModelConfig evaluator();
+  // The temporal model's defaults (model/temporal.h): latent = content channels per step, hidden
+  // = {channels of the encoder and the decoder}, window = the frames its first layer reads.
+  static ModelConfig temporal();
   nlohmann::json to_json() const;
   static ModelConfig from_json(const nlohmann::json& json);  // throws naming the field
   // Empty when both describe the same network; else the first field that differs.
@@ -100,7 +114,7 @@ struct ModelConfig {
 // unset keep the variant's.
 struct ModelOverrides {
   std::optional<std::string> objective;  // paper, self, weak-pairs
-  std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight;
+  std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight, cycle_weight, smooth_weight;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
   std::optional<std::string> critic_input;  // frames, change, velocities, pairs
@@ -113,6 +127,7 @@ struct ModelOverrides {
 };
 
 std::string to_string(ModelKind kind);
+ModelKind model_kind_from_string(const std::string& name);  // throws listing the names
 std::string to_string(Objective objective);
 Objective objective_from_string(const std::string& name);  // throws listing the names
 std::string to_string(CriticInput input);

@@ -1,6 +1,9 @@
 #include "host/model/generator.h"
 
+#include <algorithm>
 #include <stdexcept>
+
+#include "host/model/temporal.h"
 
 namespace emovae::model {
 
@@ -18,6 +21,15 @@ struct Generator::DecodePlan {
   std::unique_ptr<Mlp> decoder;
   nn::Allocations memory;
   nn::Tensor input, frames;
+  nn::PlanId plan;
+};
+
+struct Generator::StylizePlan {
+  explicit StylizePlan(nn::Backend& b) : memory(b) {}
+  std::unique_ptr<Mlp> encoder, decoder;
+  std::unique_ptr<InstanceNorm> norm;
+  nn::Allocations memory;
+  nn::Tensor frames, labels, input, decoder_input;
   nn::PlanId plan;
 };
 
@@ -233,6 +245,101 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
     first += count;
   }
   return features;
+}
+
+Generator::StylizePlan& Generator::stylize_plan(Plans<StylizePlan>& plans, const nn::Tensor& table, uint32_t clips) {
+  auto& plan = plans[clips];
+  if (plan) return *plan;
+  nn::Backend& b = model_.backend();
+  const ModelConfig& c = model_.config();
+  const uint32_t rows = clips * kTemporalClip, steps = clips * kTemporalSteps;
+  plan = std::make_unique<StylizePlan>(b);
+  MlpShape encoder = model_.encoder_shape(), decoder = model_.decoder_shape();
+  encoder.only_group = decoder.only_group = 0;  // inference: no gradients
+  plan->encoder = std::make_unique<Mlp>(b, model_.parameters(), encoder, rows);
+  plan->decoder = std::make_unique<Mlp>(b, model_.parameters(), decoder, steps);
+  plan->norm = std::make_unique<InstanceNorm>(b, c.latent, c.adain_epsilon);
+  nn::Allocations& memory = plan->memory;
+  plan->frames = memory.alloc(rows, 3, nn::HostAccess::Input);
+  plan->labels = memory.alloc(steps, 1, nn::HostAccess::Input);
+  plan->input = memory.alloc(rows, c.window_width());
+  plan->decoder_input = memory.alloc(steps, c.latent + c.labels);
+  b.begin_plan();
+  b.upload(plan->frames);
+  b.upload(plan->labels);
+  b.gather_windows(table, plan->frames, c.window, plan->input);
+  plan->encoder->record_forward(plan->input);
+  plan->norm->record(plan->encoder->output(), plan->decoder_input.col_range(0, c.latent));
+  b.onehot(plan->labels, plan->decoder_input.col_range(c.latent, c.labels));
+  plan->decoder->record_forward(plan->decoder_input);
+  plan->plan = memory.end_plan();
+  return *plan;
+}
+
+std::vector<float> Generator::stylize(const Clips& clips, const std::vector<uint32_t>& labels, float gain) {
+  const ModelConfig& c = model_.config();
+  if (c.kind != ModelKind::Temporal) throw std::invalid_argument("stylize: a temporal model is needed");
+  if (labels.size() != clips.frames.size()) throw std::invalid_argument("stylize: one label per clip is needed");
+  for (uint32_t label : labels)
+    if (label >= c.labels)
+      throw std::invalid_argument("label " + std::to_string(label) + " is outside the model's " + std::to_string(c.labels) +
+                                  " styles");
+  nn::Backend& b = model_.backend();
+  const auto table = upload(clips);
+  const uint32_t F = c.features, hop = kTemporalClip / 2;
+  // The clips the model stylises: (first row of the clip in the table, its clip's first row,
+  // its last row, its label).
+  struct Piece {
+    uint32_t start, first, last, label;
+  };
+  std::vector<Piece> pieces;
+  for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++]) {
+    const uint32_t n = clips.frames[k];
+    if (n == 0) continue;
+    const uint32_t last_start = n > kTemporalClip ? n - kTemporalClip : 0;
+    for (uint32_t s = 0;; s = std::min(s + hop, last_start)) {
+      pieces.push_back({first + s, first, first + n - 1, labels[k]});
+      if (s == last_start) break;
+    }
+  }
+  const uint32_t most = std::max(1u, max_chunk_ / kTemporalClip);
+  std::vector<double> change(clips.features.size(), 0.0), weight(clips.features.size() / F, 0.0);
+  Plans<StylizePlan> plans;
+  for (size_t done = 0; done < pieces.size();) {
+    const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done));
+    const uint32_t size = std::min(most, (count + 7) / 8 * 8);  // few distinct plans
+    StylizePlan& plan = stylize_plan(plans, table->features, size);
+    std::vector<uint32_t> refs(size_t(size) * kTemporalClip * 3, 0);  // padding clips take row 0 (clip [0, 0])
+    std::vector<float> step_labels(size_t(size) * kTemporalSteps, 0.0f);
+    for (uint32_t p = 0; p < count; ++p) {
+      const Piece& piece = pieces[done + p];
+      for (uint32_t f = 0; f < kTemporalClip; ++f) {
+        uint32_t* ref = refs.data() + (size_t(p) * kTemporalClip + f) * 3;
+        ref[0] = std::min(piece.start + f, piece.last), ref[1] = piece.first, ref[2] = piece.last;
+      }
+      std::fill_n(step_labels.begin() + size_t(p) * kTemporalSteps, kTemporalSteps, float(piece.label));
+    }
+    b.write_indices(plan.frames, refs);
+    b.write(plan.labels, step_labels);
+    b.run(plan.plan);
+    const std::vector<float> out =
+        b.read(plan.decoder->output().unfold_rows(kTemporalStride).row_range(0, count * kTemporalClip));
+    for (uint32_t p = 0; p < count; ++p) {
+      const Piece& piece = pieces[done + p];
+      for (uint32_t f = 0; f < kTemporalClip && piece.start + f <= piece.last; ++f) {
+        const uint32_t row = piece.start + f;
+        const double w = double(std::min(f + 1, kTemporalClip - f));
+        weight[row] += w;
+        for (uint32_t k = 0; k < F; ++k) change[size_t(row) * F + k] += w * out[(size_t(p) * kTemporalClip + f) * F + k];
+      }
+    }
+    done += count;
+  }
+  std::vector<float> frames(clips.features.size());
+  for (size_t row = 0; row < weight.size(); ++row)
+    for (uint32_t k = 0; k < F; ++k)
+      frames[row * F + k] = clips.features[row * F + k] + gain * float(change[row * F + k] / weight[row]);
+  return frames;
 }
 
 }  // namespace emovae::model

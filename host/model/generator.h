@@ -48,10 +48,18 @@ class Generator {
   std::vector<float> decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
                             const Clips* base = nullptr, const std::vector<uint32_t>* base_rows = nullptr,
                             float gain = 1.0f);
+  // Temporal model (model/temporal.h): every clip in style labels[clip], as frames (rows x
+  // features): its frames plus `gain` times the change the model writes. A clip is cut into
+  // clips of kTemporalClip frames every half clip (the last one ending on its last frame; a
+  // shorter clip repeats its last frame), each stylised on its own; a frame's change is the mean
+  // of its clips' changes weighted by a triangle that peaks at each one's middle, so that they
+  // join without a step.
+  std::vector<float> stylize(const Clips& clips, const std::vector<uint32_t>& labels, float gain = 1.0f);
 
  private:
   struct EncodePlan;
   struct DecodePlan;
+  struct StylizePlan;
   // The clips on the device, and each frame's (row, first row, last row of its clip).
   struct Table {
     explicit Table(nn::Backend& b) : memory(b) {}
@@ -65,6 +73,7 @@ class Generator {
   std::unique_ptr<Table> upload(const Clips& clips) const;
   EncodePlan& encode_plan(Plans<EncodePlan>& plans, const nn::Tensor& table, uint32_t group, uint32_t rows);
   DecodePlan& decode_plan(Plans<DecodePlan>& plans, const nn::Tensor* table, uint32_t rows);
+  StylizePlan& stylize_plan(Plans<StylizePlan>& plans, const nn::Tensor& table, uint32_t clips);
   uint32_t chunk_rows(uint32_t remaining) const;
   // Indices rows [first, first + count) of `references` into an index tensor of `rows` rows.
   void write_references(const nn::Tensor& index, const std::vector<uint32_t>& references, uint32_t first,

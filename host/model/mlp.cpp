@@ -17,8 +17,13 @@ std::vector<ParameterSpec> mlp_parameters(const MlpShape& s) {
   return specs;
 }
 
-Mlp::Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows)
-    : backend_(backend), parameters_(parameters), shape_(std::move(shape)), memory_(backend) {
+Mlp::Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows,
+         const ParameterSet* gradients)
+    : backend_(backend),
+      parameters_(parameters),
+      gradients_(gradients ? *gradients : parameters),
+      shape_(std::move(shape)),
+      memory_(backend) {
   const size_t layers = shape_.sizes.size() - 1;
   if (!shape_.folds.empty() && shape_.folds.size() != layers)
     throw std::invalid_argument("Mlp " + shape_.name + ": one fold per layer expected");
@@ -62,8 +67,8 @@ void Mlp::record_backward(const nn::Tensor& input, const nn::Tensor& d_last, con
     const nn::Tensor& delta = l + 1 == activations_.size() ? d_last : deltas_[l];
     const nn::Tensor layer_input = folded(l == 0 ? input : activations_[l - 1], l);
     if (parameter_gradients)
-      backend_.linear_backward_params(delta, layer_input, parameters_.gradient(weight(shape_, l)),
-                                      parameters_.gradient(bias(shape_, l)));
+      backend_.linear_backward_params(delta, layer_input, gradients_.gradient(weight(shape_, l)),
+                                      gradients_.gradient(bias(shape_, l)));
     if (l > 0)  // through the ReLU that produced this layer's input
       backend_.linear_backward_input(delta, parameters_.value(weight(shape_, l)), folded(deltas_[l - 1], l),
                                      &layer_input);

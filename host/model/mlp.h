@@ -28,7 +28,11 @@ std::vector<ParameterSpec> mlp_parameters(const MlpShape& shape);
 
 class Mlp {
  public:
-  Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows);
+  // `gradients`: where record_backward writes the parameter gradients (a set of the same
+  // parameters; null: `parameters`' own). A second pass through the same weights in one step
+  // writes into its own set, which the step then adds into the first.
+  Mlp(nn::Backend& backend, const ParameterSet& parameters, MlpShape shape, uint32_t rows,
+      const ParameterSet* gradients = nullptr);
 
   // input [groups, rows, sizes[0]] -> output() [groups, rows / (product of folds), sizes.back()].
   void record_forward(const nn::Tensor& input);
@@ -46,6 +50,7 @@ class Mlp {
   nn::Tensor bias_value(size_t layer) const;
   nn::Backend& backend_;
   const ParameterSet& parameters_;
+  const ParameterSet& gradients_;
   MlpShape shape_;
   nn::Allocations memory_;               // the activations and deltas
   std::vector<nn::Tensor> activations_;  // outputs of each layer (after its activation)

@@ -1,6 +1,7 @@
 #include "host/model/vae.h"
 
 #include "host/model/critic.h"
+#include "host/model/temporal.h"
 
 namespace emovae::model {
 namespace {
@@ -12,7 +13,9 @@ std::vector<ParameterSpec> all_parameters(const MlpShape& encoder, const MlpShap
   return specs;
 }
 
-MlpShape make_encoder_shape(const ModelConfig& c) {
+}  // namespace
+
+MlpShape style_vae_encoder_shape(const ModelConfig& c) {
   MlpShape s{c.kind == ModelKind::StyleVae ? "encoders" : "encoder", c.kind == ModelKind::StyleVae ? 2u : 1u, {}, nn::Activation::None};
   s.sizes.push_back(c.encoder_inputs());
   s.sizes.insert(s.sizes.end(), c.hidden.begin(), c.hidden.end());
@@ -20,7 +23,7 @@ MlpShape make_encoder_shape(const ModelConfig& c) {
   return s;
 }
 
-MlpShape make_decoder_shape(const ModelConfig& c) {
+MlpShape style_vae_decoder_shape(const ModelConfig& c) {
   // A residual decoder outputs a change to a frame, not a frame (its range is not tanh's).
   MlpShape s{"decoder", 1, {}, c.residual ? nn::Activation::None : nn::Activation::Tanh};
   s.sizes.push_back(c.decoder_inputs());
@@ -29,13 +32,22 @@ MlpShape make_decoder_shape(const ModelConfig& c) {
   return s;
 }
 
+namespace {
+
+// A temporal model's sizes checked before its shapes are made from them.
+ModelConfig checked(ModelConfig c) {
+  if (c.kind == ModelKind::Temporal)
+    if (const std::string problem = temporal_problem(c); !problem.empty()) throw std::invalid_argument(problem);
+  return c;
+}
+
 }  // namespace
 
 Model::Model(nn::Backend& backend, ModelConfig config)
     : backend_(backend),
-      config_(std::move(config)),
-      encoder_(make_encoder_shape(config_)),
-      decoder_(make_decoder_shape(config_)),
+      config_(checked(std::move(config))),
+      encoder_(config_.kind == ModelKind::Temporal ? temporal_encoder_shape(config_) : style_vae_encoder_shape(config_)),
+      decoder_(config_.kind == ModelKind::Temporal ? temporal_decoder_shape(config_) : style_vae_decoder_shape(config_)),
       parameters_(backend, all_parameters(encoder_, decoder_)) {
   if (config_.has_critic()) critic_ = std::make_unique<ParameterSet>(backend, mlp_parameters(critic_shape(config_)));
 }
@@ -216,8 +228,19 @@ void TrainingStep::record(int set) {
   plans_[set] = memory_.end_plan();
 }
 
+std::unique_ptr<Step> make_training_step(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring) {
+  if (model.config().kind == ModelKind::Temporal) return std::make_unique<TemporalStep>(model, batch, table, loss_ring);
+  return std::make_unique<TrainingStep>(model, batch, table, loss_ring);
+}
+
 std::vector<std::string> loss_names(const ModelConfig& c) {
   if (c.kind == ModelKind::Evaluator) return {"recon", "kl"};
+  if (c.kind == ModelKind::Temporal) {
+    std::vector<std::string> names{"recon", "transfer", "cycle", "smooth"};
+    if (c.has_critic()) names.push_back("critic");
+    if (c.has_adversary()) names.push_back("adversary");
+    return names;
+  }
   if (!c.has_mixed_term()) return {"recon_content", "recon_style", "kl_content", "kl_style"};
   std::vector<std::string> names{"recon_content", "recon_style", "recon_mixed", "kl_content", "kl_style"};
   if (c.has_critic()) names.push_back("critic");
@@ -232,6 +255,8 @@ float total_loss(const ModelConfig& config, const std::vector<float>& terms) {
     // The adversary's error is the critic's loss, not the model's.
     const float weight = names[i].rfind("kl", 0) == 0 ? config.beta
                          : names[i] == "critic"       ? config.critic_weight
+                         : names[i] == "cycle"        ? config.cycle_weight
+                         : names[i] == "smooth"       ? config.smooth_weight
                          : names[i] == "adversary"    ? 0.0f
                                                       : 1.0f;
     total += weight * terms[i];

@@ -21,6 +21,11 @@
 
 namespace emovae::model {
 
+// The style VAE's (and the evaluator's) stacks: the encoders (groups 0 and 1: content and style;
+// the evaluator: one) and the decoder.
+MlpShape style_vae_encoder_shape(const ModelConfig& config);
+MlpShape style_vae_decoder_shape(const ModelConfig& config);
+
 class Model {
  public:
   Model(nn::Backend& backend, ModelConfig config);
@@ -60,14 +65,23 @@ struct StepInputs {
   nn::Tensor real_frames, real_base_frames, critic_labels, critic_control;
 };
 
-class TrainingStep {
+// A recorded training step of one batch size, as the trainer replays it: two input sets, one
+// plan reading each.
+class Step {
+ public:
+  virtual ~Step() = default;
+  virtual StepInputs& inputs(int set) = 0;
+  virtual nn::PlanId plan(int set) const = 0;
+};
+
+class TrainingStep : public Step {
  public:
   // `table`: every frame's features [frames, features], on the device; `loss_ring`: [slots,
   // loss terms], where each replay stores its loss terms in the control's slot.
   TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring);
   uint32_t batch() const { return batch_; }
-  StepInputs& inputs(int set) { return inputs_[set]; }
-  nn::PlanId plan(int set) const { return plans_[set]; }
+  StepInputs& inputs(int set) override { return inputs_[set]; }
+  nn::PlanId plan(int set) const override { return plans_[set]; }
   uint32_t decoder_rows() const { return decoder_rows_; }
 
  private:
@@ -89,6 +103,9 @@ class TrainingStep {
   nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
   nn::Tensor adversary_target_, d_adversary_, adversary_sq_;  // the adversary's own squared error
 };
+
+// The training step of the model's kind: a TrainingStep, or a TemporalStep (model/temporal.h).
+std::unique_ptr<Step> make_training_step(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring);
 
 // The loss terms a training step reports: the mean reconstruction MSE of each decoder block,
 // then the batch-mean KL of each encoder, then (with a critic) the critic's mean squared error

@@ -64,6 +64,20 @@ struct Tensor {
     t.group_stride = t.rows * t.ld;
     return t;
   }
+  // The reverse: each row seen as `count` consecutive rows of cols / count
+  // columns (only when rows lie back to back): a layer that writes `count` frames per row (an
+  // upsampling by count) gives rows of frames.
+  Tensor unfold_rows(uint32_t count) const {
+    if (count == 0 || groups != 1 || ld != cols || cols % count != 0)
+      throw std::invalid_argument("the rows of a " + shape() + " tensor (ld " + std::to_string(ld) +
+                                  ") cannot be unfolded by " + std::to_string(count));
+    Tensor t = *this;
+    t.rows = rows * count;
+    t.cols = cols / count;
+    t.ld = t.cols;
+    t.group_stride = t.rows * t.ld;
+    return t;
+  }
   // The groups seen as one matrix of groups*rows rows (only when they lie back to back).
   Tensor flatten_groups() const {
     if (groups > 1 && group_stride != rows * ld)

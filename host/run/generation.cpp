@@ -87,36 +87,11 @@ std::vector<std::vector<float>> clip_features(const std::vector<const motion::Mo
   return features;
 }
 
-}  // namespace
-
-std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& given,
-                                     const std::vector<std::string>& names, const std::vector<ClipPair>& jobs,
-                                     const GenerationSettings& settings) {
-  const model::ModelConfig& c = model.config();
-  if (c.kind != model::ModelKind::StyleVae)
-    throw std::runtime_error("generation needs a style-transfer model; this is an " + model::to_string(c.kind) + " model");
-  if (names.size() != given.size()) throw std::invalid_argument("generate: one name per clip");
-  for (const auto& job : jobs) {
-    if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
-      throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
-    if (job.emotion >= c.labels)
-      throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
-                                  std::to_string(c.labels) + " labels");
-    if (job.content >= given.size() || job.style >= given.size())
-      throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
-                                  " of " + std::to_string(given.size()));
-  }
-  const float gain = settings.gain.value_or(c.gain);
-  if (!(gain >= 0.0f && gain <= kMaxGain))
-    throw std::invalid_argument("gain must lie in [0, " + std::to_string(int(kMaxGain)) + "], got " + std::to_string(gain));
-  if (gain != 1.0f && !c.residual)
-    throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
-  const ModelClips on_model = on_model_skeleton(given, names, settings);
-  const auto& clips = on_model.clips;
-  const auto features = clip_features(clips, names, c);
-
-  // Content clips are encoded as `normal`; a style clip once per emotion it is used with.
-  model::Generator generator(model);
+// The style VAE's frames of every job, back to back: content clips encoded as `normal`, a style
+// clip once per emotion it is used with, one AdaIN per job, then the decoder.
+std::vector<float> style_vae_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
+                                    const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
+                                    const GenerationSettings& settings, float gain) {
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
   std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
   model::Clips content_clips, style_clips;
@@ -151,7 +126,56 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[job.content] + f);
   }
   auto mixed = generator.mix(content_latents, style_latents, pairs);
-  auto decoded = generator.decode(mixed, decoder_labels, &content_clips, &content_rows, gain);
+  return generator.decode(mixed, decoder_labels, &content_clips, &content_rows, gain);
+}
+
+// The temporal model's: each job's content clip in the job's style (its label: the style clip
+// is not read, a label alone is enough).
+std::vector<float> temporal_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
+                                   const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
+                                   float gain) {
+  model::Clips content;
+  std::vector<uint32_t> labels;
+  for (const ClipPair& job : jobs) {
+    content.features.insert(content.features.end(), features[job.content].begin(), features[job.content].end());
+    content.frames.push_back(uint32_t(clips[job.content]->frame_count));
+    labels.push_back(job.emotion);
+  }
+  return generator.stylize(content, labels, gain);
+}
+
+}  // namespace
+
+std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& given,
+                                     const std::vector<std::string>& names, const std::vector<ClipPair>& jobs,
+                                     const GenerationSettings& settings) {
+  const model::ModelConfig& c = model.config();
+  if (!c.is_stylizer())
+    throw std::runtime_error("generation needs a style-transfer model; this is an " + model::to_string(c.kind) + " model");
+  if (names.size() != given.size()) throw std::invalid_argument("generate: one name per clip");
+  for (const auto& job : jobs) {
+    if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
+      throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
+    if (job.emotion >= c.labels)
+      throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
+                                  std::to_string(c.labels) + " labels");
+    if (job.content >= given.size() || job.style >= given.size())
+      throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
+                                  " of " + std::to_string(given.size()));
+  }
+  const float gain = settings.gain.value_or(c.gain);
+  if (!(gain >= 0.0f && gain <= kMaxGain))
+    throw std::invalid_argument("gain must lie in [0, " + std::to_string(int(kMaxGain)) + "], got " + std::to_string(gain));
+  if (gain != 1.0f && !c.residual)
+    throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
+  const ModelClips on_model = on_model_skeleton(given, names, settings);
+  const auto& clips = on_model.clips;
+  const auto features = clip_features(clips, names, c);
+
+  model::Generator generator(model);
+  const std::vector<float> decoded = c.kind == model::ModelKind::Temporal
+                                         ? temporal_frames(generator, clips, features, jobs, gain)
+                                         : style_vae_frames(generator, clips, features, jobs, settings, gain);
   for (size_t k = 0; k < decoded.size(); ++k)
     if (!std::isfinite(decoded[k]))
       throw std::runtime_error("generation gave a non-finite feature (frame row " + std::to_string(k / c.features) +

@@ -5,6 +5,8 @@
 #include <map>
 #include <random>
 
+#include "host/model/critic.h"
+#include "host/model/temporal.h"
 #include "host/nn/allocations.h"
 
 namespace emovae::run {
@@ -45,7 +47,8 @@ StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& co
   const nn::Tensor table = memory.alloc(frames, config.features);
   backend.write(table, values);
   const nn::Tensor ring = memory.alloc(32, uint32_t(model::loss_names(config).size()), nn::HostAccess::Result);
-  model::TrainingStep step(model, batch, table, ring);
+  const std::unique_ptr<model::Step> made = model::make_training_step(model, batch, table, ring);
+  model::Step& step = *made;
   std::uniform_int_distribution<uint32_t> row(0, frames - 1);
   auto references = [&](uint32_t count) {
     std::vector<uint32_t> refs;
@@ -55,13 +58,11 @@ StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& co
   for (int set = 0; set < 2; ++set) {
     auto& in = step.inputs(set);
     backend.write_indices(in.frames, references(in.frames.rows));
-    if (config.labels) {
-      backend.write(in.encoder_labels, std::vector<float>(in.encoder_labels.elements(), 1.0f));
-      backend.write(in.decoder_labels, std::vector<float>(in.decoder_labels.elements(), 1.0f));
-    }
-    if (config.has_mixed_term()) {
-      backend.write_indices(in.mixed_targets, references(batch));
-      backend.write(in.mixed_weights, std::vector<float>(batch, 1.0f));
+    for (const nn::Tensor* labels : {&in.encoder_labels, &in.decoder_labels})
+      if (labels->valid()) backend.write(*labels, std::vector<float>(labels->elements(), 1.0f));
+    if (in.mixed_targets.valid()) {
+      backend.write_indices(in.mixed_targets, references(in.mixed_targets.rows));
+      backend.write(in.mixed_weights, std::vector<float>(in.mixed_weights.rows, 1.0f));
     }
     backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
   }
@@ -84,6 +85,34 @@ StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& co
   }
   auto stats = backend.stats(step.plan(0));
   return {median(per_step), median(device), stats.dispatches, stats.copies, stats.barriers, stats.upload_bytes, std::move(ops)};
+}
+
+double training_flops_per_pair(const model::ModelConfig& config) {
+  // Forward multiply-adds of a stack per row of its input: each layer's inputs x outputs, over
+  // the rows left after the folds before it.
+  auto per_input_row = [](const model::MlpShape& shape) {
+    double flops = 0, rows = 1;
+    for (size_t l = 0; l + 1 < shape.sizes.size(); ++l) {
+      rows /= shape.fold(l);
+      flops += 2.0 * rows * shape.layer_inputs(l) * shape.sizes[l + 1];
+    }
+    return flops * shape.groups;
+  };
+  double forward = 0;
+  if (config.kind == model::ModelKind::Temporal) {
+    // Per frame: the encoder twice (the clip and its stylised version), the decoder over two
+    // blocks of steps and then one (the way back), each of its rows a step of kTemporalStride frames.
+    forward = 2 * per_input_row(model::temporal_encoder_shape(config)) +
+              3 * per_input_row(model::temporal_decoder_shape(config)) / model::kTemporalStride;
+  } else {
+    // Per pair: each encoder reads a row (its group), the decoder one row per block (content,
+    // style, mixed; the evaluator: one).
+    const model::MlpShape encoder = model::style_vae_encoder_shape(config);
+    forward = per_input_row(encoder) +
+              (encoder.groups + (config.has_mixed_term() ? 1 : 0)) * per_input_row(model::style_vae_decoder_shape(config));
+  }
+  if (config.has_critic()) forward += (config.has_adversary() ? 2 : 1) * per_input_row(model::critic_shape(config));
+  return 3 * forward;
 }
 
 }  // namespace emovae::run

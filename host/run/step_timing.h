@@ -28,4 +28,10 @@ struct StepTiming {
 // op's time in the last replays.
 StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& config, uint32_t batch, int repeats);
 
+// Floating-point operations of the training step's matrix products per pair (the temporal
+// model: per frame), from the layer shapes: each forward product's 2 m n k, three times (the
+// forward, and the backward's products into the input and into the weights), the critic's
+// included. The rest (AdaIN, losses, Adam) is linear in the sizes and left out.
+double training_flops_per_pair(const model::ModelConfig& config);
+
 }  // namespace emovae::run

@@ -11,6 +11,7 @@
 
 #include "host/io/atomic_file.h"
 #include "host/model/critic.h"
+#include "host/model/temporal.h"
 #include "host/run/safetensors.h"
 #include "host/run/seed_mix.h"
 
@@ -63,7 +64,7 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
     throw TrainingError("the data has " + std::to_string(data.feature_count) + " features per frame, the model takes " +
                         std::to_string(model.config().features));
   const model::ModelConfig& c = model.config();
-  if (c.kind == model::ModelKind::StyleVae && c.styles != data.styles)
+  if (c.is_stylizer() && c.styles != data.styles)
     throw TrainingError("the model is conditioned on " + data::styled_list(c.styles) + " (neutral: " +
                         (c.styles.empty() ? std::string("none") : c.styles[0]) + "), the data on " +
                         data::styled_list(data.styles) + ": train a model on its own styles (--styles, --neutral)");
@@ -108,16 +109,37 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
 
 Trainer::~Trainer() = default;
 
-model::TrainingStep& Trainer::step_for(uint32_t rows) {
+model::Step& Trainer::step_for(uint32_t rows) {
   auto& step = steps_[rows];
-  if (!step) step = std::make_unique<model::TrainingStep>(model_, rows, table_, ring_);
+  if (!step) step = model::make_training_step(model_, rows, table_, ring_);
   return *step;
 }
 
-void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot) {
+void Trainer::fill_temporal_inputs(model::StepInputs& in, const Batch& batch) {
+  auto& backend = model_.backend();
+  auto frames = [&](const std::vector<uint32_t>& list) {  // (row, first and last row of its clip)
+    indices_.clear();
+    for (uint32_t row : list) {
+      const Clip& clip = data_.clips[data_.clip_of[row]];
+      indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
+    }
+  };
+  frames(batch.style_rows);
+  backend.write_indices(in.frames, indices_);
+  frames(batch.mixed_targets);
+  backend.write_indices(in.mixed_targets, indices_);
+  backend.write(in.mixed_weights, batch.mixed_weights);
+  // Each content step's own style, then the batch's.
+  values_.clear();
+  for (uint32_t style : batch.clip_styles) values_.insert(values_.end(), model::kTemporalSteps, float(style));
+  values_.resize(2 * values_.size(), float(batch.emotion));
+  backend.write(in.decoder_labels, values_);
+}
+
+void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch, uint64_t global_step, uint32_t slot) {
   const auto& c = model_.config();
   auto& backend = model_.backend();
-  model::StepInputs& in = step.inputs(set);
+  model::StepInputs& in = generic_step.inputs(set);
   const uint32_t rows = static_cast<uint32_t>(batch.style_rows.size());
   const bool style_vae = c.kind == model::ModelKind::StyleVae;
   auto frames = [&](const std::vector<uint32_t>& list) {  // (row, first and last row of its clip)
@@ -126,11 +148,16 @@ void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch
       indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
     }
   };
-  indices_.clear();
-  if (style_vae) frames(batch.content_rows);
-  frames(batch.style_rows);
-  backend.write_indices(in.frames, indices_);
+  if (c.kind == model::ModelKind::Temporal) {
+    fill_temporal_inputs(in, batch);
+  } else {
+    indices_.clear();
+    if (style_vae) frames(batch.content_rows);
+    frames(batch.style_rows);
+    backend.write_indices(in.frames, indices_);
+  }
   if (style_vae) {
+    const auto& step = static_cast<model::TrainingStep&>(generic_step);
     values_.assign(2 * rows, float(batch.emotion));
     std::fill_n(values_.begin(), rows, 0.0f);  // content frames are normal
     backend.write(in.encoder_labels, values_);
@@ -151,29 +178,33 @@ void Trainer::fill_inputs(model::TrainingStep& step, int set, const Batch& batch
   nn::StepControl control{options_.seed, global_step, c.learning_rate, float(1.0 - std::pow(double(adam.beta1), t)),
                           float(1.0 - std::pow(double(adam.beta2), t)), slot};
   backend.write_control(in.control, control);
-  if (c.has_adversary() && in.real_frames.valid()) {
-    // As many real windows as generated ones, drawn uniformly from every real take by the step
-    // alone (a resumed run draws the same); labels: the generated class, then their styles.
-    std::mt19937_64 rng(mix(options_.seed ^ mix(global_step ^ 0xAD5E55A7ull)));
-    const uint32_t windows = in.critic_labels.rows / 2;
-    indices_.clear();
-    base_indices_.clear();
-    values_.assign(windows, float(model::critic_classes(c) - 1));
-    for (uint32_t w = 0; w < windows; ++w) {
-      const CriticWindow& win = real_windows_[rng() % real_windows_.size()];
-      for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
-        const auto [row, shown] = window_frame(data_, win, i);
-        indices_.insert(indices_.end(), {shown, shown, shown});
-        base_indices_.insert(base_indices_.end(), {row, row, row});
-      }
-      values_.push_back(float(win.style));
+  if (c.has_adversary() && in.real_frames.valid()) fill_adversary_inputs(in, global_step, control);
+}
+
+void Trainer::fill_adversary_inputs(model::StepInputs& in, uint64_t global_step, nn::StepControl control) {
+  const auto& c = model_.config();
+  auto& backend = model_.backend();
+  // As many real windows as generated ones, drawn uniformly from every real take by the step
+  // alone (a resumed run draws the same); labels: the generated class, then their styles.
+  std::mt19937_64 rng(mix(options_.seed ^ mix(global_step ^ 0xAD5E55A7ull)));
+  const uint32_t windows = in.critic_labels.rows / 2;
+  indices_.clear();
+  base_indices_.clear();
+  values_.assign(windows, float(model::critic_classes(c) - 1));
+  for (uint32_t w = 0; w < windows; ++w) {
+    const CriticWindow& win = real_windows_[rng() % real_windows_.size()];
+    for (uint32_t i = 0; i < model::kCriticWindow; ++i) {
+      const auto [row, shown] = window_frame(data_, win, i);
+      indices_.insert(indices_.end(), {shown, shown, shown});
+      base_indices_.insert(base_indices_.end(), {row, row, row});
     }
-    backend.write_indices(in.real_frames, indices_);
-    if (in.real_base_frames.valid()) backend.write_indices(in.real_base_frames, base_indices_);
-    backend.write(in.critic_labels, values_);
-    control.learning_rate = c.learning_rate * model::kAdversaryLearningRateRatio;
-    backend.write_control(in.critic_control, control);
+    values_.push_back(float(win.style));
   }
+  backend.write_indices(in.real_frames, indices_);
+  if (in.real_base_frames.valid()) backend.write_indices(in.real_base_frames, base_indices_);
+  backend.write(in.critic_labels, values_);
+  control.learning_rate = c.learning_rate * model::kAdversaryLearningRateRatio;
+  backend.write_control(in.critic_control, control);
 }
 
 void Trainer::read_losses(std::vector<Pending>& pending, size_t count) {
@@ -234,7 +265,7 @@ std::vector<EpochRecord> Trainer::run() {
         break;
       }
       const uint32_t rows = uint32_t(batches[index].style_rows.size());
-      model::TrainingStep& step = step_for(rows);
+      model::Step& step = step_for(rows);
       const int set = next_set_[rows];
       next_set_[rows] = 1 - set;
       backend.wait(step.plan(set));  // the step that last used this input set is done with it

@@ -87,8 +87,11 @@ class Trainer {
   static constexpr uint32_t kRingSlots = 32;
   static constexpr size_t kReadEvery = 16;  // steps between reads of the ring (at most kRingSlots - 2)
 
-  model::TrainingStep& step_for(uint32_t rows);
-  void fill_inputs(model::TrainingStep& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot);
+  model::Step& step_for(uint32_t rows);
+  void fill_inputs(model::Step& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot);
+  void fill_temporal_inputs(model::StepInputs& in, const Batch& batch);
+  // An adversarial critic's real windows (as many as its generated ones) and control.
+  void fill_adversary_inputs(model::StepInputs& in, uint64_t global_step, nn::StepControl control);
   // Reads the losses of the first `count` pending steps (waiting for them), checks them and
   // adds them to the epoch's sums.
   void read_losses(std::vector<Pending>& pending, size_t count);
@@ -101,7 +104,7 @@ class Trainer {
   TrainingState state_;
   nn::Allocations memory_;  // the data table and the loss ring; before steps_, whose plans use them
   nn::Tensor table_, ring_;
-  std::map<uint32_t, std::unique_ptr<model::TrainingStep>> steps_;
+  std::map<uint32_t, std::unique_ptr<model::Step>> steps_;
   std::map<uint32_t, int> next_set_;  // by batch size: the input set of its step to fill next
   std::string log_csv_;  // the loss log so far (header and one row per epoch), when logging
   std::vector<StepRecord> step_records_;

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "host/model/critic.h"
+#include "host/model/temporal.h"
 #include "host/motion/body.h"
 #include "host/motion/features.h"
 #include "host/run/seed_mix.h"
@@ -92,9 +93,67 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
 }
 
 model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data) {
-  if (config.kind == model::ModelKind::StyleVae) config.set_styles(data.styles);
+  if (config.is_stylizer()) config.set_styles(data.styles);
   return config;
 }
+
+namespace {
+
+// The temporal model's clips of an epoch: (take, first frame) of every take in the model's
+// styles, every half clip from `offset`, and those that start on its first frame and end on its
+// last, so that every frame is in one; a take shorter than a clip gives one, from its start.
+std::vector<std::pair<uint32_t, uint32_t>> temporal_clips(const TrainingData& data, uint32_t offset) {
+  constexpr uint32_t hop = model::kTemporalClip / 2;
+  std::vector<std::pair<uint32_t, uint32_t>> out;
+  for (uint32_t k = 0; k < data.clips.size(); ++k) {
+    const Clip& clip = data.clips[k];
+    if (data::style_position(data.styles, clip.style) < 0) continue;
+    const uint32_t last_start = clip.count > model::kTemporalClip ? clip.count - model::kTemporalClip : 0;
+    if (offset > 0 && last_start > 0) out.push_back({k, 0});
+    for (uint32_t start = offset; start < last_start; start += hop) out.push_back({k, start});
+    out.push_back({k, last_start});
+  }
+  return out;
+}
+
+std::vector<Batch> temporal_batches(const TrainingData& data, uint32_t batch, std::mt19937_64& rng) {
+  const uint32_t per_batch = std::max(1u, batch / model::kTemporalClip);
+  if (data.styles.size() < 2) throw std::runtime_error("a temporal model needs a style besides " + data.styles[0]);
+  auto clips = temporal_clips(data, uint32_t(rng() % (model::kTemporalClip / 2)));
+  std::shuffle(clips.begin(), clips.end(), rng);
+  std::vector<Batch> batches;
+  for (size_t first = 0; first < clips.size(); first += per_batch) {
+    Batch b;
+    b.emotion = 1 + uint32_t(rng() % (data.styles.size() - 1));
+    std::mt19937_64 pick(rng());
+    for (size_t i = first; i < std::min(clips.size(), first + per_batch); ++i) {
+      const auto [k, start] = clips[i];
+      const Clip& clip = data.clips[k];
+      const uint32_t own = uint32_t(data::style_position(data.styles, clip.style)), last = clip.first + clip.count - 1;
+      b.clip_styles.push_back(own);
+      for (uint32_t f = 0; f < model::kTemporalClip; ++f) {
+        const uint32_t row = std::min(clip.first + start + f, last);
+        b.style_rows.push_back(row);
+        // The target in the batch's style: the aligned take (a normal clip's), the clip itself
+        // (one already in that style), else none.
+        const std::vector<uint32_t>* takes =
+            own == 0 && b.emotion < data.aligned.size() && row < data.aligned[b.emotion].size() ? &data.aligned[b.emotion][row]
+                                                                                              : nullptr;
+        if (takes && !takes->empty()) {
+          b.mixed_targets.push_back((*takes)[std::uniform_int_distribution<size_t>(0, takes->size() - 1)(pick)]);
+          b.mixed_weights.push_back(1.0f);
+        } else {
+          b.mixed_targets.push_back(row);
+          b.mixed_weights.push_back(own == b.emotion ? 1.0f : 0.0f);
+        }
+      }
+    }
+    batches.push_back(std::move(b));
+  }
+  return batches;
+}
+
+}  // namespace
 
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
                                  uint64_t seed, uint32_t epoch) {
@@ -115,6 +174,7 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
     cut(0, data.all);
     return batches;
   }
+  if (config.kind == model::ModelKind::Temporal) return temporal_batches(data, batch, rng);
   if (data.content.empty())
     throw std::runtime_error("the data set has no " + (data.styles.empty() ? std::string("neutral") : data.styles[0]) +
                              " (content) frames");
@@ -155,6 +215,8 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
 
 uint64_t pairs_per_epoch(const TrainingData& data, model::ModelKind kind) {
   if (kind == model::ModelKind::Evaluator) return data.all.size();
+  if (kind == model::ModelKind::Temporal)  // at offset 0: an epoch's offset may give a clip more or less per take
+    return uint64_t(temporal_clips(data, 0).size()) * model::kTemporalClip;
   uint64_t n = 0;
   for (size_t e = 1; e < data.emotions.size(); ++e) n += data.emotions[e].size();
   return n;

@@ -59,8 +59,11 @@ model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData&
 // One training batch: `style_rows` are frames of one emotion (the evaluator: any frames), paired
 // with the `content_rows`. For the mixed term, `mixed_targets` are the rows the mixed latents
 // reconstruct, with `mixed_weights` (empty without a mixed term).
+// Temporal model: `style_rows` are the rows of clips of kTemporalClip frames (of every content
+// and style), `clip_styles` each clip's style index, `emotion` the style they are given.
 struct Batch {
   uint32_t emotion = 0;
+  std::vector<uint32_t> clip_styles;
   std::vector<uint32_t> style_rows;
   std::vector<uint32_t> content_rows;
   std::vector<uint32_t> mixed_targets;
@@ -71,11 +74,13 @@ struct Batch {
 // a resumed run sees the same batches. Style VAE: each emotion's frames shuffled and cut into
 // batches of one emotion (the last one partial), each style frame paired with a uniformly drawn
 // normal frame (with a critic, the first frames in runs of consecutive frames: its windows);
-// all batches then shuffled. Evaluator: all frames shuffled and cut.
+// all batches then shuffled. Evaluator: all frames shuffled and cut. Temporal: clips every half
+// clip from an offset drawn per epoch, of every take in the model's styles, shuffled and cut,
+// each batch given a style drawn uniformly among the non-neutral ones.
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
                                  uint64_t seed, uint32_t epoch);
 
-// Pairs (style frames) per epoch.
+// Pairs (style frames; the temporal model: frames of its clips) per epoch.
 uint64_t pairs_per_epoch(const TrainingData& data, model::ModelKind kind);
 
 }  // namespace emovae::run

@@ -208,6 +208,24 @@ def test_train_takes_the_command_lines_settings(model_path, tmp_path):
 
 
 @needs_data
+def test_a_temporal_model_trains_and_generates_from_a_label(tmp_path):
+    out = tmp_path / "temporal.safetensors"
+    records = emovae.train(out, variant="temporal", epochs=1, cycle_weight=0.5, smooth_weight=2.0, backend="cpu")
+    assert len(records[0]["terms"]) == 4  # recon, transfer, cycle, smooth
+    m = emovae.load_model(out, backend="cpu")
+    assert m.config["kind"] == "temporal"
+    assert m.config["cycle_weight"] == pytest.approx(0.5) and m.config["smooth_weight"] == pytest.approx(2.0)
+    kick = emovae.read_bvh(clip("kick_normal_001"))
+    sad = m.generate(kick, clip("walk_sad_001"))  # the style clip gives the label; its frames are not read
+    assert sad.channels.shape == kick.channels.shape
+    assert not np.array_equal(sad.channels, kick.channels)
+    np.testing.assert_array_equal(m.generate(kick, clip("walk_angry_001"), emotion="sad").channels, sad.channels)
+    with pytest.raises(ValueError, match="temporal model's critic reads its generated clips"):
+        emovae.train(tmp_path / "p.safetensors", variant="temporal", critic_weight=0.1, critic_input="pairs", epochs=1,
+                     backend="cpu")
+
+
+@needs_data
 def test_a_model_of_another_data_sets_styles(model_path, tmp_path):
     assert emovae.load_model(model_path, backend="cpu").styles == emovae.emotion_names()  # Bandai-Namco-1's default
     subset = Path(DATA).parent / "bandai-namco-2-subset"
