@@ -249,7 +249,7 @@ TEST(GradientTest, WindowCriticIntoItsFrames) {
 }
 
 // The temporal model's way from frames to their change (model/temporal.h): the content
-// encoder's folded layers, instance normalisation per clip, the decoder beside fixed labels,
+// encoder's folded layers, instance normalisation per clip, the decoder beside fixed labels and frames,
 // its output unfolded into frames, then the step's squared error against a target and its
 // smoothness term (frame-to-frame differences within each clip). The gradient into the encoder's
 // input against central differences of that loss, skipping elements where a perturbation moves
@@ -272,10 +272,14 @@ TEST(GradientTest, TemporalModelFromFramesToItsChange) {
   model::Mlp encoder(b, parameters, encoder_shape, frames), decoder(b, parameters, decoder_shape, steps);
   const model::InstanceNorm norm(b, D, config.adain_epsilon);
   Tensor x = tensor_with(b, 1, frames, config.window_width(), uniform_values(frames * config.window_width(), -1, 1, 21));
-  Tensor decoder_input = b.alloc(steps, D + config.labels), d_decoder_input = b.alloc(steps, D + config.labels);
+  const uint32_t inputs = model::temporal_decoder_inputs(config);
+  Tensor decoder_input = b.alloc(steps, inputs), d_decoder_input = b.alloc(steps, inputs);
   std::vector<float> labels(steps * config.labels, 0.0f);
   for (uint32_t r = 0; r < steps; ++r) labels[r * config.labels + r % config.labels] = 1.0f;
   b.write(decoder_input.col_range(D, config.labels), labels);
+  // The steps' own frames beside them: data here (the gradient is into the encoder's input).
+  const uint32_t beside = model::kTemporalStride * F;
+  b.write(decoder_input.col_range(D + config.labels, beside), uniform_values(steps * beside, -1, 1, 23));
   Tensor target = tensor_with(b, 1, frames, F, uniform_values(frames * F, -0.2f, 0.2f, 22));
   Tensor zeros = b.alloc(1, F), d_change = b.alloc(steps, model::kTemporalStride * F), sq = b.alloc(frames, 1);
   const uint32_t differences = clips * (model::kTemporalClip - 1);

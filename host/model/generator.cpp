@@ -29,7 +29,7 @@ struct Generator::StylizePlan {
   std::unique_ptr<Mlp> encoder, decoder;
   std::unique_ptr<InstanceNorm> norm;
   nn::Allocations memory;
-  nn::Tensor frames, labels, input, decoder_input;
+  nn::Tensor frames, labels, input, clip_frames, decoder_input;
   nn::PlanId plan;
 };
 
@@ -263,11 +263,14 @@ Generator::StylizePlan& Generator::stylize_plan(Plans<StylizePlan>& plans, const
   plan->frames = memory.alloc(rows, 3, nn::HostAccess::Input);
   plan->labels = memory.alloc(steps, 1, nn::HostAccess::Input);
   plan->input = memory.alloc(rows, c.window_width());
-  plan->decoder_input = memory.alloc(steps, c.latent + c.labels);
+  plan->clip_frames = memory.alloc(rows, c.features);
+  plan->decoder_input = memory.alloc(steps, temporal_decoder_inputs(c));
   b.begin_plan();
   b.upload(plan->frames);
   b.upload(plan->labels);
   b.gather_windows(table, plan->frames, c.window, plan->input);
+  b.gather_windows(table, plan->frames, 1, plan->clip_frames);
+  record_step_frames(b, c, plan->clip_frames, plan->decoder_input);
   plan->encoder->record_forward(plan->input);
   plan->norm->record(plan->encoder->output(), plan->decoder_input.col_range(0, c.latent));
   b.onehot(plan->labels, plan->decoder_input.col_range(c.latent, c.labels));

@@ -11,11 +11,18 @@ MlpShape temporal_encoder_shape(const ModelConfig& c) {
   return s;
 }
 
+uint32_t temporal_decoder_inputs(const ModelConfig& c) { return c.latent + c.labels + kTemporalStride * c.features; }
+
 MlpShape temporal_decoder_shape(const ModelConfig& c) {
   const uint32_t h = c.hidden.at(0);
   // The last layer writes kTemporalStride frames of change per step: its output, unfolded, is
   // a change per frame (a residual decoder's range is not tanh's).
-  return MlpShape{"decoder", 1, {c.latent + c.labels, h, h, kTemporalStride * c.features}, nn::Activation::None};
+  return MlpShape{"decoder", 1, {temporal_decoder_inputs(c), h, h, kTemporalStride * c.features}, nn::Activation::None};
+}
+
+void record_step_frames(nn::Backend& b, const ModelConfig& c, const nn::Tensor& frames, const nn::Tensor& decoder_input) {
+  const nn::Tensor steps = frames.fold_rows(kTemporalStride);
+  b.add_scaled(steps, steps, 0.0f, decoder_input.col_range(c.latent + c.labels, kTemporalStride * c.features));  // a copy
 }
 
 std::string temporal_problem(const ModelConfig& c) {
@@ -81,7 +88,7 @@ TemporalStep::TemporalStep(Model& model, uint32_t batch, const nn::Tensor& table
     throw std::invalid_argument("the data table has " + std::to_string(table.cols) + " features per frame, the model takes " +
                                 std::to_string(c.features));
   if (loss_ring.cols != loss_names(c).size()) throw std::invalid_argument("the loss ring must have one column per loss term");
-  const uint32_t R = batch, Q = clips_ * kTemporalSteps, F = c.features, D = c.latent, L = c.labels;
+  const uint32_t R = batch, Q = clips_ * kTemporalSteps, F = c.features, D = c.latent;
   for (auto& in : inputs_) {
     in.frames = memory_.alloc(R, 3, nn::HostAccess::Input);
     in.decoder_labels = memory_.alloc(2 * Q, 1, nn::HostAccess::Input);
@@ -104,8 +111,9 @@ TemporalStep::TemporalStep(Model& model, uint32_t batch, const nn::Tensor& table
   }
   b.write_indices(cycle_index_, index);
   encoder_input_ = memory_.alloc(R, c.window_width());
-  decoder_input_ = memory_.alloc(2 * Q, D + L);
-  d_decoder_input_ = memory_.alloc(2 * Q, D + L);
+  clip_frames_ = memory_.alloc(R, F);
+  decoder_input_ = memory_.alloc(2 * Q, temporal_decoder_inputs(c));
+  d_decoder_input_ = memory_.alloc(2 * Q, temporal_decoder_inputs(c));
   d_codes_ = memory_.alloc(Q, D);
   zero_codes_ = memory_.alloc(Q, D);
   d_output_ = memory_.alloc(2 * Q, kTemporalStride * F);
@@ -115,8 +123,8 @@ TemporalStep::TemporalStep(Model& model, uint32_t batch, const nn::Tensor& table
   stylised_ = memory_.alloc(R, F);
   sq_rows_ = memory_.alloc(2 * R, 1);
   cycle_input_ = memory_.alloc(R, c.window_width());
-  cycle_decoder_input_ = memory_.alloc(Q, D + L);
-  d_cycle_decoder_input_ = memory_.alloc(Q, D + L);
+  cycle_decoder_input_ = memory_.alloc(Q, temporal_decoder_inputs(c));
+  d_cycle_decoder_input_ = memory_.alloc(Q, temporal_decoder_inputs(c));
   d_cycle_codes_ = memory_.alloc(Q, D);
   cycle_targets_ = memory_.alloc(R, F);
   d_cycle_output_ = memory_.alloc(Q, kTemporalStride * F);
@@ -156,7 +164,7 @@ void TemporalStep::record(int set) {
   const StepInputs& in = inputs_[set];
   const uint32_t C = clips_, R = C * kTemporalClip, Q = C * kTemporalSteps, F = c.features, D = c.latent, L = c.labels;
   const uint32_t span = kTemporalClip - 1;  // frame-to-frame differences per clip
-  const nn::Tensor frames = encoder_input_.col_range((c.window - 1) / 2 * F, F);  // the window's middle: the clip itself
+  const nn::Tensor& frames = clip_frames_;
   const nn::Tensor change = decoder_->output().unfold_rows(kTemporalStride), d_change = d_output_.unfold_rows(kTemporalStride);
   const nn::Tensor own = change.row_range(0, R), styled = change.row_range(R, R);
   const nn::Tensor d_own = d_change.row_range(0, R), d_styled = d_change.row_range(R, R);
@@ -167,12 +175,15 @@ void TemporalStep::record(int set) {
                               &in.real_frames, &in.critic_labels, &in.critic_control})
     if (t->valid()) b.upload(*t);
   b.gather_windows(table_, in.frames, c.window, encoder_input_);
+  b.gather_windows(table_, in.frames, 1, clip_frames_);
   b.gather_windows(table_, in.mixed_targets, 1, targets_);
   b.add_scaled(targets_, frames, -1.0f, residual_targets_);  // the aligned take's change to the clip
   encoder_->record_forward(encoder_input_);
   // The same content steps, decoded with the clip's own style and with the batch's.
-  for (uint32_t block = 0; block < 2; ++block)
+  for (uint32_t block = 0; block < 2; ++block) {
     norm_->record(encoder_->output(), decoder_input_.row_range(block * Q, Q).col_range(0, D));
+    record_step_frames(b, c, frames, decoder_input_.row_range(block * Q, Q));
+  }
   b.onehot(in.decoder_labels, decoder_input_.col_range(D, L));
   decoder_->record_forward(decoder_input_);
 
@@ -222,6 +233,7 @@ void TemporalStep::record(int set) {
   cycle_encoder_->record_forward(cycle_input_);
   norm_->record(cycle_encoder_->output(), cycle_decoder_input_.col_range(0, D));
   b.onehot(in.decoder_labels.row_range(0, Q), cycle_decoder_input_.col_range(D, L));
+  record_step_frames(b, c, stylised_, cycle_decoder_input_);
   cycle_decoder_->record_forward(cycle_decoder_input_);
   b.mse(cycle_decoder_->output().unfold_rows(kTemporalStride), cycle_targets_, nullptr, c.cycle_weight * mean_scale, false,
         d_cycle_output_.unfold_rows(kTemporalStride), cycle_sq_);

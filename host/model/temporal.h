@@ -6,9 +6,10 @@
 //   a clip becomes kTemporalSteps content steps of `latent` channels;
 // - each clip's steps are normalised over time, per channel (instance normalisation): what is
 //   left is the shape of the motion, not its posture or its amplitude, which the style owns;
-// - the decoder reads each normalised step beside a style label and writes the change of its
-//   kTemporalStride frames (an upsampling by as many); the clip plus the change is the clip in
-//   that style.
+// - the decoder reads each normalised step beside a style label and the step's own
+//   kTemporalStride frames (so that the change can depend on the pose, as the residual frame
+//   decoder's does) and writes the change of those frames (an upsampling by as many); the clip
+//   plus the change is the clip in that style.
 // Its training step (TemporalStep) takes batches of clips of every content and style: each
 // clip is decoded with its own style (the change must be none), with the batch's style (the
 // weak pairs' aligned take is the target where the clip is a normal take with one; the change's
@@ -30,6 +31,12 @@ constexpr uint32_t kTemporalSteps = kTemporalClip / kTemporalStride;
 
 MlpShape temporal_encoder_shape(const ModelConfig& config);
 MlpShape temporal_decoder_shape(const ModelConfig& config);
+// The decoder's inputs per step: normalised content, one-hot label, the step's frames.
+uint32_t temporal_decoder_inputs(const ModelConfig& config);
+// Writes each step's kTemporalStride frames of `frames` (rows of frames back to back) beside
+// its content and label in `decoder_input` (rows of steps), as the decoder reads them.
+void record_step_frames(nn::Backend& backend, const ModelConfig& config, const nn::Tensor& frames,
+                        const nn::Tensor& decoder_input);
 // Empty when the config's sizes suit the temporal model's views; else what does not.
 std::string temporal_problem(const ModelConfig& config);
 
@@ -81,7 +88,7 @@ class TemporalStep : public Step {
   std::unique_ptr<Mlp> encoder_, decoder_, cycle_encoder_, cycle_decoder_, critic_;
   std::unique_ptr<InstanceNorm> norm_;
   nn::Allocations memory_;  // after the Mlps and sets: its plans go before their tensors
-  nn::Tensor cycle_index_, encoder_input_, decoder_input_, d_decoder_input_, d_codes_, d_output_, zeros_, zero_codes_,
+  nn::Tensor cycle_index_, encoder_input_, clip_frames_, decoder_input_, d_decoder_input_, d_codes_, d_output_, zeros_, zero_codes_,
       targets_, residual_targets_, stylised_, sq_rows_, cycle_input_, cycle_decoder_input_, d_cycle_decoder_input_,
       d_cycle_codes_, cycle_targets_, d_cycle_output_, cycle_sq_, differences_, d_differences_, smooth_sq_, losses_;
   nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
