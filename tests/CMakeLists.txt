@@ -63,6 +63,9 @@ set_tests_properties(OwnSkeletonsAndNewUsersMistakes PROPERTIES SKIP_RETURN_CODE
 # The same seed and backend give byte-identical study tables.
 add_test(NAME StudyIsReproducible COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_reproducible_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
+# The temporal model trains, generates, studies, sweeps and is timed from the command line.
+add_test(NAME TemporalModelFromTheCommandLine COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/temporal_cli_test.sh $<TARGET_FILE:emovae>)
+set_tests_properties(TemporalModelFromTheCommandLine PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
 # emovae sweep estimates its time, draws its frontier, and resumes.
 add_test(NAME SweepResumes COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(SweepResumes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)

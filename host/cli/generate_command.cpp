@@ -80,9 +80,13 @@ void run_generate(const GenerateArgs& a) {
       jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion, model->config().styles, a.clips_dir);
     }
   } else {
-    if (a.content.empty() || a.style.empty() || a.out.empty())
-      throw std::runtime_error("give --content, --style and --out (or --batch-plan / --table with --out-dir)");
-    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, "--style", model->config().styles), a.alpha, a.out});
+    // A temporal model generates from the label alone: --emotion stands for the style clip.
+    const bool label_alone = model->config().kind == model::ModelKind::Temporal && a.style.empty() && !a.emotion.empty();
+    if (a.content.empty() || (a.style.empty() && !label_alone) || a.out.empty())
+      throw std::runtime_error(std::string("give --content, --style and --out (or --batch-plan / --table with --out-dir)") +
+                               (model->config().kind == model::ModelKind::Temporal ? "; a temporal model takes --emotion instead of --style" : ""));
+    const std::string style = label_alone ? a.content : a.style;  // a temporal model reads no style clip
+    jobs.push_back({a.content, style, run::style_emotion(style, a.emotion, "--style", model->config().styles), a.alpha, a.out});
   }
   auto start = std::chrono::steady_clock::now();
   auto motions = run::generate(*model, jobs, settings);
@@ -101,7 +105,7 @@ void add_generate_command(CLI::App& app) {
   auto a = std::make_shared<GenerateArgs>();
   command->add_option("--model", a->model_path, "style-transfer checkpoint (emovae train)")->required();
   command->add_option("--content", a->content, "the motion to keep (BVH)");
-  command->add_option("--style", a->style, "an example of the emotion (BVH)");
+  command->add_option("--style", a->style, "an example of the emotion (BVH; a temporal model reads only its label, and --emotion alone will do)");
   command->add_option("--emotion", a->emotion,
                       "the style's label, one of the model's styles (Bandai-Namco-1: its emotions; default: from the "
                       "style file's name)");
