@@ -21,7 +21,7 @@ add_library(emovae_motion STATIC ${EMOVAE_MOTION_SOURCES})
 target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. ${GLM_DIR})
 target_link_libraries(emovae_motion PUBLIC emovae_io emovae_data nlohmann_json::nlohmann_json Threads::Threads)
 
-add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/critic.cpp model/vae.cpp
+add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/critic.cpp model/critic_term.cpp model/vae.cpp
             model/temporal.cpp model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/critic_training.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 

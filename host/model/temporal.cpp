@@ -1,5 +1,7 @@
 #include "host/model/temporal.h"
 
+#include "host/model/critic_term.h"
+
 #include <stdexcept>
 
 namespace emovae::model {
@@ -133,25 +135,7 @@ TemporalStep::TemporalStep(Model& model, uint32_t batch, const nn::Tensor& table
   d_differences_ = memory_.alloc(clips_ * (kTemporalClip - 1), F);
   smooth_sq_ = memory_.alloc(clips_ * (kTemporalClip - 1), 1);
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
-  if (c.has_critic()) {
-    const uint32_t classes = critic_classes(c), shown = c.has_adversary() ? 2 * clips_ : clips_;
-    critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), shown * kTemporalClip);
-    critic_input_ = memory_.alloc(shown * kTemporalClip, critic_inputs(c));
-    d_generated_ = memory_.alloc(shown * kTemporalClip, critic_inputs(c));
-    critic_target_ = memory_.alloc(clips_, classes);
-    d_critic_ = memory_.alloc(shown, classes);  // zero for the real clips: the model's term is on its own
-    critic_sq_ = memory_.alloc(clips_, 1);
-    if (c.has_adversary()) {
-      for (auto& in : inputs_) {
-        in.real_frames = memory_.alloc(R, 3, nn::HostAccess::Input);
-        in.critic_labels = memory_.alloc(shown, 1, nn::HostAccess::Input);
-        in.critic_control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
-      }
-      adversary_target_ = memory_.alloc(shown, classes);
-      d_adversary_ = memory_.alloc(shown, classes);
-      adversary_sq_ = memory_.alloc(shown, 1);
-    }
-  }
+  if (c.has_critic()) critic_ = std::make_unique<CriticTerm>(model, clips_, memory_, inputs_);  // each clip is one window
   record(0);
   record(1);
 }
@@ -203,28 +187,11 @@ void TemporalStep::record(int set) {
   if (critic_) {
     // The stylised clips scored against the batch's style (each clip is one window); the
     // gradient joins the stylised change's. An adversarial critic also learns, as in TrainingStep.
-    const uint32_t classes = critic_classes(c);
-    const float critic_scale = 1.0f / float(C * classes);
-    const nn::Tensor critic_frames = critic_input_.col_range(0, F);
-    b.add_scaled(frames, styled, 1.0f, critic_frames.row_range(0, R));
-    if (c.has_adversary()) b.gather_windows(table_, in.real_frames, 1, critic_frames.row_range(R, R));
-    if (c.critic_input == CriticInput::Velocities) record_velocities(b, critic_input_, F);
-    critic_->record_forward(critic_input_);
-    b.onehot(in.decoder_labels.row_range(Q, C), critic_target_);  // every row there holds the batch's style
-    b.mse(critic_->output().row_range(0, C), critic_target_, nullptr, c.critic_weight * critic_scale, true,
-          d_critic_.row_range(0, C), critic_sq_);
-    b.segment_sums(critic_sq_, C, critic_scale, losses_.row_range(4, 1));
-    critic_->record_backward(critic_input_, d_critic_, &d_generated_, false);
-    if (c.critic_input == CriticInput::Velocities) record_velocities_backward(b, d_generated_, F);
-    b.add_scaled(d_styled, d_generated_.col_range(0, F).row_range(0, R), 1.0f, d_styled);
-    if (c.has_adversary()) {
-      const uint32_t shown = 2 * C;
-      const float adversary_scale = 1.0f / float(shown * classes);
-      b.onehot(in.critic_labels, adversary_target_);
-      b.mse(critic_->output(), adversary_target_, nullptr, adversary_scale, true, d_adversary_, adversary_sq_);
-      b.segment_sums(adversary_sq_, shown, adversary_scale, losses_.row_range(5, 1));
-      critic_->record_backward(critic_input_, d_adversary_, nullptr);
-    }
+    b.add_scaled(frames, styled, 1.0f, critic_->candidate_frames().row_range(0, R));
+    critic_->record_real_windows(in, table_);
+    critic_->record(in, critic_->input(), in.decoder_labels.row_range(Q, C),  // every row there holds the batch's style
+                    losses_.row_range(4, 1), losses_.row_range(5, 1));
+    b.add_scaled(d_styled, critic_->d_candidate(), 1.0f, d_styled);
   }
 
   // The way back: the stylised clips, encoded, decoded with their own style, give the clips.
@@ -253,10 +220,7 @@ void TemporalStep::record(int set) {
   const ParameterSet& p = model_.parameters();
   b.add_scaled(p.flat_gradients(), cycle_gradients_->flat_gradients(), 1.0f, p.flat_gradients());
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
-  if (c.has_adversary()) {
-    const ParameterSet& q = *model_.critic_parameters();
-    b.adam(q.flat_values(), q.flat_gradients(), q.flat_m(), q.flat_v(), in.critic_control, {});
-  }
+  if (critic_) critic_->record_update(in);
   plans_[set] = memory_.end_plan();
 }
 

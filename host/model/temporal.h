@@ -85,14 +85,13 @@ class TemporalStep : public Step {
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{};
   std::unique_ptr<ParameterSet> cycle_gradients_;  // the way back's gradients, added into the model's
-  std::unique_ptr<Mlp> encoder_, decoder_, cycle_encoder_, cycle_decoder_, critic_;
+  std::unique_ptr<Mlp> encoder_, decoder_, cycle_encoder_, cycle_decoder_;
   std::unique_ptr<InstanceNorm> norm_;
+  std::unique_ptr<CriticTerm> critic_;
   nn::Allocations memory_;  // after the Mlps and sets: its plans go before their tensors
   nn::Tensor cycle_index_, encoder_input_, clip_frames_, decoder_input_, d_decoder_input_, d_codes_, d_output_, zeros_, zero_codes_,
       targets_, residual_targets_, stylised_, sq_rows_, cycle_input_, cycle_decoder_input_, d_cycle_decoder_input_,
       d_cycle_codes_, cycle_targets_, d_cycle_output_, cycle_sq_, differences_, d_differences_, smooth_sq_, losses_;
-  nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
-  nn::Tensor adversary_target_, d_adversary_, adversary_sq_;
 };
 
 }  // namespace emovae::model

@@ -1,6 +1,7 @@
 #include "host/model/vae.h"
 
 #include "host/model/critic.h"
+#include "host/model/critic_term.h"
 #include "host/model/temporal.h"
 
 namespace emovae::model {
@@ -96,30 +97,12 @@ TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table
   sq_rows_ = memory_.alloc(decoder_rows_, 1);
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);  // zero: a step without windows has no critic term
   if (c.has_critic()) critic_windows_ = batch / kCriticWindow;
-  if (critic_windows_ > 0) {
-    const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
-    const uint32_t shown = c.has_adversary() ? 2 * critic_windows_ : critic_windows_;  // windows the critic reads
-    critic_ = std::make_unique<Mlp>(b, *model.critic_parameters(), critic_shape(c), shown * kCriticWindow);
-    if (c.critic_reads_frames()) critic_input_ = memory_.alloc(shown * kCriticWindow, critic_inputs(c));
-    d_generated_ = memory_.alloc(shown * kCriticWindow, critic_inputs(c));
-    critic_target_ = memory_.alloc(critic_windows_, classes);
-    d_critic_ = memory_.alloc(shown, classes);  // zero for the real windows: the model's term is on its own
-    critic_sq_ = memory_.alloc(critic_windows_, 1);
-    if (c.has_adversary()) {
-      for (auto& in : inputs_) {
-        in.real_frames = memory_.alloc(frames, 3, nn::HostAccess::Input);
-        if (c.critic_input == CriticInput::Pairs) in.real_base_frames = memory_.alloc(frames, 3, nn::HostAccess::Input);
-        in.critic_labels = memory_.alloc(shown, 1, nn::HostAccess::Input);
-        in.critic_control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
-      }
-      adversary_target_ = memory_.alloc(shown, classes);
-      d_adversary_ = memory_.alloc(shown, classes);
-      adversary_sq_ = memory_.alloc(shown, 1);
-    }
-  }
+  if (critic_windows_ > 0) critic_ = std::make_unique<CriticTerm>(model, critic_windows_, memory_, inputs_);
   record(0);
   record(1);
 }
+
+TrainingStep::~TrainingStep() = default;
 
 void TrainingStep::record(int set) {
   const ModelConfig& c = model_.config();
@@ -168,47 +151,21 @@ void TrainingStep::record(int set) {
   const uint32_t blocks = decoder_rows_ / B;
   b.segment_sums(sq_rows_, B, mean_scale, losses_.row_range(0, blocks));
   b.segment_sums(kl_rows_, B, 1.0f / float(B), losses_.row_range(blocks, groups));
-  if (critic_windows_ > 0) {
+  if (critic_) {
     // The windows' generated frames (content + change) or their change, scored by the critic
     // against the batch's style; its gradient joins the mixed rows' reconstruction gradient (the
-    // change's, either way). Only the generated windows' rows of d_critic_ are ever written.
-    const uint32_t frames = critic_windows_ * kCriticWindow, classes = critic_classes(c);
-    const float critic_scale = 1.0f / float(critic_windows_ * classes);
+    // change's, either way).
+    const uint32_t frames = critic_windows_ * kCriticWindow;
     const nn::Tensor change = decoder_->output().row_range(own, frames);
-    const nn::Tensor critic_input = c.critic_reads_frames() ? critic_input_ : change;
-    const uint32_t candidate = critic_candidate_column(c);  // where the generated (or real) frames go
-    const nn::Tensor critic_frames = critic_input.col_range(candidate, c.features);
-    const nn::Tensor normal_frames = critic_input.col_range(0, c.features);  // pairs: what they stand for
     if (c.critic_reads_frames())
-      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_frames.row_range(0, frames));
-    if (c.critic_input == CriticInput::Pairs)
-      b.gather_windows(table_, in.frames.row_range(0, frames), 1, normal_frames.row_range(0, frames));
-    if (c.has_adversary()) {
-      b.gather_windows(table_, in.real_frames, 1, critic_frames.row_range(frames, frames));
-      if (c.critic_input == CriticInput::Pairs)
-        b.gather_windows(table_, in.real_base_frames, 1, normal_frames.row_range(frames, frames));
-    }
-    if (c.critic_input == CriticInput::Velocities) record_velocities(b, critic_input, c.features);
-    critic_->record_forward(critic_input);
-    b.onehot(in.decoder_labels.row_range(own, critic_windows_), critic_target_);
-    b.mse(critic_->output().row_range(0, critic_windows_), critic_target_, nullptr, c.critic_weight * critic_scale, true,
-          d_critic_.row_range(0, critic_windows_), critic_sq_);
-    b.segment_sums(critic_sq_, critic_windows_, critic_scale, losses_.row_range(blocks + groups, 1));
-    critic_->record_backward(critic_input, d_critic_, &d_generated_, false);
-    if (c.critic_input == CriticInput::Velocities) record_velocities_backward(b, d_generated_, c.features);
+      b.add_scaled(encoder_frames.row_range(0, frames), change, 1.0f, critic_->candidate_frames().row_range(0, frames));
+    if (c.critic_input == CriticInput::Pairs)  // what the generated frames stand for
+      b.gather_windows(table_, in.frames.row_range(0, frames), 1, critic_->normal_frames().row_range(0, frames));
+    critic_->record_real_windows(in, table_);
+    critic_->record(in, c.critic_reads_frames() ? critic_->input() : change, in.decoder_labels.row_range(own, critic_windows_),
+                    losses_.row_range(blocks + groups, 1), losses_.row_range(blocks + groups + (c.has_adversary() ? 1 : 0), 1));
     const nn::Tensor d_mixed = d_output_.row_range(own, frames);
-    b.add_scaled(d_mixed, d_generated_.col_range(candidate, c.features).row_range(0, frames), 1.0f, d_mixed);
-    if (c.has_adversary()) {
-      // The critic's own step, from the same scores (the critic before this step's update, as
-      // the model's term saw it): generated windows as the generated class, real ones as their
-      // styles. Its gradient reaches only its own parameters: the generated frames are data here.
-      const uint32_t shown = 2 * critic_windows_;
-      const float adversary_scale = 1.0f / float(shown * classes);
-      b.onehot(in.critic_labels, adversary_target_);
-      b.mse(critic_->output(), adversary_target_, nullptr, adversary_scale, true, d_adversary_, adversary_sq_);
-      b.segment_sums(adversary_sq_, shown, adversary_scale, losses_.row_range(blocks + groups + 1, 1));
-      critic_->record_backward(critic_input, d_adversary_, nullptr);
-    }
+    b.add_scaled(d_mixed, critic_->d_candidate(), 1.0f, d_mixed);
   }
   b.store_in_slot(losses_, in.control, ring_);
 
@@ -221,10 +178,7 @@ void TrainingStep::record(int set) {
   encoder_->record_backward(encoder_input_, d_stats_, nullptr);
   const ParameterSet& p = model_.parameters();
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
-  if (c.has_adversary() && critic_windows_ > 0) {  // a batch too small for a window leaves the critic as it is
-    const ParameterSet& q = *model_.critic_parameters();
-    b.adam(q.flat_values(), q.flat_gradients(), q.flat_m(), q.flat_v(), in.critic_control, {});
-  }
+  if (critic_) critic_->record_update(in);  // a batch too small for a window leaves the critic as it is
   plans_[set] = memory_.end_plan();
 }
 

@@ -26,6 +26,8 @@ namespace emovae::model {
 MlpShape style_vae_encoder_shape(const ModelConfig& config);
 MlpShape style_vae_decoder_shape(const ModelConfig& config);
 
+class CriticTerm;
+
 class Model {
  public:
   Model(nn::Backend& backend, ModelConfig config);
@@ -79,6 +81,7 @@ class TrainingStep : public Step {
   // `table`: every frame's features [frames, features], on the device; `loss_ring`: [slots,
   // loss terms], where each replay stores its loss terms in the control's slot.
   TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring);
+  ~TrainingStep() override;
   uint32_t batch() const { return batch_; }
   StepInputs& inputs(int set) override { return inputs_[set]; }
   nn::PlanId plan(int set) const override { return plans_[set]; }
@@ -91,17 +94,14 @@ class TrainingStep : public Step {
   nn::Tensor table_, ring_;
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{};
-  std::unique_ptr<Mlp> encoder_, decoder_, critic_;
+  std::unique_ptr<Mlp> encoder_, decoder_;
+  // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
+  // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
+  uint32_t critic_windows_ = 0;
+  std::unique_ptr<CriticTerm> critic_;
   nn::Allocations memory_;  // after the Mlps: its plans go before their activations
   nn::Tensor encoder_input_, mixed_target_, residual_target_, zeros_, stats_, d_stats_, eps_, kl_rows_, decoder_input_, d_decoder_input_,
       d_output_, sq_rows_, losses_;
-  // The critic's term: the batch's first critic_windows_ x kCriticWindow content frames are runs
-  // of consecutive frames (run::epoch_batches); their mixed rows, generated, are its windows.
-  // critic_input_ (any input but changes) holds them, then (adversarial) as many frames of real
-  // windows; velocities and pairs take two column blocks (model/critic.h).
-  uint32_t critic_windows_ = 0;
-  nn::Tensor critic_input_, d_generated_, critic_target_, d_critic_, critic_sq_;
-  nn::Tensor adversary_target_, d_adversary_, adversary_sq_;  // the adversary's own squared error
 };
 
 // The training step of the model's kind: a TrainingStep, or a TemporalStep (model/temporal.h).
