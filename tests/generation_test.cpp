@@ -76,6 +76,23 @@ fs::path GenerationTest::dir_;
 
 std::vector<float> features_of(const motion::Motion& m) { return motion_features(m, motion::feature_layout(m.skeleton)); }
 
+// Two backends' motions, clip for clip: features within 1e-4 (as for the paper's model), so
+// angles within 1e-4 radians over the radius of their (cos, sin) pair.
+void expect_same_motions(const std::vector<motion::Motion>& a, const std::vector<motion::Motion>& b) {
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t j = 0; j < a.size(); ++j) {
+    const auto layout = motion::feature_layout(a[j].skeleton);
+    const auto features = motion_features(a[j], layout);
+    for (size_t f = 0; f < a[j].frame_count; ++f)
+      for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
+        const size_t col = layout.rotation_columns[k];
+        const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
+        ASSERT_LE(std::abs(std::remainder(a[j].frame(f)[col] - b[j].frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
+            << "clip " << j << " frame " << f << " channel " << col;
+      }
+  }
+}
+
 TEST_F(GenerationTest, AlphaZeroIsTheContentsOwnReconstruction) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);
@@ -160,19 +177,8 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
   auto a = run::generate(*cpu_model, jobs, {false, 1, skeleton});
   auto b = run::generate(*gpu_model, jobs, {false, 1, skeleton});
   ASSERT_EQ(a[1].frame_count, 3u);
-  // Features within 1e-4 (as for the paper's model below), so angles within 1e-4 radians over
-  // the radius of their (cos, sin) pair.
+  expect_same_motions(a, b);
   auto layout = motion::feature_layout(a[0].skeleton);
-  for (size_t j = 0; j < 2; ++j) {
-    auto features = motion_features(a[j], layout);
-    for (size_t f = 0; f < a[j].frame_count; ++f)
-      for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
-        const size_t col = layout.rotation_columns[k];
-        const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
-        ASSERT_LE(std::abs(std::remainder(a[j].frame(f)[col] - b[j].frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
-            << "clip " << j << " frame " << f << " channel " << col;
-      }
-  }
   // The gain scales the change: at 0 the content comes back; at 2, twice the change (in features).
   const motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
   const auto kept = run::generate(*cpu_model, {jobs[0]}, {false, 1, skeleton, 0.0f})[0];
@@ -233,17 +239,8 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
   auto b = run::generate(*gpu_model, jobs, {false, 1, skeleton});
   ASSERT_EQ(a[0].frame_count, 70u);
   ASSERT_EQ(a[1].frame_count, 20u);
+  expect_same_motions(a, b);
   auto layout = motion::feature_layout(a[0].skeleton);
-  for (size_t j = 0; j < 2; ++j) {
-    auto features = motion_features(a[j], layout);
-    for (size_t f = 0; f < a[j].frame_count; ++f)
-      for (size_t k = 0; k < layout.rotation_columns.size(); ++k) {
-        const size_t col = layout.rotation_columns[k];
-        const double r = std::hypot(features[f * 132 + 2 * k], features[f * 132 + 2 * k + 1]);
-        ASSERT_LE(std::abs(std::remainder(a[j].frame(f)[col] - b[j].frame(f)[col], 360.0)), 57.3 * 1e-4 / std::max(r, 1e-3))
-            << "clip " << j << " frame " << f << " channel " << col;
-      }
-  }
   const motion::Motion content = motion::read_bvh(dir_ / "content.bvh"), short_clip = motion::read_bvh(dir_ / "short_temporal.bvh");
   model::Generator g(*cpu_model);
   const auto content_features = motion_features(content, layout), short_features = motion_features(short_clip, layout);

@@ -53,6 +53,39 @@ void check_gradient(const Tensor& input, const std::vector<float>& grad, const s
   }
 }
 
+// As check_gradient, through ReLU stacks: a perturbation that moves a hidden unit across its
+// kink makes the difference meaningless there, so elements where `unit_signs` differ between
+// the two perturbed forwards are skipped, and nearly all elements must be checked.
+void check_gradient_past_kinks(const Tensor& input, const std::vector<float>& grad, const std::function<double()>& objective,
+                               const std::function<std::vector<bool>()>& unit_signs, float step, const std::string& what) {
+  auto values = cpu().read(input);
+  ASSERT_EQ(values.size(), grad.size()) << what;
+  size_t checked = 0;
+  int reported = 0;
+  for (size_t i = 0; i < values.size(); ++i) {
+    const float saved = values[i];
+    values[i] = saved + step;
+    cpu().write(input, values);
+    const double up = objective();
+    const auto up_signs = unit_signs();
+    values[i] = saved - step;
+    cpu().write(input, values);
+    const double down = objective();
+    const auto down_signs = unit_signs();
+    values[i] = saved;
+    cpu().write(input, values);
+    if (up_signs != down_signs) continue;  // across a kink
+    ++checked;
+    const double numeric = (up - down) / (2.0 * step);
+    if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
+      ADD_FAILURE() << what << " element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
+  }
+  EXPECT_GT(checked, values.size() * 9 / 10) << what << ": too many elements sit at a ReLU kink to check";
+  double largest = 0;
+  for (float g : grad) largest = std::max(largest, double(std::abs(g)));
+  EXPECT_GT(largest, 1e-3) << what << ": no gradient reaches the input";
+}
+
 TEST(GradientTest, LinearInputWeightsAndBias) {
   auto& b = cpu();
   const uint32_t m = 5, n = 7, k = 6;
@@ -220,31 +253,7 @@ TEST(GradientTest, WindowCriticIntoItsFrames) {
         for (float v : b.read(critic.activation(layer))) signs.push_back(v > 0);
       return signs;
     };
-    auto values = b.read(x_frames);
-    size_t checked = 0;
-    int reported = 0;
-    for (size_t i = 0; i < values.size(); ++i) {
-      const float saved = values[i];
-      values[i] = saved + step;
-      b.write(x_frames, values);
-      const double up = objective();
-      const auto up_signs = unit_signs();
-      values[i] = saved - step;
-      b.write(x_frames, values);
-      const double down = objective();
-      const auto down_signs = unit_signs();
-      values[i] = saved;
-      b.write(x_frames, values);
-      if (up_signs != down_signs) continue;  // across a kink
-      ++checked;
-      const double numeric = (up - down) / (2.0 * step);
-      if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
-        ADD_FAILURE() << what << ": critic dx element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
-    }
-    EXPECT_GT(checked, values.size() * 9 / 10) << what << ": too many elements sit at a ReLU kink to check";
-    double largest = 0;
-    for (float g : grad) largest = std::max(largest, double(std::abs(g)));
-    EXPECT_GT(largest, 1e-3) << what << ": the critic passes no gradient to its frames";
+    check_gradient_past_kinks(x_frames, grad, objective, unit_signs, step, what + ": critic dx");
   }
 }
 
@@ -318,32 +327,7 @@ TEST(GradientTest, TemporalModelFromFramesToItsChange) {
         for (float v : b.read(mlp->activation(layer))) signs.push_back(v > 0);
     return signs;
   };
-  const float step = 1e-3f;
-  auto values = b.read(x);
-  size_t checked = 0;
-  int reported = 0;
-  for (size_t i = 0; i < values.size(); ++i) {
-    const float saved = values[i];
-    values[i] = saved + step;
-    b.write(x, values);
-    const double up = objective();
-    const auto up_signs = unit_signs();
-    values[i] = saved - step;
-    b.write(x, values);
-    const double down = objective();
-    const auto down_signs = unit_signs();
-    values[i] = saved;
-    b.write(x, values);
-    if (up_signs != down_signs) continue;  // across a kink
-    ++checked;
-    const double numeric = (up - down) / (2.0 * step);
-    if (!(std::abs(numeric - grad[i]) <= 1e-3 * (1 + std::abs(grad[i]))) && reported++ < 5)
-      ADD_FAILURE() << "temporal dx element " << i << ": analytic " << grad[i] << ", finite difference " << numeric;
-  }
-  EXPECT_GT(checked, values.size() * 9 / 10) << "too many elements sit at a ReLU kink to check";
-  double largest = 0;
-  for (float g : grad) largest = std::max(largest, double(std::abs(g)));
-  EXPECT_GT(largest, 1e-3) << "no gradient reaches the frames";
+  check_gradient_past_kinks(x, grad, objective, unit_signs, 1e-3f, "temporal dx");
 }
 
 }  // namespace
