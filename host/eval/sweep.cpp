@@ -69,7 +69,7 @@ const std::vector<Variant>& builtin_variants() {
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
 const std::string kVariantKeys =
     "kind (first: style-vae or temporal), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
-    "critic_training, cycle, smooth, from";
+    "critic_training, cycle, smooth, lr, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -106,6 +106,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "residual") v.config.residual = value == "1" || value == "true";
         else if (key == "latent") v.config.latent = uint32_t(std::stoul(value));
         else if (key == "hidden") v.config.hidden = {uint32_t(std::stoul(value))};
+        else if (key == "lr") v.config.learning_rate = std::stof(value);
         else if (key == "cycle") v.config.cycle_weight = std::stof(value);
         else if (key == "smooth") v.config.smooth_weight = std::stof(value);
         else if (key == "alpha") v.config.alpha = std::stof(value);

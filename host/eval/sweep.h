@@ -28,9 +28,10 @@ const std::vector<Variant>& builtin_variants();
 // choice rule picked on the held-out protocol (docs/method.md, docs/results.md).
 constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // Names of built-in variants, or NAME:KEY=VALUE,... where the keys are objective, mixed_weight,
-// window, residual, latent, alpha, critic (the critic's weight), critic_input, critic_training (a variant of the
-// paper's configuration), gain (generation), and from=OTHER (generate with OTHER's trained
-// models: its configuration, this gain).
+// window, residual, latent, hidden, alpha, critic (the critic's weight), critic_input,
+// critic_training, cycle, smooth, lr (a variant of the paper's configuration, or with kind=temporal
+// first, of the temporal model's), gain (generation), and from=OTHER (generate with OTHER's
+// trained models: its configuration, this gain).
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
 
 // A sweep is independent jobs that share out_dir: job 0 trains the evaluator and scores the
