@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "host/cli/commands.h"
+#include "host/eval/sweep.h"
 #include "host/io/atomic_file.h"
 #include "host/io/input_file.h"
 #include "host/run/checkpoint.h"
@@ -138,19 +139,24 @@ void add_bench_generate(CLI::App& bench) {
   auto device = std::make_shared<std::string>();
   auto sizes = std::make_shared<std::vector<uint32_t>>(std::vector<uint32_t>{1000, 10000, 100000});
   auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
+  auto variant = std::make_shared<std::string>("paper");
   command->add_option("--device", *device, "Vulkan device index or name substring");
   command->add_option("--frames", *sizes, "content clip lengths to time")->delimiter(',');
   command->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
-  command->callback([device, sizes, kinds] {
-    std::printf("| backend | frames | seconds (median of 3) | frames/s |\n|---|---|---|---|\n");
+  command->add_option("--variant", *variant, "the model variant to time (emovae sweep's names; the temporal model: temporal)");
+  command->callback([device, sizes, kinds, variant] {
+    const model::ModelConfig config = eval::parse_variants({*variant}).front().config;
+    std::printf("%s (%s)\n\n| backend | frames | seconds (median of 3) | frames/s |\n|---|---|---|---|\n", variant->c_str(),
+                model::to_string(config.kind).c_str());
     for (const std::string& kind : *kinds) {
       auto backend = nn::make_backend({kind, *device});
       std::fprintf(stderr, "%s\n", backend->describe().c_str());
-      model::Model model(*backend, model::ModelConfig{});
+      model::Model model(*backend, config);
       model.parameters().initialize(1);
       model::Generator generator(model);
       for (uint32_t frames : *sizes) {
-        // One content clip of `frames` frames and a style clip of 300, the whole pipeline.
+        // One content clip of `frames` frames and a style clip of 300 (the temporal model: its
+        // label alone), the whole pipeline.
         std::mt19937 rng(frames);
         std::uniform_real_distribution<float> u(-1, 1);
         const size_t features = model.config().features;
@@ -160,10 +166,18 @@ void add_bench_generate(CLI::App& bench) {
         std::vector<double> times;
         for (int r = 0; r < 3; ++r) {
           auto start = std::chrono::steady_clock::now();
-          auto zc = generator.encode({content, {frames}}, 0, std::vector<uint32_t>(frames, 0));
-          auto zs = generator.encode({style, {300}}, 1, std::vector<uint32_t>(300, 2));
-          auto mixed = generator.mix(zc, zs, {{0, frames, 0, 300, 0.3f}});
-          auto out = generator.decode(mixed, std::vector<uint32_t>(frames, 2));
+          if (config.kind == model::ModelKind::Temporal) {
+            generator.stylize({content, {frames}}, {2});
+          } else {
+            std::vector<uint32_t> rows(frames);
+            for (uint32_t f = 0; f < frames; ++f) rows[f] = f;
+            const model::Clips base{content, {frames}};
+            auto zc = generator.encode(base, 0, std::vector<uint32_t>(frames, 0));
+            auto zs = generator.encode({style, {300}}, 1, std::vector<uint32_t>(300, 2));
+            auto mixed = generator.mix(zc, zs, {{0, frames, 0, 300, 0.3f}});
+            generator.decode(mixed, std::vector<uint32_t>(frames, 2), config.residual ? &base : nullptr,
+                             config.residual ? &rows : nullptr);
+          }
           times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
         }
         std::sort(times.begin(), times.end());
