@@ -115,18 +115,20 @@ model::Step& Trainer::step_for(uint32_t rows) {
   return *step;
 }
 
+void Trainer::append_references(const std::vector<uint32_t>& rows) {
+  for (uint32_t row : rows) {
+    const Clip& clip = data_.clips[data_.clip_of[row]];
+    indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
+  }
+}
+
 void Trainer::fill_temporal_inputs(model::StepInputs& in, const Batch& batch) {
   auto& backend = model_.backend();
-  auto frames = [&](const std::vector<uint32_t>& list) {  // (row, first and last row of its clip)
-    indices_.clear();
-    for (uint32_t row : list) {
-      const Clip& clip = data_.clips[data_.clip_of[row]];
-      indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
-    }
-  };
-  frames(batch.style_rows);
+  indices_.clear();
+  append_references(batch.style_rows);
   backend.write_indices(in.frames, indices_);
-  frames(batch.mixed_targets);
+  indices_.clear();
+  append_references(batch.mixed_targets);
   backend.write_indices(in.mixed_targets, indices_);
   backend.write(in.mixed_weights, batch.mixed_weights);
   // Each content step's own style, then the batch's.
@@ -142,18 +144,12 @@ void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch
   model::StepInputs& in = generic_step.inputs(set);
   const uint32_t rows = static_cast<uint32_t>(batch.style_rows.size());
   const bool style_vae = c.kind == model::ModelKind::StyleVae;
-  auto frames = [&](const std::vector<uint32_t>& list) {  // (row, first and last row of its clip)
-    for (uint32_t row : list) {
-      const Clip& clip = data_.clips[data_.clip_of[row]];
-      indices_.insert(indices_.end(), {row, clip.first, clip.first + clip.count - 1});
-    }
-  };
   if (c.kind == model::ModelKind::Temporal) {
     fill_temporal_inputs(in, batch);
   } else {
     indices_.clear();
-    if (style_vae) frames(batch.content_rows);
-    frames(batch.style_rows);
+    if (style_vae) append_references(batch.content_rows);
+    append_references(batch.style_rows);
     backend.write_indices(in.frames, indices_);
   }
   if (style_vae) {
@@ -169,7 +165,7 @@ void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch
   }
   if (c.has_mixed_term()) {
     indices_.clear();
-    frames(batch.mixed_targets);
+    append_references(batch.mixed_targets);
     backend.write_indices(in.mixed_targets, indices_);
     backend.write(in.mixed_weights, batch.mixed_weights);
   }

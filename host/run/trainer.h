@@ -89,6 +89,8 @@ class Trainer {
 
   model::Step& step_for(uint32_t rows);
   void fill_inputs(model::Step& step, int set, const Batch& batch, uint64_t global_step, uint32_t slot);
+  // Appends (row, first and last row of its clip) of each row to indices_.
+  void append_references(const std::vector<uint32_t>& rows);
   void fill_temporal_inputs(model::StepInputs& in, const Batch& batch);
   // An adversarial critic's real windows (as many as its generated ones) and control.
   void fill_adversary_inputs(model::StepInputs& in, uint64_t global_step, nn::StepControl control);
