@@ -14,7 +14,7 @@ set(EMOVAE_IO_SOURCES io/atomic_file.cpp io/file_lock.cpp io/input_file.cpp)
 add_library(emovae_io STATIC ${EMOVAE_IO_SOURCES})
 target_include_directories(emovae_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 
-set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/rotations.cpp motion/kinematics.cpp motion/joint_map.cpp motion/retarget.cpp motion/dataset.cpp motion/body.cpp)
+set(EMOVAE_MOTION_SOURCES motion/bvh.cpp motion/features.cpp motion/rotations.cpp motion/kinematics.cpp motion/joint_map.cpp motion/retarget.cpp motion/geometry.cpp motion/foot_contact.cpp motion/dataset.cpp motion/body.cpp)
 # The parser fuzz test builds these with sanitizers.
 set(EMOVAE_FUZZ_SOURCES ${EMOVAE_MOTION_SOURCES} ${EMOVAE_IO_SOURCES} PARENT_SCOPE)
 add_library(emovae_motion STATIC ${EMOVAE_MOTION_SOURCES})

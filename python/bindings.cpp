@@ -151,7 +151,8 @@ Request request_of(const py::handle& item, size_t k) {
 }
 
 std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, float default_alpha, std::optional<float> gain,
-                                          bool sample, uint64_t seed, const std::optional<fs::path>& joint_map) {
+                                          bool sample, uint64_t seed, const std::optional<fs::path>& joint_map,
+                                          bool foot_contact) {
   if (!m.model->config().is_stylizer())
     throw std::runtime_error(m.path.string() + ": is an " + model::to_string(m.model->config().kind) +
                              " checkpoint; generation needs a style-transfer model (emovae train)");
@@ -189,7 +190,7 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
   if (pairs.empty()) throw py::value_error("generate_many: no pairs");
   if (joint_map) io::require_file(*joint_map, "joint_map", "a JSON joint map");
   return run::generate(*m.model, clips, names, pairs,
-                       {sample, seed, m.state.skeleton, gain, m.state.rig, joint_map.value_or(fs::path()), {}});
+                       {sample, seed, m.state.skeleton, gain, m.state.rig, joint_map.value_or(fs::path()), {}, foot_contact});
 }
 
 // `motion` on another skeleton: `target`, a Skeleton (in its rest pose, at the motion's frame
@@ -252,7 +253,8 @@ py::list train(const fs::path& out, const std::optional<std::string>& data, cons
 }
 
 std::string evaluate(const std::vector<fs::path>& models, const fs::path& evaluator, const std::optional<std::string>& data,
-                     const fs::path& out_dir, float alpha, std::optional<float> gain, bool write_clips, const std::string& format,
+                     const fs::path& out_dir, float alpha, std::optional<float> gain, bool foot_contact, bool write_clips,
+                     const std::string& format,
                      const std::string& backend, const std::string& device, int threads,
                      const std::function<void(const std::string&)>& progress) {
   if (models.empty()) throw py::value_error("models: give at least one style-transfer checkpoint");
@@ -260,7 +262,7 @@ std::string evaluate(const std::vector<fs::path>& models, const fs::path& evalua
   io::require_file(evaluator, "evaluator", "an evaluator checkpoint");
   auto chosen = nn::choose_backend({backend, device, false, threads});
   auto index = motion::scan_dataset(motion::data_root(data));
-  return eval::evaluate_checkpoints(*chosen.backend, index, models, evaluator, alpha, gain, out_dir,
+  return eval::evaluate_checkpoints(*chosen.backend, index, models, evaluator, alpha, {gain, foot_contact}, out_dir,
                                     write_clips ? out_dir / "clips" : fs::path(), format,
                                     progress ? progress : [](const std::string&) {});
 }
@@ -441,19 +443,20 @@ PYBIND11_MODULE(_emovae, m) {
       .def(
           "generate",
           [](Model& mo, py::object content, py::object style, py::object emotion, float alpha, std::optional<float> gain,
-             bool sample, uint64_t seed, const std::optional<fs::path>& joint_map) {
+             bool sample, uint64_t seed, const std::optional<fs::path>& joint_map, bool foot_contact) {
             py::list one;
             one.append(py::make_tuple(content, style, emotion, alpha));
-            return generate_many(mo, one, alpha, gain, sample, seed, joint_map).front();
+            return generate_many(mo, one, alpha, gain, sample, seed, joint_map, foot_contact).front();
           },
           "content"_a, "style"_a, "emotion"_a = py::none(), "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
-          "seed"_a = 1, "joint_map"_a = py::none(),
+          "seed"_a = 1, "joint_map"_a = py::none(), "foot_contact"_a = true,
           "`content` performed with the emotion of `style` (each a Motion or a BVH path), as emovae generate: "
           "emotion defaults to the style file's name; gain to the model's own. Clips of another humanoid skeleton are "
           "retargeted onto the model's (joint_map: a JSON map file, else built in or guessed) and the result is on the "
-          "content's own skeleton.")
+          "content's own skeleton. foot_contact=False keeps the content's root path as it is (by default the hips "
+          "follow the generated legs and IK holds each foot where the content plants it, as emovae generate does).")
       .def("generate_many", &generate_many, "pairs"_a, "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
-           "seed"_a = 1, "joint_map"_a = py::none(),
+           "seed"_a = 1, "joint_map"_a = py::none(), "foot_contact"_a = true,
            "Many pairs in one device pass, as emovae generate --batch-plan: each pair (content, style[, emotion[, alpha]]) "
            "or a dict with those keys; returns the Motions in order.")
       .def_property_readonly(
@@ -502,7 +505,7 @@ PYBIND11_MODULE(_emovae, m) {
       "(default: the paper's four emotions on Bandai-Namco-1, else all the data set's styles). `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
       "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");
   m.def("evaluate", &evaluate, "models"_a, "evaluator"_a, "data"_a = py::none(), "out_dir"_a = "evaluation", "alpha"_a = 0.3f,
-        "gain"_a = py::none(), "write_clips"_a = false, "format"_a = "png", "backend"_a = "auto", "device"_a = "",
+        "gain"_a = py::none(), "foot_contact"_a = true, "write_clips"_a = false, "format"_a = "png", "backend"_a = "auto", "device"_a = "",
         "threads"_a = 0, "progress"_a = nullptr,
         "emovae evaluate: each model (one per seed) generates and scores the table workload (Bandai-Namco-1: the paper's); writes the reports "
         "into out_dir and returns report.md's text (results.csv holds the figures). `progress(line)` is called at each "

@@ -36,6 +36,8 @@ add_test(NAME NoVulkanDeviceIsAClearError
 emovae_test(motion_test emovae_motion)
 # Retargeting, on the real captures of other skeletons beside the project (skipped without them).
 emovae_test(retarget_test emovae_model)
+# Feet kept on the ground: IK, planted frames, skate, the root path (the walk from EMOVAE_DATA).
+emovae_test(foot_contact_test emovae_model)
 target_compile_definitions(retarget_test PRIVATE EMOVAE_OTHER_SKELETONS="${PROJECT_SOURCE_DIR}/../shared/datasets/other-skeletons")
 
 # The command line's version, errors that name every bad file, missing inputs named as such.

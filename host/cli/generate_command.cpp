@@ -22,7 +22,7 @@ namespace {
 struct GenerateArgs {
   std::string model_path, content, style, emotion, out, plan, out_dir, clips_dir, joint_map;
   std::optional<std::string> data;
-  bool table = false, sample = false;
+  bool table = false, sample = false, no_foot_contact = false;
   float alpha = 0.3f;
   std::optional<float> gain;  // unset: the model's own
   uint64_t seed = 1;
@@ -67,6 +67,7 @@ void run_generate(const GenerateArgs& a) {
   run::GenerationSettings settings{a.sample, a.seed, "", a.gain};
   auto model = load_generator_model(*backend, a.model_path, settings);
   settings.joint_map = a.joint_map;
+  settings.foot_contact = !a.no_foot_contact;
   settings.tell = [](const std::string& text) { std::fprintf(stderr, "%s", text.c_str()); };
   std::vector<run::GenerationJob> jobs;
   fs::path out_dir;
@@ -120,6 +121,9 @@ void add_generate_command(CLI::App& app) {
                       "(Mixamo, CMU, mocapbank, Bandai-Namco) or guessed from the names, and printed; this JSON file gives "
                       "it instead, for every clip not on the model's skeleton (style clips too): an object from the "
                       "model's joint names to the clip's, null for a joint the clip lacks");
+  command->add_flag("--no-foot-contact", a->no_foot_contact,
+                    "keep the content's root path as it is: by default the hips follow the generated legs and IK holds "
+                    "each foot where the content plants it");
   command->add_flag("--sample", a->sample, "sample the latents (mu + sigma eps) instead of taking the means");
   command->add_option("--seed", a->seed, "seed of --sample")->capture_default_str();
   command->add_option("--out", a->out, "output BVH (single pair)");

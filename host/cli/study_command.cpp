@@ -72,7 +72,7 @@ void add_study_commands(CLI::App& app) {
     std::optional<std::string> data;
     float alpha = 0.3f;
     std::optional<float> gain;  // unset: each model's own
-    bool clips = false;
+    bool clips = false, no_foot_contact = false;
     nn::BackendOptions backend;
   };
   auto e = std::make_shared<EvaluateArgs>();
@@ -83,6 +83,7 @@ void add_study_commands(CLI::App& app) {
   evaluate->add_option("--alpha", e->alpha, "AdaIN blend")->capture_default_str()->check(CLI::Range(0.0f, 1.0f));
   evaluate->add_option("--gain", e->gain, "a residual model's change, added this many times (default: the model's own)")
       ->check(CLI::Range(0.0f, 10.0f));
+  evaluate->add_flag("--no-foot-contact", e->no_foot_contact, "generate on the content's root path as it is (emovae generate --no-foot-contact)");
   evaluate->add_option("--format", e->format, "pictures: png or svg")->capture_default_str()->check(CLI::IsMember({"png", "svg"}));
   evaluate->add_flag("--write-clips", e->clips, "also write the first model's generated BVH files (out-dir/clips)");
   add_backend_options(*evaluate, e->backend);
@@ -90,7 +91,8 @@ void add_study_commands(CLI::App& app) {
     auto backend = open_backend(e->backend);
     auto index = motion::scan_dataset(motion::data_root(e->data));
     std::vector<fs::path> models(e->models.begin(), e->models.end());
-    print_summary(eval::evaluate_checkpoints(*backend, index, models, e->evaluator, e->alpha, e->gain, e->out_dir,
+    print_summary(eval::evaluate_checkpoints(*backend, index, models, e->evaluator, e->alpha,
+                                             {e->gain, !e->no_foot_contact}, e->out_dir,
                                   e->clips ? fs::path(e->out_dir) / "clips" : fs::path(), e->format));
     std::printf("\ntables and pictures in %s (report.md, results, recognition, fid)\n", e->out_dir.c_str());
   });

@@ -1,6 +1,7 @@
 #include "host/eval/evaluation.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -45,7 +46,7 @@ std::vector<Gaussian> latent_gaussians(model::Model& evaluator, const std::vecto
 // its content clip's frame change, FID.
 struct Measured {
   Verdict verdict;
-  double closeness, frame_change, content_frame_change, fid;
+  double closeness, frame_change, content_frame_change, skate, content_skate, fid;
 };
 
 std::vector<Measured> measure(const std::vector<const motion::Motion*>& clips,
@@ -59,6 +60,8 @@ std::vector<Measured> measure(const std::vector<const motion::Motion*>& clips,
     out.push_back({recognizers.judge(describe(*clips[i])),
                    align ? aligned_closeness(*contents[i], *clips[i]) : closeness(*contents[i], *clips[i]),
                    frame_change(*clips[i]), frame_change(*contents[i]),
+                   // A real take (align) has its own contacts; a generated clip is judged on its content's.
+                   planted_skate(*clips[i], align ? *clips[i] : *contents[i]), planted_skate(*contents[i], *contents[i]),
                    frechet_distance(gaussians[i], gaussians[contents.size() + i])});
   return out;
 }
@@ -73,6 +76,8 @@ ClipScore scored(const Measured& m, uint32_t target, int content_label) {
   s.closeness = m.closeness;
   s.frame_change = m.frame_change;
   s.content_frame_change = m.content_frame_change;
+  s.skate = m.skate;
+  s.content_skate = m.content_skate;
   s.fid = m.fid;
   return s;
 }
@@ -91,8 +96,8 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
 
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers, std::optional<float> gain) {
-  const auto generated = run::generate(generator, jobs, {false, 1, skeleton, gain});
+                                          const Recognizers& recognizers, const run::GenerationChoice& choice) {
+  const auto generated = run::generate(generator, jobs, run::evaluation_settings(skeleton, choice));
   std::vector<const motion::Motion*> clips, contents;
   std::vector<uint32_t> targets;
   std::vector<int> labels;
@@ -129,7 +134,7 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   const auto table = run::table_workload(real.index(), styles, options.clip_dir, options.alpha);
   std::vector<run::GenerationJob> jobs;
   for (const auto& t : table) jobs.push_back(t.job);
-  const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers, options.gain);
+  const auto scores = generate_and_score(generator, skeleton, evaluator, real, jobs, recognizers, options.generation);
 
   EvaluationReport r;
   r.styles = styles;
@@ -159,6 +164,18 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
       r.fid.cells[c][e] /= double(std::max<size_t>(1, counts[c][e]));
       r.fid.average[e] += r.fid.cells[c][e] / double(r.fid.contents.size());
     }
+  // Skate per content: the mean over its clips that have planted frames.
+  r.skate.assign(r.fid.contents.size(), 0.0);
+  r.content_skate.assign(r.fid.contents.size(), NAN);
+  std::vector<size_t> skated(r.fid.contents.size(), 0);
+  for (size_t j = 0; j < table.size(); ++j) {
+    const size_t row = std::find(r.fid.contents.begin(), r.fid.contents.end(), table[j].content.content) - r.fid.contents.begin();
+    r.content_skate[row] = scores[j].content_skate;
+    if (!std::isfinite(scores[j].skate)) continue;
+    r.skate[row] += scores[j].skate;
+    ++skated[row];
+  }
+  for (size_t c = 0; c < r.skate.size(); ++c) r.skate[c] = skated[c] ? r.skate[c] / double(skated[c]) : NAN;
 
   // Doing nothing: each content clip at alpha 0 decoded as neutral (one clip per content, the
   // style does not matter), scored against every target of the workload.
@@ -166,7 +183,8 @@ EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, 
   std::map<fs::path, size_t> still_of;
   for (const auto& job : jobs)
     if (still_of.emplace(job.content, still.size()).second) still.push_back({job.content, job.style, 0, 0.0f, {}});
-  const auto reconstructed = run::generate(generator, still, {false, 1, skeleton});
+  const auto reconstructed =
+      run::generate(generator, still, run::evaluation_settings(skeleton, {{}, options.generation.foot_contact}));
   std::vector<const motion::Motion*> clips, contents;
   for (size_t i = 0; i < still.size(); ++i) {
     clips.push_back(&reconstructed[i]);
@@ -217,6 +235,7 @@ std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& eva
     const Measured m{{by_emotion.emotion, by_content.content},
                      aligned_closeness(real.motion(normals[i]), real.motion(t)),
                      frame_change(real.motion(t)), frame_change(real.motion(normals[i])),
+                     planted_skate(real.motion(t), real.motion(t)), planted_skate(real.motion(normals[i]), real.motion(normals[i])),
                      frechet_distance(gaussians[i], gaussians[takes.size() + i])};
     out.push_back(scored(m, uint32_t(emotion), content));
   }
@@ -330,6 +349,24 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
   io::write_table_atomically(dir / "fid.md", fid_md.str());
   write_heat_map(fid, styles, dir / ("fid." + render::checked_format(format)));
 
+  // Skate per content: the generated clips' mean and range over seeds, the content clip's own.
+  std::ostringstream skate_csv, skate_md;
+  skate_csv << "content,generated mean,generated low,generated high,content clip\n";
+  skate_md << "| content | generated (cm/s) | its content clip (cm/s) |\n|---|---|---|\n";
+  for (size_t c = 0; c < seeds[0].skate.size(); ++c) {
+    std::vector<double> v;
+    for (const auto& s : seeds)
+      if (std::isfinite(s.skate[c])) v.push_back(s.skate[c]);
+    const Spread sp = spread(v);
+    const double own = seeds[0].content_skate[c];
+    skate_csv << seeds[0].fid.contents[c] << "," << formatted("%.4f", sp.mean) << "," << formatted("%.4f", sp.low) << ","
+              << formatted("%.4f", sp.high) << "," << formatted("%.4f", own) << "\n";
+    skate_md << "| " << seeds[0].fid.contents[c] << " | " << (v.empty() ? "-" : spread_text(sp, false, "%.1f")) << " | "
+             << (std::isfinite(own) ? formatted("%.1f", own) : "-") << " |\n";
+  }
+  io::write_table_atomically(dir / "skate.csv", skate_csv.str());
+  io::write_table_atomically(dir / "skate.md", skate_md.str());
+
   // The results table: the model and the references, each figure's mean and range over seeds.
   const auto names = figure_names(target);
   std::ostringstream csv, md;
@@ -417,17 +454,20 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
                              ", content: shares of clips in which the recognizer finds the target " + target +
                              ", the content; both: the two in the same clip; closeness: mean absolute joint-angle "
                              "difference to the content clip; frame change: mean absolute change of the joint "
-                             "angles from one frame to the next, of the clips and of their content clips; FID: to the content clip, in the evaluator's latent "
+                             "angles from one frame to the next, of the clips and of their content clips; skate: mean "
+                             "horizontal speed of a foot over the frames where the content clip has it planted (a real "
+                             "take: where it has), of the clips and of their content clips; FID: to the content clip, in the evaluator's latent "
                              "space (means over " + over + ").\n\n# Recognition per target " + target + "\n\n" +
                              rmd.str() + "\n" + acc.str() + "\n# FID" +
-                             (paper_labels ? " (the paper's Table 3)" : " per content and style") + "\n\n" + fid_md.str();
+                             (paper_labels ? " (the paper's Table 3)" : " per content and style") + "\n\n" + fid_md.str() +
+                             "\n# Planted-foot skate per content (mean over its clips)\n\n" + skate_md.str();
   io::write_table_atomically(dir / "report.md", report);
   return report;
 }
 
 // Evaluates each model on the table workload and writes the reports; the references once.
 std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index, const std::vector<fs::path>& models,
-                                 const fs::path& evaluator_path, float alpha, std::optional<float> gain, const fs::path& dir,
+                                 const fs::path& evaluator_path, float alpha, const run::GenerationChoice& generation, const fs::path& dir,
                                  const fs::path& clip_dir, const std::string& format,
                                  const std::function<void(const std::string&)>& progress) {
   auto say = [&](const std::string& line) {
@@ -451,7 +491,7 @@ std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetInde
       throw std::runtime_error(path.string() + ": is an " + model::to_string(model->config().kind) +
                                " checkpoint; --model takes the style-transfer model");
     reports.push_back(evaluate(*model, state.skeleton, *evaluator, real, recognizers,
-                               {alpha, gain, reports.empty() ? clip_dir : fs::path()}));
+                               {alpha, generation, reports.empty() ? clip_dir : fs::path()}));
   }
   say("references: real takes in the model's styles, and the recognizers' held-out accuracy");
   const Figures real_takes = summarize(real_take_scores(real, *evaluator), styles.size() - 1);

@@ -36,6 +36,9 @@ struct EvaluationReport {
   Figures untaught;
   std::vector<std::string> untaught_contents;
   Figures reconstruction;  // alpha 0, decoded as normal
+  // Planted-foot skate per content, in fid.contents' order (cm/s; NaN where nothing is planted):
+  // the mean of its generated clips, and its content clip's own.
+  std::vector<double> skate, content_skate;
 };
 
 // The evaluator VAE's seed in study and sweep alike, so that both score with the same evaluator.
@@ -43,7 +46,7 @@ constexpr uint64_t kEvaluatorSeed = 1;
 
 struct EvaluationOptions {
   float alpha = 0.3f;
-  std::optional<float> gain;       // a residual model's change, added this many times (unset: the model's)
+  run::GenerationChoice generation;  // a residual model's gain (unset: the model's), whether the feet are kept
   std::filesystem::path clip_dir;  // where to write the generated BVH files (none when empty)
 };
 
@@ -54,11 +57,11 @@ std::vector<ClipScore> score_clips(const std::vector<const motion::Motion*>& cli
                                    const std::vector<uint32_t>& targets, const std::vector<int>& content_labels,
                                    const Recognizers& recognizers, model::Model& evaluator, bool align = false);
 
-// Generates the jobs' clips (a residual model's change times `gain`; unset: the model's) and
-// scores them.
+// Generates the jobs' clips as `choice` says (a residual model's change times its gain, the feet
+// kept) and scores them.
 std::vector<ClipScore> generate_and_score(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
                                           const RealClips& real, const std::vector<run::GenerationJob>& jobs,
-                                          const Recognizers& recognizers, std::optional<float> gain = {});
+                                          const Recognizers& recognizers, const run::GenerationChoice& choice = {});
 
 // The model on the table workload, recognised by recognizers trained on every real clip.
 EvaluationReport evaluate(model::Model& generator, const std::string& skeleton, model::Model& evaluator,
@@ -74,7 +77,8 @@ std::vector<ClipScore> real_take_scores(const RealClips& real, model::Model& eva
 std::vector<std::string> contents_with_styled_takes(const motion::DatasetIndex& index, const data::StyleNames& styles);
 
 // Writes the study's tables into `dir`: fid.csv/.md and the heat map fid.<format> (means over
-// seeds, the paper's Table 3 beside them: data/table3.csv), results.csv/.md (the model, the references; mean and range over seeds),
+// seeds, the paper's Table 3 beside them: data/table3.csv), skate.csv/.md (planted-foot skate per content),
+// results.csv/.md (the model, the references; mean and range over seeds),
 // recognition.csv/.md (per target emotion), report.md (all of it). Returns report.md's text.
 std::string write_reports(const std::filesystem::path& dir, const std::vector<EvaluationReport>& seeds,
                           const Figures& real_takes, const RealClips::Accuracy& accuracy, const std::string& format);
@@ -85,7 +89,7 @@ std::string write_reports(const std::filesystem::path& dir, const std::vector<Ev
 // stage (default: stderr).
 std::string evaluate_checkpoints(nn::Backend& backend, const motion::DatasetIndex& index,
                                  const std::vector<std::filesystem::path>& models, const std::filesystem::path& evaluator,
-                                 float alpha, std::optional<float> gain, const std::filesystem::path& dir,
+                                 float alpha, const run::GenerationChoice& generation, const std::filesystem::path& dir,
                                  const std::filesystem::path& clip_dir, const std::string& format,
                                  const std::function<void(const std::string&)>& progress = {});
 

@@ -25,7 +25,7 @@ std::optional<motion::MotionEntry> style_for(const motion::DatasetIndex& index, 
 
 std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const std::string& skeleton,
                                                       const motion::DatasetIndex& index, const std::filesystem::path& dir,
-                                                      const std::string& format, std::optional<float> gain) {
+                                                      const std::string& format, const run::GenerationChoice& choice) {
   std::vector<render::ReportPicture> pictures;
   const data::StyleNames& labels = model.config().styles;
   // The content: kick (Bandai-Namco-1's, which has no emotional takes), else the first without
@@ -63,7 +63,7 @@ std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const
       styles.push_back(*style);
     }
   if (jobs.empty()) return pictures;
-  const auto generated = run::generate(model, jobs, {false, 1, skeleton, gain});
+  const auto generated = run::generate(model, jobs, run::evaluation_settings(skeleton, choice));
   const motion::Motion original = motion::read_bvh(content->bvh);
   for (size_t j = 0; j < jobs.size(); ++j) {
     const auto sheet = fs::path(jobs[j].out).replace_extension(format);
@@ -80,7 +80,7 @@ std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const
 
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
                        const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,
-                       const motion::DatasetIndex& index, std::optional<float> gain, size_t contents) {
+                       const motion::DatasetIndex& index, const run::GenerationChoice& choice, size_t contents) {
   // Contents without styled takes first, the paper's table workload's before others (kick,
   // punch, ...: its use case); where every content has them all (Bandai-Namco-2), any content.
   const data::StyleNames& styles = model.config().styles;
@@ -109,7 +109,7 @@ void write_report_html(const std::filesystem::path& out, const std::string& titl
   std::map<std::filesystem::path, motion::Motion> originals;
   for (const auto& content : shown) originals.emplace(content.bvh, motion::read_bvh(content.bvh));
   std::vector<motion::Motion> generated;
-  if (!jobs.empty()) generated = run::generate(model, jobs, {false, 1, skeleton, gain});
+  if (!jobs.empty()) generated = run::generate(model, jobs, run::evaluation_settings(skeleton, choice));
   std::vector<render::ReportClip> shown_clips;
   for (size_t j = 0; j < jobs.size(); ++j) shown_clips.push_back({groups[j], labels[j], &originals.at(jobs[j].content), &generated[j]});
   render::write_report_page(out, title, markdown, pictures, shown_clips);

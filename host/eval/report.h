@@ -11,6 +11,7 @@
 #include "host/model/vae.h"
 #include "host/motion/dataset.h"
 #include "host/render/report_page.h"
+#include "host/run/generation.h"
 
 namespace emovae::eval {
 
@@ -21,14 +22,15 @@ namespace emovae::eval {
 // (render_change_sheet) in `dir`; the pictures, captioned, for report.html.
 std::vector<render::ReportPicture> draw_change_sheets(model::Model& model, const std::string& skeleton,
                                                       const motion::DatasetIndex& index, const std::filesystem::path& dir,
-                                                      const std::string& format, std::optional<float> gain = {});
+                                                      const std::string& format, const run::GenerationChoice& choice = {});
 
 // `model` generates up to `contents` contents with no emotional take (those of the paper's table
 // workload first), each with the style of the
 // first walk (else the first clip) of each emotion; written with the tables of `markdown` and
-// the `pictures` into `out`. `gain`: as run::GenerationSettings (unset: the model's own).
+// the `pictures` into `out`, generated as `choice` says.
 void write_report_html(const std::filesystem::path& out, const std::string& title, const std::string& markdown,
                        const std::vector<render::ReportPicture>& pictures, model::Model& model, const std::string& skeleton,
-                       const motion::DatasetIndex& index, std::optional<float> gain = {}, size_t contents = 2);
+                       const motion::DatasetIndex& index, const run::GenerationChoice& choice = {},
+                       size_t contents = 2);
 
 }  // namespace emovae::eval

@@ -5,6 +5,8 @@
 #include <stdexcept>
 
 #include "host/motion/features.h"
+#include "host/motion/foot_contact.h"
+#include "host/motion/joint_map.h"
 #include "host/run/weak_pairs.h"
 
 namespace emovae::eval {
@@ -21,8 +23,10 @@ Figures summarize(const std::vector<ClipScore>& clips, size_t targets) {
     double ClipScore::*value;
     std::vector<size_t> count;
   };
-  std::array<Optional, 3> optional{{{f.frame_change, &ClipScore::frame_change, {}},
+  std::array<Optional, 5> optional{{{f.frame_change, &ClipScore::frame_change, {}},
                                     {f.content_frame_change, &ClipScore::content_frame_change, {}},
+                                    {f.skate, &ClipScore::skate, {}},
+                                    {f.content_skate, &ClipScore::content_skate, {}},
                                     {f.fid, &ClipScore::fid, {}}}};
   for (Optional& o : optional) {
     o.mean.assign(targets, 0.0);
@@ -103,6 +107,16 @@ double frame_change(const motion::Motion& clip) {
   return sum / double((clip.frame_count - 1) * columns.size());
 }
 
+double planted_skate(const motion::Motion& clip, const motion::Motion& content) {
+  motion::Feet feet;
+  try {
+    feet = motion::find_feet(content, motion::find_joint_map(content.skeleton, "the content clip"));
+  } catch (const std::exception&) {
+    return NAN;  // a skeleton whose legs are not known: not measured
+  }
+  return motion::foot_skate(clip, feet, motion::planted_frames(content, feet));
+}
+
 Spread spread(const std::vector<double>& values) {
   if (values.empty()) return {NAN, NAN, NAN};
   Spread s{0, values[0], values[0]};
@@ -122,6 +136,8 @@ std::vector<std::string> figure_names(const std::string& target) {
   names.push_back("closeness (degrees)");
   names.push_back("frame change (degrees)");
   names.push_back("content's frame change (degrees)");
+  names.push_back("skate (cm/s)");
+  names.push_back("content's skate (cm/s)");
   names.push_back("FID");
   return names;
 }
@@ -130,7 +146,8 @@ std::vector<double> figure_values(const Figures& f) {
   std::vector<double> v;
   for (int r = 0; r < kRecognizers; ++r)
     for (const auto* share : {&f.emotion[r], &f.content[r], &f.both[r]}) v.push_back(mean_of(*share));
-  for (const auto* figure : {&f.closeness, &f.frame_change, &f.content_frame_change, &f.fid}) v.push_back(mean_of(*figure));
+  for (const auto* figure : {&f.closeness, &f.frame_change, &f.content_frame_change, &f.skate, &f.content_skate, &f.fid})
+    v.push_back(mean_of(*figure));
   return v;
 }
 
@@ -158,11 +175,13 @@ std::string spread_text(const Spread& s, bool share, const char* format) {
 }
 
 std::string figure_text(size_t k, const Spread& s) {
-  // The shares, then closeness, the two frame changes, FID.
+  // The shares, then closeness, the two frame changes, the two skates, FID.
   constexpr size_t kShares = 3 * kRecognizers;
   if (k < kShares) return spread_text(s, true);
   if (k == kShares) return spread_text(s, false, "%.1f");
-  return spread_text(s, false, k + 1 < figure_names().size() ? "%.2f" : "%.3f");
+  if (k <= kShares + 2) return spread_text(s, false, "%.2f");
+  if (k <= kShares + 4) return spread_text(s, false, "%.1f");
+  return spread_text(s, false, "%.3f");
 }
 
 }  // namespace emovae::eval

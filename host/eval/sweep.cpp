@@ -69,7 +69,7 @@ const std::vector<Variant>& builtin_variants() {
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
 const std::string kVariantKeys =
     "kind (first: style-vae or temporal), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
-    "critic_training, cycle, smooth, lr, from";
+    "critic_training, cycle, smooth, lr, feet, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -111,6 +111,10 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "smooth") v.config.smooth_weight = std::stof(value);
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
+        else if (key == "feet") {
+          if (value != "on" && value != "off") throw std::invalid_argument("expected on or off");
+          v.foot_contact = value == "on";
+        }
         else if (key == "critic") v.config.critic_weight = std::stof(value);
         else if (key == "critic_input") v.config.critic_input = model::critic_input_from_string(value);
         else if (key == "critic_training") v.config.critic_training = model::critic_training_from_string(value);
@@ -147,7 +151,8 @@ nlohmann::json to_json(const std::vector<ClipScore>& clips) {
   nlohmann::json rows = nlohmann::json::array();
   for (const ClipScore& c : clips)
     rows.push_back({c.emotion, c.emotion_hit[0], c.emotion_hit[1], c.content_hit[0], c.content_hit[1], c.closeness,
-                    optional_number(c.fid), optional_number(c.frame_change), optional_number(c.content_frame_change)});
+                    optional_number(c.fid), optional_number(c.frame_change), optional_number(c.content_frame_change),
+                    optional_number(c.skate), optional_number(c.content_skate)});
   return {{"clips", rows}};
 }
 
@@ -167,6 +172,9 @@ std::vector<ClipScore> scores_from(const fs::path& path) {
       // Score files of sweeps before the frame changes were measured have 7 fields.
       c.frame_change = optional_number(row, 7);
       c.content_frame_change = optional_number(row, 8);
+      // And before the skates were, 9.
+      c.skate = optional_number(row, 9);
+      c.content_skate = optional_number(row, 10);
       out.push_back(c);
     }
     return out;
@@ -351,7 +359,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
         for (const auto& t : run::table_workload(index, styles, {}, o.alpha)) work.push_back(t.job);
       else
         work = held_out_jobs(index, styles, folds[j.fold], o.alpha);
-      save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.config.gain));
+      save_scores(j.scores, generate_and_score(*model, state.skeleton, *evaluator, real, work, *recognizers[j.fold], v.generation()));
     }
     if (left)
       std::fprintf(stderr, "sweep: %zu models in %s\n", left,
@@ -493,10 +501,10 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
                         o.out_dir / ("frontier_" + std::string(recognizer_name(rec)) + "." + format)});
   if (fs::exists(shown_model)) {
     auto [model, state] = run::load_model(backend, shown_model);
-    const auto sheets = draw_change_sheets(*model, state.skeleton, index, o.out_dir, format, shown.config.gain);
+    const auto sheets = draw_change_sheets(*model, state.skeleton, index, o.out_dir, format, shown.generation());
     pictures.insert(pictures.begin(), sheets.begin(), sheets.end());
     write_report_html(o.out_dir / "report.html", "emovae sweep (clips: " + shown.name + ", seed 1)", md.str(), pictures, *model,
-                      state.skeleton, index, shown.config.gain);
+                      state.skeleton, index, shown.generation());
   } else {
     render::write_report_page(o.out_dir / "report.html", "emovae sweep", md.str(), pictures, {});  // its job is not done yet
   }

@@ -11,6 +11,7 @@
 #include "host/model/config.h"
 #include "host/motion/dataset.h"
 #include "host/nn/backend.h"
+#include "host/run/generation.h"
 
 namespace emovae::eval {
 
@@ -18,6 +19,8 @@ struct Variant {
   std::string name;
   model::ModelConfig config;  // config.gain: the gain its clips are generated with
   std::string trained_as;  // another variant whose trained models this one generates with (same config)
+  bool foot_contact = true;  // its clips generated with the feet kept (run::GenerationSettings)
+  run::GenerationChoice generation() const { return {config.gain, foot_contact}; }
   // The variant whose folder holds the models this one generates with.
   const std::string& trained_under() const { return trained_as.empty() ? name : trained_as; }
 };
@@ -31,7 +34,8 @@ constexpr const char* kDefaultVariant = "residual-weak-0-gain1.25";
 // window, residual, latent, hidden, alpha, critic (the critic's weight), critic_input,
 // critic_training, cycle, smooth, lr (a variant of the paper's configuration, or with kind=temporal
 // first, of the temporal model's), gain (generation), and from=OTHER (generate with OTHER's
-// trained models: its configuration, this gain).
+// trained models: its configuration, this gain), feet=on|off (generation: whether the feet are
+// kept, run::GenerationSettings::foot_contact).
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs);
 
 // A sweep is independent jobs that share out_dir: job 0 trains the evaluator and scores the

@@ -8,6 +8,7 @@
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
 
+#include "host/motion/geometry.h"
 #include "host/motion/kinematics.h"
 #include "host/motion/rotations.h"
 
@@ -72,30 +73,6 @@ glm::dvec3 bend_of(const Pose& pose, const JointMap& map, int role, const Limb& 
   return glm::length(across) > kSin15 * glm::length(lower) ? across : straight;
 }
 
-glm::dvec3 snap_to_axis(const glm::dvec3& v) {
-  int axis = 0;
-  for (int a = 1; a < 3; ++a)
-    if (std::abs(v[a]) > std::abs(v[axis])) axis = a;
-  glm::dvec3 out(0.0);
-  out[axis] = v[axis] < 0 ? -1.0 : 1.0;
-  return out;
-}
-
-// The smallest rotation taking direction u onto direction v (half a turn about a perpendicular
-// axis where they are opposite).
-glm::dmat3 turn_between(glm::dvec3 u, glm::dvec3 v) {
-  u = glm::normalize(u);
-  v = glm::normalize(v);
-  const glm::dvec3 axis = glm::cross(u, v);
-  const double s = glm::length(axis), c = glm::dot(u, v);
-  if (s < 1e-12) {
-    if (c > 0) return glm::dmat3(1.0);
-    const glm::dvec3 p = glm::normalize(glm::cross(u, std::abs(u.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0)));
-    return 2.0 * glm::outerProduct(p, p) - glm::dmat3(1.0);
-  }
-  return glm::dmat3(glm::rotate(glm::dmat4(1.0), std::atan2(s, c), axis / s));
-}
-
 // A frame whose first axis is `along` and whose second lies in the plane of `along` and `side`.
 std::optional<glm::dmat3> frame_of(const glm::dvec3& along, const glm::dvec3& side) {
   const glm::dvec3 e1 = glm::normalize(along);
@@ -111,12 +88,6 @@ std::vector<double> rest_frame(const Skeleton& s) {
     for (size_t c = 0; c < j.channels.size(); ++c)
       if (!is_rotation(j.channels[c])) frame[j.first_channel + c] = j.offset[channel_axis(j.channels[c])];
   return frame;
-}
-
-double leg_length(const Pose& pose, const JointMap& map) {
-  const auto& p = pose.joints;
-  return glm::length(p[map.joint[kLowerLegL]] - p[map.joint[kUpperLegL]]) +
-         glm::length(p[map.joint[kFootL]] - p[map.joint[kLowerLegL]]);
 }
 
 // Frames per second of a frame time, to a thousandth: BVH files round their frame times
@@ -147,27 +118,6 @@ std::vector<int> role_of_joints(const Skeleton& s, const JointMap& map, const st
   for (int r = 0; r < kRoleCount; ++r)
     if (mapped[r]) role[map.joint[r]] = r;
   return role;
-}
-
-// Sets the position channels of the hips (or, without them, of the nearest joint above that has
-// some) so that the hips' world position is `target`.
-void place_hips(const Skeleton& s, int hips, const glm::dvec3& target, double* frame) {
-  int carrier = hips;
-  auto has_position = [&](int j) {
-    for (Channel c : s.joints[j].channels)
-      if (!is_rotation(c)) return true;
-    return false;
-  };
-  while (carrier >= 0 && !has_position(carrier)) carrier = s.joints[carrier].parent;
-  if (carrier < 0) return;  // a skeleton without a root path
-  const Joint& joint = s.joints[carrier];
-  for (size_t c = 0; c < joint.channels.size(); ++c)
-    if (!is_rotation(joint.channels[c])) frame[joint.first_channel + c] = 0.0;
-  const Pose pose = forward_kinematics(s, frame);
-  const glm::dmat3 above = joint.parent < 0 ? glm::dmat3(1.0) : pose.rotations[joint.parent];
-  const glm::dvec3 shift = glm::transpose(above) * (target - pose.joints[hips]);
-  for (size_t c = 0; c < joint.channels.size(); ++c)
-    if (!is_rotation(joint.channels[c])) frame[joint.first_channel + c] = shift[channel_axis(joint.channels[c])];
 }
 
 // Frame rates are compared to a thousandth of a frame per second (rate_of): a frame time must

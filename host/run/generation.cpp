@@ -8,9 +8,16 @@
 
 #include "host/motion/dataset.h"
 #include "host/motion/features.h"
+#include "host/motion/foot_contact.h"
 #include "host/motion/retarget.h"
 
 namespace emovae::run {
+
+GenerationSettings evaluation_settings(const std::string& skeleton, const GenerationChoice& choice) {
+  GenerationSettings s{false, 1, skeleton, choice.gain};
+  s.foot_contact = choice.foot_contact;
+  return s;
+}
 
 std::optional<uint32_t> style_from_name(const std::filesystem::path& path, const data::StyleNames& styles) {
   auto entry = motion::parse_motion_name(path);
@@ -28,12 +35,14 @@ struct ModelClips {
   std::vector<const motion::Motion*> clips;
   std::deque<motion::Motion> retargeted;
   std::vector<std::optional<motion::Retargeting>> back;  // by clip: onto its own skeleton again
+  std::vector<std::optional<motion::JointMap>> maps;     // by clip: its own joint map, where it was retargeted
 };
 
 ModelClips on_model_skeleton(const std::vector<motion::Motion>& motions, const std::vector<std::string>& names,
                              const GenerationSettings& settings) {
   ModelClips out;
   out.back.resize(motions.size());
+  out.maps.resize(motions.size());
   std::optional<motion::RigPose> rig;
   for (size_t i = 0; i < motions.size(); ++i) {
     const motion::Motion& m = motions[i];
@@ -58,6 +67,7 @@ ModelClips on_model_skeleton(const std::vector<motion::Motion>& motions, const s
     if (settings.tell)
       settings.tell(names[i] + ": retargeted onto the model's skeleton by its " +
                     motion::describe_joint_map(map, m.skeleton, rig->map, rig->pose.skeleton));
+    out.maps[i] = map;
     try {
       const motion::RigPose own = motion::reference_pose(m, std::move(map));
       out.retargeted.push_back(motion::Retargeting(own, *rig).apply(m));
@@ -144,6 +154,31 @@ std::vector<float> temporal_frames(model::Generator& generator, const std::vecto
   return generator.stylize(content, labels, gain);
 }
 
+// The feet of each content clip of the jobs, on its own skeleton (the map it was retargeted by,
+// else its skeleton's own). A clip whose legs cannot be found (a skeleton that is no humanoid's)
+// keeps its content's root path, and `tell` says so.
+std::map<size_t, std::optional<motion::Feet>> content_feet(const std::vector<motion::Motion>& given,
+                                                           const std::vector<std::string>& names,
+                                                           const std::vector<ClipPair>& jobs, const ModelClips& on_model,
+                                                           const GenerationSettings& settings) {
+  std::map<size_t, std::optional<motion::Feet>> feet;
+  for (const ClipPair& job : jobs) {
+    if (feet.count(job.content)) continue;
+    const motion::Motion& m = given[job.content];
+    try {
+      const motion::JointMap map = on_model.maps[job.content] ? *on_model.maps[job.content]
+                                                              : motion::find_joint_map(m.skeleton, names[job.content]);
+      feet.emplace(job.content, motion::find_feet(m, map));
+    } catch (const std::exception& e) {
+      feet.emplace(job.content, std::nullopt);
+      if (settings.tell)
+        settings.tell(names[job.content] + ": its feet are not kept planted, the content's root path stays as it is: " +
+                      e.what() + "\n");
+    }
+  }
+  return feet;
+}
+
 }  // namespace
 
 std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& given,
@@ -169,6 +204,8 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   if (gain != 1.0f && !c.residual)
     throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
   const ModelClips on_model = on_model_skeleton(given, names, settings);
+  const auto feet = settings.foot_contact ? content_feet(given, names, jobs, on_model, settings)
+                                          : std::map<size_t, std::optional<motion::Feet>>{};
   const auto& clips = on_model.clips;
   const auto features = clip_features(clips, names, c);
 
@@ -190,7 +227,10 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
     row += content.frame_count;
     motion::Motion generated = motion::motion_from_features(frames, content.frame_count, content, layout);
     const auto& back = on_model.back[job.content];
-    out.push_back(back ? back->apply_change(given[job.content], content, generated) : std::move(generated));
+    if (back) generated = back->apply_change(given[job.content], content, generated);
+    if (settings.foot_contact)
+      if (const auto& f = feet.at(job.content)) generated = motion::keep_feet_planted(given[job.content], generated, *f);
+    out.push_back(std::move(generated));
   }
   return out;
 }

@@ -35,14 +35,26 @@ struct GenerationSettings {
   std::filesystem::path joint_map;
   // Told the joint map of each retargeted clip, for a person to check (may be empty).
   std::function<void(const std::string&)> tell;
+  // Keep the feet where the content clip plants them (motion/foot_contact.h): the root path
+  // follows the generated legs and IK holds each planted foot. Off: the content's root path as is.
+  bool foot_contact = true;
 };
+
+// What evaluation, pictures and reports choose of generation beyond the model's own settings.
+struct GenerationChoice {
+  std::optional<float> gain;  // unset: the model's own (config.gain)
+  bool foot_contact = true;   // GenerationSettings::foot_contact
+};
+// The settings they generate with: encoder means, seed 1, the model's skeleton and `choice`.
+GenerationSettings evaluation_settings(const std::string& skeleton, const GenerationChoice& choice);
 
 // The largest gain generation takes: beyond it a residual model's change is no longer motion.
 constexpr float kMaxGain = 10.0f;
 
 // The generated motions in job order; those with an `out` path are also written (atomically).
-// Refuses clips of a skeleton that cannot be mapped onto the model's, naming the file, and
-// alpha or gain out of range ([0, 1], [0, kMaxGain]).
+// Refuses clips of a skeleton that cannot be mapped onto the model's, naming the file, alpha or
+// gain out of range ([0, 1], [0, kMaxGain]). Keeping feet, a content clip whose legs cannot be
+// found (a skeleton no joint map knows) keeps its root path, and settings.tell says so.
 std::vector<motion::Motion> generate(model::Model& model, const std::vector<GenerationJob>& jobs,
                                      const GenerationSettings& settings);
 

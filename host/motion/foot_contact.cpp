@@ -1,0 +1,306 @@
+#include "host/motion/foot_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <glm/geometric.hpp>
+
+#include "host/motion/geometry.h"
+#include "host/motion/kinematics.h"
+#include "host/motion/retarget.h"
+#include "host/motion/rotations.h"
+
+namespace emovae::motion {
+namespace {
+
+// Gaps of at most this many frames inside a contact are part of it: a toe that rolls past the
+// speed bar for a frame is still the same step, and two spans of one step would ask the IK for
+// two offsets a frame apart.
+constexpr size_t kGapFrames = 3;
+
+glm::dvec3 horizontal(const glm::dvec3& v, const glm::dvec3& up) { return v - glm::dot(v, up) * up; }
+
+glm::dvec3 toe_point(const Pose& pose, const Leg& leg) {
+  return leg.toe_end_site ? pose.end_sites[leg.toe] : pose.joints[leg.toe];
+}
+
+// Horizontal speed of a path at each frame (forward differences, the last frame backward).
+std::vector<double> horizontal_speeds(const std::vector<glm::dvec3>& path, const glm::dvec3& up, double frame_time) {
+  std::vector<double> speed(path.size(), 0.0);
+  if (path.size() < 2) return speed;
+  for (size_t f = 0; f < path.size(); ++f) {
+    const size_t a = f + 1 < path.size() ? f : f - 1;
+    speed[f] = glm::length(horizontal(path[a + 1] - path[a], up)) / frame_time;
+  }
+  return speed;
+}
+
+struct Span {
+  size_t first, last;  // inclusive
+};
+
+std::vector<Span> contact_spans(const std::vector<bool>& planted) {
+  std::vector<Span> spans;
+  for (size_t f = 0; f < planted.size(); ++f) {
+    if (!planted[f]) continue;
+    if (!spans.empty() && f - spans.back().last <= kGapFrames + 1) spans.back().last = f;
+    else spans.push_back({f, f});
+  }
+  return spans;
+}
+
+// How much IK holds a foot at each frame (1 inside a span, easing to 0 over kEaseFrames beside
+// it) and the span it holds it to (-1: none).
+struct Hold {
+  std::vector<double> weight;
+  std::vector<int> span;
+};
+
+Hold hold_of(const std::vector<Span>& spans, size_t frames) {
+  Hold h{std::vector<double>(frames, 0.0), std::vector<int>(frames, -1)};
+  for (size_t s = 0; s < spans.size(); ++s) {
+    const size_t from = spans[s].first >= size_t(kEaseFrames) ? spans[s].first - kEaseFrames : 0;
+    const size_t to = std::min(frames - 1, spans[s].last + kEaseFrames);
+    for (size_t f = from; f <= to; ++f) {
+      const size_t d = f < spans[s].first ? spans[s].first - f : f > spans[s].last ? f - spans[s].last : 0;
+      const double w = 0.5 * (1.0 + std::cos(std::numbers::pi * double(d) / double(kEaseFrames + 1)));
+      if (w > h.weight[f]) {
+        h.weight[f] = w;
+        h.span[f] = int(s);
+      }
+    }
+  }
+  return h;
+}
+
+std::vector<Pose> poses_of(const Motion& clip) {
+  std::vector<Pose> poses;
+  poses.reserve(clip.frame_count);
+  for (size_t f = 0; f < clip.frame_count; ++f) poses.push_back(forward_kinematics(clip.skeleton, clip.frame(f)));
+  return poses;
+}
+
+// Turns joint j by the world rotation `turn` about its own position, writing its local angles
+// nearest those of `near` (the frame before any change).
+void turn_joint(const Skeleton& s, int j, const glm::dmat3& turn, const Pose& pose, double* frame, const double* near) {
+  const Joint& joint = s.joints[j];
+  const glm::dmat3 above = joint.parent < 0 ? glm::dmat3(1.0) : pose.rotations[joint.parent];
+  write_local_rotation(joint, glm::transpose(above) * turn * pose.rotations[j], frame, near);
+}
+
+// The root path's change, per frame: the hips' horizontal steps that keep planted feet as still
+// as the content's, and the height that keeps them as high (step 1 in foot_contact.h).
+std::vector<glm::dvec3> root_shift(const std::array<std::vector<glm::dvec3>, 2>& content_toe,
+                                   const std::array<std::vector<glm::dvec3>, 2>& generated_toe,
+                                   const std::array<Hold, 2>& hold, const glm::dvec3& up) {
+  const size_t n = content_toe[0].size();
+  std::vector<glm::dvec3> shift(n, glm::dvec3(0.0));
+  glm::dvec3 along(0.0);  // the horizontal change so far
+  for (size_t f = 1; f < n; ++f) {
+    double total = 0;
+    glm::dvec3 step(0.0);
+    for (int k = 0; k < 2; ++k) {
+      const double w = 0.5 * (hold[k].weight[f] + hold[k].weight[f - 1]);
+      if (w == 0) continue;
+      step += w * horizontal((content_toe[k][f] - content_toe[k][f - 1]) - (generated_toe[k][f] - generated_toe[k][f - 1]), up);
+      total += w;
+    }
+    along += total > 1 ? step / total : step;
+    shift[f] = along;
+  }
+  // Height: the planted feet's mean height difference where any foot is held, carried linearly
+  // across the frames where none is (held before the first and after the last).
+  std::vector<double> height(n, NAN);
+  for (size_t f = 0; f < n; ++f) {
+    double total = 0, sum = 0;
+    for (int k = 0; k < 2; ++k) {
+      const double w = hold[k].weight[f];
+      sum += w * glm::dot(content_toe[k][f] - generated_toe[k][f], up);
+      total += w;
+    }
+    if (total > 0) height[f] = sum / total;
+  }
+  std::vector<size_t> known;
+  for (size_t f = 0; f < n; ++f)
+    if (!std::isnan(height[f])) known.push_back(f);
+  if (known.empty()) return shift;
+  for (size_t f = 0, next = 0; f < n; ++f) {
+    while (next < known.size() && known[next] < f) ++next;
+    double h;
+    if (next == known.size()) h = height[known.back()];
+    else if (known[next] == f || next == 0) h = height[known[next]];
+    else {
+      const size_t a = known[next - 1], b = known[next];
+      h = height[a] + (height[b] - height[a]) * double(f - a) / double(b - a);
+    }
+    shift[f] += h * up;
+  }
+  return shift;
+}
+
+}  // namespace
+
+Feet find_feet(const Motion& clip, const JointMap& map) {
+  const RigPose reference = reference_pose(clip, map);
+  const Pose pose = forward_kinematics(reference.pose.skeleton, reference.pose.values.data());
+  Feet feet;
+  feet.hips = map.joint[kHips];
+  feet.up = snap_to_axis(pose.joints[map.joint[kHead]] - pose.joints[feet.hips]);
+  const double leg = leg_length(pose, map);
+  if (!(leg > 0)) throw std::invalid_argument("the skeleton's legs have no length: its feet cannot be found");
+  feet.scale = leg / kReferenceLeg;
+  const std::array<std::array<int, 4>, 2> roles{{{kUpperLegL, kLowerLegL, kFootL, kToesL},
+                                                 {kUpperLegR, kLowerLegR, kFootR, kToesR}}};
+  for (int k = 0; k < 2; ++k) {
+    Leg& leg_joints = feet.legs[k];
+    leg_joints.upper = map.joint[roles[k][0]];
+    leg_joints.lower = map.joint[roles[k][1]];
+    leg_joints.foot = map.joint[roles[k][2]];
+    leg_joints.toe = map.joint[roles[k][3]];
+    if (leg_joints.toe < 0) {
+      leg_joints.toe = leg_joints.foot;
+      leg_joints.toe_end_site = clip.skeleton.joints[leg_joints.foot].has_end_site;
+    }
+  }
+  return feet;
+}
+
+std::array<std::vector<glm::dvec3>, 2> toe_paths(const Motion& clip, const Feet& feet) {
+  std::array<std::vector<glm::dvec3>, 2> out;
+  for (size_t f = 0; f < clip.frame_count; ++f) {
+    const Pose pose = forward_kinematics(clip.skeleton, clip.frame(f));
+    for (int k = 0; k < 2; ++k) out[k].push_back(toe_point(pose, feet.legs[k]));
+  }
+  return out;
+}
+
+Contacts planted_frames(const Motion& clip, const Feet& feet) {
+  const auto paths = toe_paths(clip, feet);
+  Contacts planted;
+  for (int k = 0; k < 2; ++k) {
+    const auto speed = horizontal_speeds(paths[k], feet.up, clip.frame_time);
+    double lowest = INFINITY;
+    for (const auto& p : paths[k]) lowest = std::min(lowest, glm::dot(p, feet.up));
+    planted[k].resize(clip.frame_count);
+    for (size_t f = 0; f < clip.frame_count; ++f)
+      planted[k][f] = glm::dot(paths[k][f], feet.up) <= lowest + kPlantedHeight * feet.scale &&
+                      speed[f] < kPlantedSpeed * feet.scale;
+  }
+  return planted;
+}
+
+double foot_skate(const Motion& clip, const Feet& feet, const Contacts& planted) {
+  for (const auto& p : planted)
+    if (p.size() != clip.frame_count)
+      throw std::invalid_argument("foot_skate: " + std::to_string(p.size()) + " contact frames for a clip of " +
+                                  std::to_string(clip.frame_count));
+  const auto paths = toe_paths(clip, feet);
+  double sum = 0;
+  size_t count = 0;
+  for (int k = 0; k < 2; ++k) {
+    const auto speed = horizontal_speeds(paths[k], feet.up, clip.frame_time);
+    for (size_t f = 0; f < clip.frame_count; ++f)
+      if (planted[k][f]) {
+        sum += speed[f];
+        ++count;
+      }
+  }
+  return count ? sum / double(count) : NAN;
+}
+
+LegPlacement two_bone_ik(const glm::dvec3& hip, const glm::dvec3& knee, const glm::dvec3& ankle,
+                         const glm::dvec3& target) {
+  const double a = glm::length(knee - hip), b = glm::length(ankle - knee);
+  if (!(a > 0 && b > 0)) return {knee, ankle};  // no leg to turn
+  const glm::dvec3 to_target = target - hip;
+  const double distance = glm::length(to_target);
+  // The direction to reach along; a target on the hip itself keeps the present one.
+  glm::dvec3 u = distance > 1e-12 * (a + b) ? to_target / distance : ankle - hip;
+  if (!(glm::length(u) > 1e-12 * (a + b))) u = knee - hip;
+  u = glm::normalize(u);
+  const double reach = std::clamp(distance, std::max(std::abs(a - b), 1e-6 * (a + b)), a + b);
+  // The way the knee bends: its present offset from the line; along it (a straight leg), any
+  // perpendicular, which a straight leg's answer does not depend on.
+  glm::dvec3 bend = (knee - hip) - glm::dot(knee - hip, u) * u;
+  if (!(glm::length(bend) > 1e-9 * a))
+    bend = glm::cross(u, std::abs(u.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
+  bend = glm::normalize(bend);
+  const double along = (a * a - b * b + reach * reach) / (2 * reach);
+  const double across = std::sqrt(std::max(0.0, a * a - along * along));
+  return {hip + along * u + across * bend, hip + reach * u};
+}
+
+bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ankle_target, double* frame) {
+  for (int j : {leg.upper, leg.lower, leg.foot})
+    if (!has_full_rotation(skeleton.joints[j])) return false;
+  const std::vector<double> before(frame, frame + skeleton.channel_count());
+  Pose pose = forward_kinematics(skeleton, frame);
+  const glm::dmat3 foot_world = pose.rotations[leg.foot];
+  const glm::dvec3 hip = pose.joints[leg.upper], knee = pose.joints[leg.lower], ankle = pose.joints[leg.foot];
+  const LegPlacement to = two_bone_ik(hip, knee, ankle, ankle_target);
+  if (glm::length(to.knee - knee) > 0) {
+    turn_joint(skeleton, leg.upper, turn_between(knee - hip, to.knee - hip), pose, frame, before.data());
+    pose = forward_kinematics(skeleton, frame);
+  }
+  const glm::dvec3 shin = pose.joints[leg.foot] - pose.joints[leg.lower];
+  if (glm::length(to.ankle - pose.joints[leg.foot]) > 0) {
+    turn_joint(skeleton, leg.lower, turn_between(shin, to.ankle - pose.joints[leg.lower]), pose, frame, before.data());
+    pose = forward_kinematics(skeleton, frame);
+  }
+  // The foot as it was in the world: its local rotation under the turned shin.
+  const Joint& foot = skeleton.joints[leg.foot];
+  write_local_rotation(foot, glm::transpose(pose.rotations[foot.parent]) * foot_world, frame, before.data());
+  return true;
+}
+
+Motion keep_feet_planted(const Motion& content, const Motion& generated, const Feet& feet) {
+  if (!content.skeleton.same_layout(generated.skeleton) || content.frame_count != generated.frame_count)
+    throw std::invalid_argument("keep_feet_planted: the generated clip is not its content clip's skeleton and length");
+  const size_t n = content.frame_count;
+  const Contacts planted = planted_frames(content, feet);
+  std::array<Hold, 2> hold;
+  bool any = false;
+  std::array<std::vector<Span>, 2> spans;
+  for (int k = 0; k < 2; ++k) {
+    spans[k] = contact_spans(planted[k]);
+    hold[k] = hold_of(spans[k], n);
+    any = any || !spans[k].empty();
+  }
+  if (!any) return generated;  // nothing stands on the ground: nothing to keep
+
+  const auto content_toe = toe_paths(content, feet);
+  const auto generated_toe = toe_paths(generated, feet);
+  Motion out = generated;
+  // 1. The root path.
+  const std::vector<glm::dvec3> shift = root_shift(content_toe, generated_toe, hold, feet.up);
+  for (size_t f = 0; f < n; ++f) {
+    if (shift[f] == glm::dvec3(0.0)) continue;
+    const Pose pose = forward_kinematics(out.skeleton, out.frame(f));
+    place_hips(out.skeleton, feet.hips, pose.joints[feet.hips] + shift[f], out.frame(f));
+  }
+  // 2. Each held foot onto the content's toe path, shifted by its span's mean horizontal offset.
+  const std::vector<Pose> moved = poses_of(out);
+  for (int k = 0; k < 2; ++k) {
+    const Leg& leg = feet.legs[k];
+    std::vector<glm::dvec3> offset(spans[k].size(), glm::dvec3(0.0));
+    for (size_t s = 0; s < spans[k].size(); ++s) {
+      for (size_t f = spans[k][s].first; f <= spans[k][s].last; ++f)
+        offset[s] += horizontal(toe_point(moved[f], leg) - content_toe[k][f], feet.up);
+      offset[s] /= double(spans[k][s].last - spans[k][s].first + 1);
+    }
+    for (size_t f = 0; f < n; ++f) {
+      if (hold[k].span[f] < 0) continue;
+      const glm::dvec3 toe = toe_point(moved[f], leg);
+      const glm::dvec3 target = content_toe[k][f] + offset[hold[k].span[f]];
+      const glm::dvec3 move = hold[k].weight[f] * (target - toe);
+      // Nothing to move (a generated clip equal to its content): the frame stays as it is.
+      if (!(glm::length(move) > 1e-9 * feet.scale)) continue;
+      place_ankle(out.skeleton, leg, moved[f].joints[leg.foot] + move, out.frame(f));
+    }
+  }
+  return out;
+}
+
+}  // namespace emovae::motion
