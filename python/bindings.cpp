@@ -16,6 +16,7 @@
 #include "host/io/input_file.h"
 #include "host/motion/dataset.h"
 #include "host/motion/features.h"
+#include "host/motion/foot_contact.h"
 #include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
 #include "host/motion/retarget.h"
@@ -390,6 +391,22 @@ PYBIND11_MODULE(_emovae, m) {
         "output's; Model.rig for the model's). joint_map: a JSON file from the target's joint names to the motion's "
         "(null for a joint it lacks); else built in (Mixamo, CMU, mocapbank, Bandai-Namco) or guessed. Joints outside the "
         "map take the target's reference pose. A map that cannot be made raises JointMapError.");
+  m.def(
+      "foot_skate",
+      [](const motion::Motion& clip, const std::optional<motion::Motion>& content) {
+        const motion::Motion& planted_in = content ? *content : clip;
+        if (!clip.skeleton.same_layout(planted_in.skeleton) || clip.frame_count != planted_in.frame_count)
+          throw py::value_error("content: expected a Motion of the clip's skeleton and length (" +
+                                std::to_string(clip.frame_count) + " frames), got " +
+                                std::to_string(planted_in.frame_count) + " frames");
+        const motion::Feet feet = motion::find_feet(planted_in, motion::find_joint_map(planted_in.skeleton, "the content"));
+        return motion::foot_skate(clip, feet, motion::planted_frames(planted_in, feet));
+      },
+      "clip"_a, "content"_a = py::none(),
+      "Planted-foot skate: the mean horizontal speed of `clip`'s toes over the frames where `content` (default: the "
+      "clip itself) has a foot planted (its toe within 4 cm of its lowest and slower than 20 cm/s, both scaled by "
+      "the leg's length against Bandai-Namco's 80.07 cm), in the clip's units per second; NaN where no foot is "
+      "planted. Feet are found by the joint map (JointMapError where they cannot be).");
   m.def("read_bvh", [](const fs::path& path) { return motion::read_bvh(path); }, "path"_a,
         "Read a BVH file; a malformed one raises BvhError naming the file and the line.");
   m.def("parse_bvh", &motion::parse_bvh, "text"_a, "name"_a = "<text>", "Parse BVH text (errors name `name` and the line).");

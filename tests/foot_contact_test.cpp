@@ -101,10 +101,13 @@ TEST(TwoBoneIk, AReachableTargetIsReachedWithEveryBoneItsLengthAndTheFootAsItWas
     EXPECT_NEAR(glm::length(after.joints[4] - after.joints[3]), glm::length(before.pose.joints[4] - ankle), 1e-9);
     EXPECT_NEAR(glm::length(after.end_sites[4] - after.joints[4]), 5.0, 1e-9);
     EXPECT_LT(rotation_gap(after.rotations[3], before.pose.rotations[3]), 1e-9) << "the foot turned";
-    // The knee stays in the plane of the hip, the target and where it was.
-    const glm::dvec3 normal = glm::cross(target - hip, knee - hip);
-    if (glm::length(normal) > 1e-3 * thigh * reach) {
-      EXPECT_LT(std::abs(glm::dot(glm::normalize(normal), after.joints[2] - hip)), 1e-6) << "trial " << trial;
+    // The knee turns about its own hinge only: the hinge (the normal of thigh and shin) is the same
+    // axis of the thigh's frame before and after, so a knee that is a hinge stays one.
+    const auto hinge_in_thigh = [](const Pose& p) {
+      return glm::transpose(p.rotations[1]) * glm::normalize(glm::cross(p.joints[2] - p.joints[1], p.joints[3] - p.joints[2]));
+    };
+    if (glm::length(glm::cross(knee - hip, ankle - knee)) > 1e-3 * thigh * shin) {
+      EXPECT_LT(glm::length(hinge_in_thigh(after) - hinge_in_thigh(before.pose)), 1e-9) << "trial " << trial;
     }
   }
 }
@@ -208,8 +211,14 @@ TEST_F(OnTheWalk, ChangedLegsOnTheContentsPathSlideAndKeptFeetDoNot) {
   EXPECT_GT(foot_skate(generated, feet_, planted), 3 * content_skate) << "the change must make the feet slide first";
   const Motion kept = keep_feet_planted(walk_, generated, feet_);
   EXPECT_LE(foot_skate(kept, feet_, planted), 1.5 * content_skate);  // the bar
-  EXPECT_NEAR(foot_skate(kept, feet_, planted), content_skate, 0.05 * content_skate);  // held on the content's toe path
   const auto kept_toe = toe_paths(kept, feet_), content_toe = toe_paths(walk_, feet_);
+  // Inside a contact the toe moves exactly as the content's does (its steps equal).
+  for (int k = 0; k < 2; ++k)
+    for (size_t f = 0; f + 1 < walk_.frame_count; ++f)
+      if (planted[k][f] && planted[k][f + 1]) {
+        const glm::dvec3 step = (kept_toe[k][f + 1] - kept_toe[k][f]) - (content_toe[k][f + 1] - content_toe[k][f]);
+        EXPECT_LT(glm::length(step - glm::dot(step, feet_.up) * feet_.up), 0.01) << "foot " << k << " frame " << f;
+      }
   double hips_drop = 0;
   for (size_t f = 0; f < walk_.frame_count; ++f) {
     for (int k = 0; k < 2; ++k)

@@ -359,8 +359,10 @@ std::string write_reports(const fs::path& dir, const std::vector<EvaluationRepor
       if (std::isfinite(s.skate[c])) v.push_back(s.skate[c]);
     const Spread sp = spread(v);
     const double own = seeds[0].content_skate[c];
-    skate_csv << seeds[0].fid.contents[c] << "," << formatted("%.4f", sp.mean) << "," << formatted("%.4f", sp.low) << ","
-              << formatted("%.4f", sp.high) << "," << formatted("%.4f", own) << "\n";
+    // Empty cells where nothing is planted (no figure).
+    auto cell = [](double v) { return std::isfinite(v) ? formatted("%.4f", v) : std::string(); };
+    skate_csv << seeds[0].fid.contents[c] << "," << cell(sp.mean) << "," << cell(sp.low) << "," << cell(sp.high) << ","
+              << cell(own) << "\n";
     skate_md << "| " << seeds[0].fid.contents[c] << " | " << (v.empty() ? "-" : spread_text(sp, false, "%.1f")) << " | "
              << (std::isfinite(own) ? formatted("%.1f", own) : "-") << " |\n";
   }

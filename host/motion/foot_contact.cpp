@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include <glm/geometric.hpp>
+#include <glm/gtc/matrix_transform.hpp>
 
 #include "host/motion/geometry.h"
 #include "host/motion/kinematics.h"
@@ -110,8 +111,10 @@ std::vector<glm::dvec3> root_shift(const std::array<std::vector<glm::dvec3>, 2>&
     along += total > 1 ? step / total : step;
     shift[f] = along;
   }
-  // Height: the planted feet's mean height difference where any foot is held, carried linearly
-  // across the frames where none is (held before the first and after the last).
+  // Height: the held feet's mean height difference where any foot is held (weighted by how held
+  // each is), carried linearly across the frames where none is (held before the first and after
+  // the last). Lowering the hips to the lowest foot instead, so that no knee straightens, was
+  // measured: it took 7 points of content from the angles recognizer (docs/method.md).
   std::vector<double> height(n, NAN);
   for (size_t f = 0; f < n; ++f) {
     double total = 0, sum = 0;
@@ -210,46 +213,37 @@ double foot_skate(const Motion& clip, const Feet& feet, const Contacts& planted)
   return count ? sum / double(count) : NAN;
 }
 
-LegPlacement two_bone_ik(const glm::dvec3& hip, const glm::dvec3& knee, const glm::dvec3& ankle,
-                         const glm::dvec3& target) {
-  const double a = glm::length(knee - hip), b = glm::length(ankle - knee);
-  if (!(a > 0 && b > 0)) return {knee, ankle};  // no leg to turn
-  const glm::dvec3 to_target = target - hip;
-  const double distance = glm::length(to_target);
-  // The direction to reach along; a target on the hip itself keeps the present one.
-  glm::dvec3 u = distance > 1e-12 * (a + b) ? to_target / distance : ankle - hip;
-  if (!(glm::length(u) > 1e-12 * (a + b))) u = knee - hip;
-  u = glm::normalize(u);
-  const double reach = std::clamp(distance, std::max(std::abs(a - b), 1e-6 * (a + b)), a + b);
-  // The way the knee bends: its present offset from the line; along it (a straight leg), any
-  // perpendicular, which a straight leg's answer does not depend on.
-  glm::dvec3 bend = (knee - hip) - glm::dot(knee - hip, u) * u;
-  if (!(glm::length(bend) > 1e-9 * a))
-    bend = glm::cross(u, std::abs(u.x) < 0.9 ? glm::dvec3(1, 0, 0) : glm::dvec3(0, 1, 0));
-  bend = glm::normalize(bend);
-  const double along = (a * a - b * b + reach * reach) / (2 * reach);
-  const double across = std::sqrt(std::max(0.0, a * a - along * along));
-  return {hip + along * u + across * bend, hip + reach * u};
-}
-
 bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ankle_target, double* frame) {
   for (int j : {leg.upper, leg.lower, leg.foot})
     if (!has_full_rotation(skeleton.joints[j])) return false;
   const std::vector<double> before(frame, frame + skeleton.channel_count());
   Pose pose = forward_kinematics(skeleton, frame);
   const glm::dmat3 foot_world = pose.rotations[leg.foot];
-  const glm::dvec3 hip = pose.joints[leg.upper], knee = pose.joints[leg.lower], ankle = pose.joints[leg.foot];
-  const LegPlacement to = two_bone_ik(hip, knee, ankle, ankle_target);
-  if (glm::length(to.knee - knee) > 0) {
-    turn_joint(skeleton, leg.upper, turn_between(knee - hip, to.knee - hip), pose, frame, before.data());
+  const glm::dvec3 hip = pose.joints[leg.upper];
+  const glm::dvec3 thigh = pose.joints[leg.lower] - hip, shin = pose.joints[leg.foot] - pose.joints[leg.lower];
+  const double a = glm::length(thigh), b = glm::length(shin);
+  if (!(a > 0 && b > 0)) return true;  // no leg to bend
+  // 1. The knee, about its own hinge (the normal of the thigh and shin): bent or straightened to
+  //    the reach the target asks, within what the bones allow. A straight knee shows no hinge and
+  //    stays straight.
+  const glm::dvec3 hinge = glm::cross(thigh, shin);
+  if (glm::length(hinge) > 1e-6 * a * b) {
+    const double reach = std::clamp(glm::length(ankle_target - hip), std::abs(a - b), a + b);
+    const double bend = std::atan2(glm::length(hinge), glm::dot(thigh, shin));  // 0: straight
+    const double wanted = std::acos(std::clamp((reach * reach - a * a - b * b) / (2 * a * b), -1.0, 1.0));
+    if (wanted != bend) {
+      const glm::dmat3 turn(glm::rotate(glm::dmat4(1.0), wanted - bend, glm::normalize(hinge)));
+      turn_joint(skeleton, leg.lower, turn, pose, frame, before.data());
+      pose = forward_kinematics(skeleton, frame);
+    }
+  }
+  // 2. The hip: the whole leg turned so that the ankle points at the target.
+  const glm::dvec3 to_ankle = pose.joints[leg.foot] - hip, to_target = ankle_target - hip;
+  if (glm::length(to_target) > 1e-12 * (a + b)) {
+    turn_joint(skeleton, leg.upper, turn_between(to_ankle, to_target), pose, frame, before.data());
     pose = forward_kinematics(skeleton, frame);
   }
-  const glm::dvec3 shin = pose.joints[leg.foot] - pose.joints[leg.lower];
-  if (glm::length(to.ankle - pose.joints[leg.foot]) > 0) {
-    turn_joint(skeleton, leg.lower, turn_between(shin, to.ankle - pose.joints[leg.lower]), pose, frame, before.data());
-    pose = forward_kinematics(skeleton, frame);
-  }
-  // The foot as it was in the world: its local rotation under the turned shin.
+  // 3. The foot as it was in the world: its local rotation under the turned shin.
   const Joint& foot = skeleton.joints[leg.foot];
   write_local_rotation(foot, glm::transpose(pose.rotations[foot.parent]) * foot_world, frame, before.data());
   return true;
@@ -290,11 +284,16 @@ Motion keep_feet_planted(const Motion& content, const Motion& generated, const F
         offset[s] += horizontal(toe_point(moved[f], leg) - content_toe[k][f], feet.up);
       offset[s] /= double(spans[k][s].last - spans[k][s].first + 1);
     }
+    // Inside a span the toe goes onto its target; beside it, the correction of the span's nearer
+    // end fades out with the weight (the swinging foot is not pulled back to where it stood,
+    // which would straighten its knee at once).
+    auto correction = [&](size_t f, size_t s) {
+      return content_toe[k][f] + offset[s] - toe_point(moved[f], leg);
+    };
     for (size_t f = 0; f < n; ++f) {
       if (hold[k].span[f] < 0) continue;
-      const glm::dvec3 toe = toe_point(moved[f], leg);
-      const glm::dvec3 target = content_toe[k][f] + offset[hold[k].span[f]];
-      const glm::dvec3 move = hold[k].weight[f] * (target - toe);
+      const Span& span = spans[k][hold[k].span[f]];
+      const glm::dvec3 move = hold[k].weight[f] * correction(std::clamp(f, span.first, span.last), hold[k].span[f]);
       // Nothing to move (a generated clip equal to its content): the frame stays as it is.
       if (!(glm::length(move) > 1e-9 * feet.scale)) continue;
       place_ankle(out.skeleton, leg, moved[f].joints[leg.foot] + move, out.frame(f));

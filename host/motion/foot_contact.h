@@ -15,10 +15,10 @@
 //    is in the content (weighted by how planted each foot is where both are), the content's own
 //    step where none is; their height moves by how far the planted feet are above or below the
 //    content's (a lowered stance lowers the hips), carried across the frames with no contact;
-// 2. during each planted span (eased in and out over kEaseFrames frames beside it), two-bone IK
-//    on the leg (hip, knee, ankle; the knee's bending plane from the generated pose) puts the toe
-//    where the content's toe is, shifted by the span's mean offset of the generated toe, the
-//    foot's own world orientation kept.
+// 2. during each planted span, two-bone IK on the leg (place_ankle: hip, knee, ankle, the knee
+//    about its own hinge) puts the toe where the content's toe is, shifted by the span's mean
+//    offset of the generated toe, the foot's own world orientation kept; over kEaseFrames frames
+//    before and after a span the foot eases toward the span's first and last place.
 // A generated clip equal to its content comes back unchanged; one whose content has no planted
 // frame (a jump's flight) too.
 #include <array>
@@ -67,19 +67,12 @@ Contacts planted_frames(const Motion& clip, const Feet& feet);
 // second: centimetres on the data set), both feet together; NaN where none is marked.
 double foot_skate(const Motion& clip, const Feet& feet, const Contacts& planted);
 
-// Where a leg's knee and ankle go for its ankle to reach `target`: the thigh and shin keep their
-// lengths, the knee stays in the plane of the hip-target line and the knee's present position
-// (the way it bends now). A target out of reach straightens the leg toward it; too near, the leg
-// folds as far as its lengths allow.
-struct LegPlacement {
-  glm::dvec3 knee, ankle;
-};
-LegPlacement two_bone_ik(const glm::dvec3& hip, const glm::dvec3& knee, const glm::dvec3& ankle,
-                         const glm::dvec3& target);
-
-// Turns the leg's hip and knee joints in `frame` so that the ankle (the foot joint) reaches
-// `ankle_target` as two_bone_ik places it, the foot keeping its world orientation. False (the
-// frame unchanged) where a joint of the leg cannot take any rotation (has_full_rotation).
+// Two-bone IK on one leg of `frame`: the knee bent or straightened about its own hinge (the
+// normal of thigh and shin, so a knee that is a hinge stays one) until the hip-ankle distance is
+// the target's, within what the bones' lengths allow, then the hip turned so the ankle points at
+// `ankle_target`; the foot keeps its world orientation. A target out of reach straightens the leg
+// toward it; a straight knee shows no hinge and stays straight. False (the frame unchanged) where
+// a joint of the leg cannot take any rotation (has_full_rotation).
 bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ankle_target, double* frame);
 
 // `generated` (on content's skeleton, frame for frame, made on content's root path) with its

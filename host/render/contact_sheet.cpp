@@ -1,11 +1,14 @@
 #include "host/render/contact_sheet.h"
 
 #include <algorithm>
+#include <array>
+#include <optional>
 #include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
 #include "host/motion/body.h"
+#include "host/motion/foot_contact.h"
 #include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
 #include "host/render/figure.h"
@@ -136,6 +139,56 @@ void draw_panels(Figure& canvas, const Crop& c, double x0, double y0, const std:
   }
 }
 
+// The feet of a skeleton, where its joint map finds them.
+std::optional<motion::Feet> feet_of(const motion::Motion& m) {
+  try {
+    return motion::find_feet(m, motion::find_joint_map(m.skeleton, "the clip"));
+  } catch (const std::exception&) {
+    return std::nullopt;  // no legs to follow: no panel
+  }
+}
+
+constexpr int kFeetPanelHeight = 190;
+
+// The toes' paths on the ground seen from above, the content's faint, in the box (x0, y0, w, h):
+// each clip's path per foot, and its toe at every frame where the content has that foot planted.
+void draw_feet_from_above(Figure& canvas, const motion::Motion& content, const motion::Motion& generated,
+                          const motion::Feet& feet, double x0, double y0, double w, double h) {
+  const auto planted = motion::planted_frames(content, feet);
+  const std::array<std::array<std::vector<glm::dvec3>, 2>, 2> paths{motion::toe_paths(content, feet),
+                                                                     motion::toe_paths(generated, feet)};
+  // The ground's two axes: those that are not up, the one the clips travel most along drawn across.
+  int up = 0;
+  for (int a = 1; a < 3; ++a)
+    if (std::abs(feet.up[a]) > std::abs(feet.up[up])) up = a;
+  int across = (up + 1) % 3, down = (up + 2) % 3;
+  double low[3] = {1e30, 1e30, 1e30}, high[3] = {-1e30, -1e30, -1e30};
+  for (const auto& clip : paths)
+    for (const auto& foot : clip)
+      for (const auto& p : foot)
+        for (int a = 0; a < 3; ++a) low[a] = std::min(low[a], p[a]), high[a] = std::max(high[a], p[a]);
+  if (high[down] - low[down] > high[across] - low[across]) std::swap(across, down);
+  const double scale = std::min((w - 20) / std::max(high[across] - low[across], 1e-6), (h - 20) / std::max(high[down] - low[down], 1e-6));
+  auto screen = [&](const glm::dvec3& p) {
+    return std::pair{x0 + w / 2 + (p[across] - (low[across] + high[across]) / 2) * scale,
+                     y0 + h / 2 + (p[down] - (low[down] + high[down]) / 2) * scale};
+  };
+  canvas.rect(x0, y0, w, h, {244, 244, 248});
+  for (int clip = 0; clip < 2; ++clip)
+    for (int k = 0; k < 2; ++k) {
+      const std::string side = k == 0 ? "Left" : "Right";  // the bone colours: left blue, right red
+      const Rgb colour = bone_color(side, clip == 0);
+      std::vector<std::pair<double, double>> line;
+      for (const auto& p : paths[clip][k]) line.push_back(screen(p));
+      canvas.polyline(line, colour, clip == 0 ? 3.0 : 1.2);
+      for (size_t f = 0; f < planted[k].size(); ++f)
+        if (planted[k][f]) {
+          const auto [x, y] = screen(paths[clip][k][f]);
+          canvas.circle(x, y, clip == 0 ? 3.2 : 1.6, clip == 0 ? colour : Rgb{0, 0, 0});
+        }
+    }
+}
+
 // The step between a tick list's values, for their labels' decimals.
 double tick_step(const std::vector<double>& ticks) { return ticks.size() > 1 ? ticks[1] - ticks[0] : 1; }
 
@@ -203,7 +256,12 @@ void render_change_sheet(const SheetClip& content, const SheetClip& generated, c
   const int title_h = 44, strip_row = 16, strip_top = title_h + c.height + 40;
   const int strip_left = 90, strip_w = width - strip_left - 20;
   const int strip_h = strip_row * int(change.parts.size());
-  Figure canvas(width, strip_top + strip_h + 62);
+  const auto feet = content.motion->skeleton.same_layout(generated.motion->skeleton) &&
+                            content.motion->frame_count == generated.motion->frame_count
+                        ? feet_of(*content.motion)
+                        : std::nullopt;
+  const int feet_top = strip_top + strip_h + 84;
+  Figure canvas(width, feet ? feet_top + kFeetPanelHeight + 10 : strip_top + strip_h + 62);
   canvas.text(10, 18, generated.label, 13, {0, 0, 0}, Align::Left, true);
   canvas.text(10, 36, "drawn over " + content.label + " (faint); left side blue, right side red", 11, {80, 80, 80});
   for (int k = 0; k < o.frames; ++k) {
@@ -262,6 +320,16 @@ void render_change_sheet(const SheetClip& content, const SheetClip& generated, c
     for (double d : row) total += d, ++count;
   std::snprintf(mean_text, sizeof mean_text, "degrees; mean over the parts and frames: %.1f", count ? total / double(count) : 0.0);
   canvas.text(scale_x + scale_w + 16, scale_y + 9, mean_text, 10, {60, 60, 60});
+  if (feet) {
+    const auto planted = motion::planted_frames(*content.motion, *feet);
+    char caption[200];
+    std::snprintf(caption, sizeof caption,
+                  "the toes' paths on the ground, seen from above (content faint); dots: frames where the content plants "
+                  "the foot; skate %.1f cm/s, the content's %.1f",
+                  motion::foot_skate(*generated.motion, *feet, planted), motion::foot_skate(*content.motion, *feet, planted));
+    canvas.text(10, feet_top - 8, caption, 11, {0, 0, 0}, Align::Left, true);
+    draw_feet_from_above(canvas, *content.motion, *generated.motion, *feet, 10, feet_top, width - 20, kFeetPanelHeight);
+  }
   canvas.save(out);
 }
 

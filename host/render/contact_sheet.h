@@ -6,8 +6,11 @@
 // A reference root (motion/body.h) is neither drawn nor counted in the crop.
 //
 // - render_contact_sheet: one row per clip.
-// - render_change_sheet: a generated clip drawn over its content clip (the content faint), and
-//   beneath, a strip of how much each body part's joint angles changed at every frame.
+// - render_change_sheet: a generated clip drawn over its content clip (the content faint),
+//   beneath, a strip of how much each body part's joint angles changed at every frame, and,
+//   where the joint map finds the legs, the feet's paths on the ground seen from above (the
+//   content's faint), the frames where the content plants a foot marked, with both clips' skate
+//   (motion/foot_contact.h): a planted foot that slides draws a streak where it should draw a print.
 #include <filesystem>
 #include <string>
 #include <vector>

@@ -47,6 +47,7 @@ try:
         emotion_names,
         evaluate,
         features,
+        foot_skate,
         from_features,
         load_model,
         parse_bvh,
@@ -65,6 +66,6 @@ except ImportError as _error:
 
 __all__ = [
     "BvhError", "CheckpointError", "Clip", "Dataset", "DatasetError", "Error", "JointMapError", "Model", "Motion",
-    "Skeleton", "TrainingError", "default_variant", "emotion_names", "evaluate", "features", "from_features",
+    "Skeleton", "TrainingError", "default_variant", "emotion_names", "evaluate", "features", "foot_skate", "from_features",
     "load_model", "parse_bvh", "read_bvh", "retarget", "train", "variants",
 ]

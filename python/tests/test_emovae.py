@@ -290,6 +290,35 @@ def test_generation_equals_the_command_line(model_path, backend, tmp_path):
 
 
 @needs_data
+def test_feet_stay_planted_unless_told_otherwise(model_path, tmp_path):
+    m = emovae.load_model(model_path, backend="cpu")
+    walk = emovae.read_bvh(clip("walk_normal_001"))
+    kept = m.generate(walk, clip("walk_sad_001"), emotion="sad")
+    on_path = m.generate(walk, clip("walk_sad_001"), emotion="sad", foot_contact=False)
+    # Kept: a planted foot moves as the content's does (the issue's bar: 1.5 times); the root
+    # path is the generated legs', not the content's.
+    assert emovae.foot_skate(kept, walk) <= 1.5 * emovae.foot_skate(walk)
+    assert not np.array_equal(kept.channels[:, 6:9], walk.channels[:, 6:9])  # the hips' position channels
+    # Not kept: the content's root path exactly, as before.
+    np.testing.assert_array_equal(on_path.channels[:, 6:9], walk.channels[:, 6:9])
+    many = m.generate_many([(walk, clip("walk_sad_001"), "sad")], foot_contact=False)
+    np.testing.assert_array_equal(many[0].channels, on_path.channels)
+    # The command line's --no-foot-contact writes the same bytes.
+    out = tmp_path / "on_path.bvh"
+    cli = run_cli("generate", "--model", model_path, "--content", clip("walk_normal_001"), "--style", clip("walk_sad_001"),
+                  "--out", out, "--backend", "cpu", "--no-foot-contact")
+    assert cli.returncode == 0, cli.stderr
+    on_path.write_bvh(tmp_path / "ours.bvh")
+    assert (tmp_path / "ours.bvh").read_bytes() == out.read_bytes()
+    # foot_skate's refusals: a content of another length, a skeleton without legs.
+    with pytest.raises(ValueError, match="content: expected a Motion of the clip's skeleton and length"):
+        emovae.foot_skate(kept, emovae.read_bvh(clip("walk_sad_001")))
+    small = emovae.parse_bvh(SMALL_BVH)
+    with pytest.raises(emovae.JointMapError):
+        emovae.foot_skate(small)
+
+
+@needs_data
 def test_the_backends_agree(model_path):
     content, style = clip("kick_normal_001"), clip("walk_sad_001")
     a = emovae.load_model(model_path, backend="cpu").generate(content, style)
