@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <numbers>
 #include <random>
 
 #include <glm/geometric.hpp>
@@ -110,6 +111,45 @@ TEST(TwoBoneIk, AReachableTargetIsReachedWithEveryBoneItsLengthAndTheFootAsItWas
       EXPECT_LT(glm::length(hinge_in_thigh(after) - hinge_in_thigh(before.pose)), 1e-9) << "trial " << trial;
     }
   }
+}
+
+// Near full stretch the knee's bend follows the target continuously: a target drawn out past the
+// leg's reach in steps of 0.05% of the leg bends the knee by a small step each time and never
+// snaps it straight (a hard clamp turns it by 3.6° over the last step before full stretch, the
+// bend's slope being unbounded there), and below the soft band the target is reached exactly.
+TEST(TwoBoneIk, AKneeNearFullStretchNeverSnaps) {
+  const Motion leg = parse_bvh(kLeg, "leg");
+  std::mt19937 rng(5);
+  int tried = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    LegPose before = random_leg_pose(leg, rng);
+    const glm::dvec3 hip = before.pose.joints[1];
+    const double thigh = glm::length(before.pose.joints[2] - hip), shin = glm::length(before.pose.joints[3] - before.pose.joints[2]);
+    const double full = thigh + shin;
+    if (glm::length(before.pose.joints[3] - hip) > 0.98 * full) continue;  // a bent leg only
+    ++tried;
+    const glm::dvec3 direction = glm::normalize(glm::dvec3(0.2, -1.0, 0.1));
+    double last_bend = NAN;
+    for (int step = 0; step <= 80; ++step) {
+      const double wanted = (0.98 + 0.0005 * step) * full;
+      std::vector<double> frame = before.frame;
+      ASSERT_TRUE(place_ankle(leg.skeleton, kLegJoints, hip + wanted * direction, frame.data()));
+      const Pose after = forward_kinematics(leg.skeleton, frame.data());
+      const double reach = glm::length(after.joints[3] - hip);
+      if (wanted <= 0.99 * full) {
+        EXPECT_NEAR(reach, wanted, 1e-6) << "trial " << trial << ", step " << step;
+      }
+      EXPECT_LT(reach, full);
+      const glm::dvec3 a = after.joints[2] - after.joints[1], b = after.joints[3] - after.joints[2];
+      const double bend = std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b)) * 180 / std::numbers::pi;
+      if (!std::isnan(last_bend)) {
+        EXPECT_LT(std::abs(bend - last_bend), 0.6) << "trial " << trial << ", step " << step;
+        EXPECT_LE(bend, last_bend + 1e-9) << "the knee bent more for a farther target";
+      }
+      last_bend = bend;
+    }
+  }
+  EXPECT_GT(tried, 10);
 }
 
 TEST(TwoBoneIk, ATargetOutOfReachStraightensTheLegTowardItAndNothingIsNaN) {

@@ -76,6 +76,24 @@ Hold hold_of(const std::vector<Span>& spans, size_t frames) {
   return h;
 }
 
+// The hip-ankle distance the knee is bent to for a target `wanted` away, the leg reaching
+// `current` now (bones a and b long). Up to the start of a soft band just short of full stretch
+// (kSoftReach of the leg, or the leg's own reach where that is longer) it is the target's; beyond,
+// it approaches full stretch without reaching it (slope 1 at the band's start, 0 at infinity).
+// A hard clamp would hold a leg whose target is out of reach straight, where the bend's slope is
+// unbounded: once the target came within reach the knee snapped bent in one frame (measured: 33°
+// in a frame, 11° more than the clip without feet, where the content's foot lands before the
+// generated one). Starting the band no earlier than the leg's own reach leaves a straight
+// generated leg straight and a target it already reaches exactly where it is.
+constexpr double kSoftReach = 0.01;
+double soft_reach(double wanted, double current, double a, double b) {
+  const double full = a + b, start = std::clamp(std::max(current, (1 - kSoftReach) * full), std::abs(a - b), full);
+  if (wanted <= start) return std::max(wanted, std::abs(a - b));
+  const double band = full - start;
+  if (!(band > 0)) return full;
+  return full - band * std::exp(-(wanted - start) / band);
+}
+
 std::vector<Pose> poses_of(const Motion& clip) {
   std::vector<Pose> poses;
   poses.reserve(clip.frame_count);
@@ -228,7 +246,7 @@ bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ank
   //    stays straight.
   const glm::dvec3 hinge = glm::cross(thigh, shin);
   if (glm::length(hinge) > 1e-6 * a * b) {
-    const double reach = std::clamp(glm::length(ankle_target - hip), std::abs(a - b), a + b);
+    const double reach = soft_reach(glm::length(ankle_target - hip), glm::length(pose.joints[leg.foot] - hip), a, b);
     const double bend = std::atan2(glm::length(hinge), glm::dot(thigh, shin));  // 0: straight
     const double wanted = std::acos(std::clamp((reach * reach - a * a - b * b) / (2 * a * b), -1.0, 1.0));
     if (wanted != bend) {

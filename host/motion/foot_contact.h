@@ -71,7 +71,9 @@ double foot_skate(const Motion& clip, const Feet& feet, const Contacts& planted)
 // normal of thigh and shin, so a knee that is a hinge stays one) until the hip-ankle distance is
 // the target's, within what the bones' lengths allow, then the hip turned so the ankle points at
 // `ankle_target`; the foot keeps its world orientation. A target out of reach straightens the leg
-// toward it; a straight knee shows no hinge and stays straight. False (the frame unchanged) where
+// toward it, approaching full stretch smoothly (the last 1% of the leg's reach is a soft band,
+// so the knee never snaps between straight and bent); a straight knee shows no hinge and stays
+// straight. False (the frame unchanged) where
 // a joint of the leg cannot take any rotation (has_full_rotation).
 bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ankle_target, double* frame);
 
