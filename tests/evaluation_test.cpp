@@ -9,6 +9,7 @@
 #include "host/eval/classifier.h"
 #include "host/eval/evaluation.h"
 #include "host/eval/protocol.h"
+#include "host/eval/sweep.h"
 #include "host/run/trainer.h"
 #include "support/backends.h"
 
@@ -180,6 +181,25 @@ TEST(ScoresTest, ClosenessTakesAnglesOnTheCircleAndAlignsTakesInTime) {
 
 // The whole evaluation on the real data set with briefly trained models: the paper's table,
 // both recognizers, the references, the held-out folds, and the report files.
+// A sweep variant that generates without foot contact uses the trained models of the one it is
+// made from, with its gain; feet takes on or off, and anything else is refused by name.
+TEST(SweepVariants, FeetOffGeneratesWithAnotherVariantsModels) {
+  const auto v = parse_variants({kDefaultVariant, std::string("no-feet:from=") + kDefaultVariant + ",feet=off"});
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_TRUE(v[0].foot_contact);
+  EXPECT_TRUE(v[0].generation().foot_contact);
+  EXPECT_FALSE(v[1].foot_contact);
+  EXPECT_FALSE(v[1].generation().foot_contact);
+  EXPECT_EQ(v[1].trained_under(), v[0].trained_under());
+  EXPECT_EQ(v[1].generation().gain, v[0].generation().gain);
+  try {
+    parse_variants({"x:feet=maybe"});
+    FAIL() << "feet=maybe was taken";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'feet=maybe': expected on or off"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RealDatasetEvaluation, TheWholeTableFromBrieflyTrainedModels) {
   const char* env = std::getenv("EMOVAE_DATA");
   if (!env || !fs::is_directory(fs::path(env) / "data")) GTEST_SKIP() << "EMOVAE_DATA not set: skipped";
