@@ -16,6 +16,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include "host/motion/foot_contact.h"
 #include "host/motion/joint_map.h"
 #include "host/motion/kinematics.h"
 #include "host/motion/retarget.h"
@@ -573,11 +574,14 @@ class ThroughAForeignSkeleton : public WithBandaiNamco {
 };
 
 TEST_F(ThroughAForeignSkeleton, GeneratingOnMixamoEqualsGeneratingOnTheClip) {
-  const Motion direct = generate(walk_, settings_);
+  // The retargeting alone: kept feet are found on each clip's own skeleton (its own toes, which
+  // Mixamo places elsewhere than Bandai-Namco), so the two paths would differ by design there.
+  run::GenerationSettings settings = settings_;
+  settings.foot_contact = false;
+  const Motion direct = generate(walk_, settings);
   const RigPose mixamo = own(mixamo_);
   const Motion walk_on_mixamo = Retargeting(rig_, mixamo).apply(walk_);
   std::string told;
-  run::GenerationSettings settings = settings_;
   settings.tell = [&](const std::string& text) { told += text; };
   const Motion through = generate(walk_on_mixamo, settings);
   EXPECT_NE(told.find("content.bvh: retargeted onto the model's skeleton by its joint map (Mixamo, built in)"), std::string::npos) << told;
@@ -612,18 +616,26 @@ TEST_F(ThroughAForeignSkeleton, ARealMixamoCaptureComesBackOnItsOwnSkeleton) {
   EXPECT_EQ(sad.frame_time, mixamo_.frame_time);
   for (size_t j = 0; j < sad.skeleton.joints.size(); ++j) EXPECT_EQ(sad.skeleton.joints[j].offset, mixamo_.skeleton.joints[j].offset);
   const JointMap map = find_joint_map(mixamo_.skeleton, "mixamo");
-  double mapped_change = 0;
+  // Every joint the map leaves out comes back as it was, and every position channel but the
+  // hips' (whose path follows the generated legs, the feet kept planted).
+  double mapped_change = 0, hips_moved = 0;
   for (size_t j = 0; j < mixamo_.skeleton.joints.size(); ++j) {
     const Joint& joint = mixamo_.skeleton.joints[j];
     const bool mapped = std::find(map.joint.begin(), map.joint.end(), int(j)) != map.joint.end();
     for (size_t f = 0; f < mixamo_.frame_count; ++f)
       for (size_t c = 0; c < joint.channels.size(); ++c) {
         const size_t at = joint.first_channel + c;
-        if (!mapped || !is_rotation(joint.channels[c])) ASSERT_EQ(sad.frame(f)[at], mixamo_.frame(f)[at]) << joint.name;
-        else mapped_change += std::abs(wrapped(sad.frame(f)[at] - mixamo_.frame(f)[at]));
+        const double change = std::abs(wrapped(sad.frame(f)[at] - mixamo_.frame(f)[at]));
+        if (int(j) == map.joint[kHips] && !is_rotation(joint.channels[c])) hips_moved += change;
+        else if (!mapped || !is_rotation(joint.channels[c])) ASSERT_EQ(sad.frame(f)[at], mixamo_.frame(f)[at]) << joint.name;
+        else mapped_change += change;
       }
   }
   EXPECT_GT(mapped_change, 0.0);
+  EXPECT_GT(hips_moved, 0.0);
+  const Feet feet = find_feet(mixamo_, map);
+  const Contacts planted = planted_frames(mixamo_, feet);
+  EXPECT_LT(foot_skate(sad, feet, planted), 1.5 * foot_skate(mixamo_, feet, planted)) << "cm/s, against the capture's";
   // It reads back as the same skeleton (what Blender imports).
   const Motion again = parse_bvh(format_bvh(sad), "sad.bvh");
   EXPECT_TRUE(again.skeleton.same_layout(mixamo_.skeleton));
