@@ -21,6 +21,11 @@ namespace {
 // two offsets a frame apart.
 constexpr size_t kGapFrames = 3;
 
+// Moves shorter than this (cm on the data set's body) are the float32 rounding of the features
+// a clip went through (3e-5 cm at --gain 0), not a slide: the frame is left as it is, so a clip
+// the model did not change comes back as generation gave it, feet kept or not.
+constexpr double kRounding = 1e-4;
+
 glm::dvec3 horizontal(const glm::dvec3& v, const glm::dvec3& up) { return v - glm::dot(v, up) * up; }
 
 glm::dvec3 toe_point(const Pose& pose, const Leg& leg) {
@@ -288,7 +293,7 @@ Motion keep_feet_planted(const Motion& content, const Motion& generated, const F
   // 1. The root path.
   const std::vector<glm::dvec3> shift = root_shift(content_toe, generated_toe, hold, feet.up);
   for (size_t f = 0; f < n; ++f) {
-    if (shift[f] == glm::dvec3(0.0)) continue;
+    if (!(glm::length(shift[f]) > kRounding * feet.scale)) continue;
     const Pose pose = forward_kinematics(out.skeleton, out.frame(f));
     place_hips(out.skeleton, feet.hips, pose.joints[feet.hips] + shift[f], out.frame(f));
   }
@@ -313,7 +318,7 @@ Motion keep_feet_planted(const Motion& content, const Motion& generated, const F
       const Span& span = spans[k][hold[k].span[f]];
       const glm::dvec3 move = hold[k].weight[f] * correction(std::clamp(f, span.first, span.last), hold[k].span[f]);
       // Nothing to move (a generated clip equal to its content): the frame stays as it is.
-      if (!(glm::length(move) > 1e-9 * feet.scale)) continue;
+      if (!(glm::length(move) > kRounding * feet.scale)) continue;
       place_ankle(out.skeleton, leg, moved[f].joints[leg.foot] + move, out.frame(f));
     }
   }

@@ -301,6 +301,12 @@ def test_feet_stay_planted_unless_told_otherwise(model_path, tmp_path):
     assert not np.array_equal(kept.channels[:, 6:9], walk.channels[:, 6:9])  # the hips' position channels
     # Not kept: the content's root path exactly, as before.
     np.testing.assert_array_equal(on_path.channels[:, 6:9], walk.channels[:, 6:9])
+    # At gain 0 the model changes nothing: kept or not, the clip is the content but for the
+    # float32 rounding of its features (the feet add nothing to it).
+    still = m.generate(walk, clip("walk_sad_001"), emotion="sad", gain=0)
+    np.testing.assert_array_equal(still.channels, m.generate(walk, clip("walk_sad_001"), emotion="sad", gain=0,
+                                                             foot_contact=False).channels)
+    assert np.abs(still.positions() - walk.positions()).max() < 1e-4  # cm
     many = m.generate_many([(walk, clip("walk_sad_001"), "sad")], foot_contact=False)
     np.testing.assert_array_equal(many[0].channels, on_path.channels)
     # The command line's --no-foot-contact writes the same bytes.
