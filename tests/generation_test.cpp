@@ -11,6 +11,7 @@
 #include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
 #include "host/run/generation.h"
+#include "host/run/style_statistics.h"
 #include "support/backends.h"
 
 namespace emovae {
@@ -351,6 +352,32 @@ TEST_F(GenerationTest, RepeatedGenerationHoldsNoMoreMemory) {
   }
 }
 
+// An emotion without a style clip is mixed with the statistics the model stores for it: set to
+// one style clip's own statistics, they give that clip's motion (AdaIN over the two rows that
+// stand for them takes the same mean and deviation), on both backends.
+TEST_F(GenerationTest, StoredStyleStatisticsStandForAStyleClip) {
+  for (nn::Backend* backend : std::initializer_list<nn::Backend*>{&testing::cpu(), &testing::vulkan()}) {
+    std::string skeleton;
+    auto model = load(*backend, skeleton);
+    const auto& c = model->config();
+    model::Generator g(*model);
+    const auto style = g.encode({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}}, 1, std::vector<uint32_t>(45, 3));
+    const auto stats = run::latent_statistics(style, c.latent);
+    run::GenerationSettings settings{false, 1, skeleton};
+    settings.style_statistics.assign(c.styles.size() * 2 * c.latent, 0.5f);
+    for (size_t i = 0; i < stats.size(); ++i) settings.style_statistics[3 * 2 * c.latent + i] = float(stats[i]);
+    auto without_clip = job(0.8f, 3);
+    without_clip.style.clear();
+    const auto stored = run::generate(*model, {without_clip}, settings);
+    const auto from_clip = run::generate(*model, {job(0.8f, 3)}, settings);
+    expect_same_motions(stored, from_clip);
+    // Another style's statistics give another motion.
+    without_clip.emotion = 2;
+    EXPECT_NE(run::generate(*model, {without_clip}, settings)[0].values, stored[0].values);
+  }
+  emovae::testing::expect_no_validation_messages();
+}
+
 TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
   std::string skeleton;
   auto model = load(testing::cpu(), skeleton);
@@ -369,6 +396,11 @@ TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {
   expect_refused(job(1.5f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
   expect_refused(job(-0.1f, 2, "refused.bvh"), "alpha must lie in [0, 1]");
   expect_refused(job(0.3f, 9, "refused.bvh"), "style index 9 is not one of the model's 5 labels");
+  // No style clip, and a checkpoint that stores no statistics (written before they were).
+  auto no_style = job(0.3f, 3, "refused.bvh");
+  no_style.style.clear();
+  expect_refused(no_style, "the model stores no style statistics (its checkpoint was written before they were stored): "
+                           "train it again, or give a style clip (--style)");
   EXPECT_THROW(model::ModelConfig{}.style_index("joyful"), std::invalid_argument);
   model::Model evaluator(testing::cpu(), run::checkpoint_config(dir_ / "evaluator.safetensors"));
   run::load_checkpoint(dir_ / "evaluator.safetensors", evaluator);
@@ -406,7 +438,15 @@ TEST(BatchPlanTest, ReadsPairsAndNamesTheLineAndFieldOfBadOnes) {
       EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
     }
   };
-  expect_error("style,emotion\nb.bvh,sad\n", "plan.csv:1: the header must name columns content and style");
+  // No style clip: the row's emotion (or the command's) names the style the model stores.
+  jobs = run::read_batch_plan(plan("content,emotion\na.bvh,sad\na.bvh,\n"), "outdir", 0.3f, "tired", data::paper_styles());
+  ASSERT_EQ(jobs.size(), 2u);
+  EXPECT_TRUE(jobs[0].style.empty());
+  EXPECT_EQ(jobs[0].emotion, 3u);
+  EXPECT_EQ(jobs[1].emotion, 4u);  // tired, the command's --emotion
+  EXPECT_EQ(jobs[0].out, fs::path("outdir") / "a__sad_2.bvh");
+  expect_error("style,emotion\nb.bvh,sad\n", "plan.csv:1: the header must name columns content and style, or content and emotion");
+  expect_error("content,style,emotion\na.bvh,,\n", "plan.csv:2: field style: expected a BVH file, or an emotion in field emotion");
   expect_error("content,style,alpha\na.bvh,b.bvh\n", "plan.csv:2: expected 3 fields");
   expect_error("content,style,emotion\na.bvh,b.bvh,sad\na.bvh,b.bvh,joyful\n", "plan.csv:3: field emotion: unknown style 'joyful': the model is conditioned on angry, happy, sad, tired (neutral: normal)");
   expect_error("content,style,emotion,alpha\na.bvh,b.bvh,sad,1.5\n", "plan.csv:2: field alpha: expected a number in [0, 1]");

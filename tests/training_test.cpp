@@ -8,6 +8,7 @@
 #include <random>
 
 #include "host/model/critic.h"
+#include "host/model/generator.h"
 #include "host/model/temporal.h"
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
@@ -505,6 +506,70 @@ TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
       EXPECT_EQ(lines, 4u) << who;
       for (const auto& p : {options.out, *options.log, first.out, *first.log}) fs::remove(p);
     }
+}
+
+// Each checkpoint of a style VAE stores, for each of its styles, the style encoder's statistics
+// averaged over that style's takes (what `generate --emotion` takes without a style clip),
+// checked against a plain loop over the takes, each encoded on its own; a damaged value is
+// refused by the style's name; the temporal model, which reads no style clip, stores none.
+TEST(TrainingTest, CheckpointsStoreEachStylesStatistics) {
+  const auto data = synthetic_data(150);
+  run::TrainOptions options;
+  options.batch = 48;
+  options.epochs = 1;
+  options.seed = 3;
+  options.out = temp_path("statistics.safetensors");
+  const ModelConfig config;
+  {
+    model::Model model(testing::cpu(), config);
+    run::Trainer(model, data, options).run();
+  }
+  model::Model model(testing::cpu(), run::checkpoint_config(options.out));
+  run::TrainingState state = run::load_checkpoint(options.out, model);
+  const uint32_t latent = config.latent, labels = uint32_t(config.styles.size());
+  ASSERT_EQ(state.style_statistics.size(), size_t(labels) * 2 * latent);
+  model::Generator generator(model);
+  for (uint32_t label = 0; label < labels; ++label) {
+    std::vector<double> sum(2 * latent, 0.0);
+    int takes = 0;
+    for (const run::Clip& clip : data.clips) {
+      if (clip.style != config.styles[label]) continue;
+      const std::vector<float> frames(data.frames.begin() + size_t(clip.first) * data.feature_count,
+                                      data.frames.begin() + size_t(clip.first + clip.count) * data.feature_count);
+      const auto z = generator.encode({frames, {clip.count}}, 1, std::vector<uint32_t>(clip.count, label));
+      for (uint32_t c = 0; c < latent; ++c) {
+        double mean = 0, square = 0;
+        for (uint32_t r = 0; r < clip.count; ++r) mean += z[r * latent + c];
+        mean /= clip.count;
+        for (uint32_t r = 0; r < clip.count; ++r) square += (z[r * latent + c] - mean) * (z[r * latent + c] - mean);
+        sum[c] += mean;
+        sum[latent + c] += square / clip.count;
+      }
+      ++takes;
+    }
+    ASSERT_GT(takes, 1) << config.styles[label];
+    for (uint32_t i = 0; i < 2 * latent; ++i)
+      EXPECT_NEAR(state.style_statistics[label * 2 * latent + i], sum[i] / takes, 1e-5 * (1 + std::abs(sum[i] / takes)))
+          << config.styles[label] << " value " << i;
+  }
+  // One value of one style not finite: refused, naming the style.
+  state.style_statistics[3 * 2 * latent + 1] = NAN;
+  run::save_checkpoint(options.out, model, state);
+  try {
+    run::load_checkpoint(options.out, model);
+    ADD_FAILURE() << "a damaged statistic was loaded";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("tensor 'style_statistics' holds a non-finite value for style 'sad'"), std::string::npos)
+        << e.what();
+  }
+  // The temporal model stores none.
+  {
+    model::Model temporal(testing::cpu(), ModelConfig::temporal());
+    run::Trainer(temporal, data, options).run();
+  }
+  model::Model temporal(testing::cpu(), run::checkpoint_config(options.out));
+  EXPECT_TRUE(run::load_checkpoint(options.out, temporal).style_statistics.empty());
+  fs::remove(options.out);
 }
 
 // The temporal model's epoch: clips of 32 consecutive frames of one take (a take shorter than

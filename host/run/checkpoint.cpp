@@ -1,5 +1,6 @@
 #include "host/run/checkpoint.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include <nlohmann/json.hpp>
@@ -19,6 +20,8 @@ std::vector<int64_t> shape_of(const model::ParameterSpec& s) {
 }
 
 std::string shape_text(const std::vector<int64_t>& shape) { return nlohmann::json(shape).dump(); }
+
+constexpr const char* kStyleStatistics = "style_statistics";
 
 }  // namespace
 
@@ -51,6 +54,10 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
       file.tensors["adam_m." + spec.name] = {shape, std::move(m[spec.name])};
       file.tensors["adam_v." + spec.name] = {shape, std::move(v[spec.name])};
     }
+  }
+  if (!state.style_statistics.empty()) {
+    const auto& c = model.config();
+    file.tensors[kStyleStatistics] = {{int64_t(c.styles.size()), 2, int64_t(c.latent)}, state.style_statistics};
   }
   write_safetensors(path, file);
 }
@@ -124,6 +131,23 @@ TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path
   state.has_adam = has_adam;
   if (auto it = file.metadata.find("skeleton"); it != file.metadata.end()) state.skeleton = it->second;
   if (auto it = file.metadata.find("rig"); it != file.metadata.end()) state.rig = it->second;
+  if (auto it = file.tensors.find(kStyleStatistics); it != file.tensors.end()) {
+    const auto& c = model.config();
+    const std::vector<int64_t> expected{int64_t(c.styles.size()), 2, int64_t(c.latent)};
+    if (it->second.shape != expected)
+      throw SafetensorsError(path.string() + ": tensor '" + kStyleStatistics + "' has shape " + shape_text(it->second.shape) +
+                             ", expected " + shape_text(expected) + " (the model's styles x 2 x latent)");
+    // A style the model saw no take of is NaN throughout; anything else must be finite.
+    const size_t per_style = 2 * size_t(c.latent);
+    for (size_t s = 0; s < c.styles.size(); ++s) {
+      const auto first = it->second.values.begin() + long(s * per_style), last = first + long(per_style);
+      const bool none = std::all_of(first, last, [](float v) { return std::isnan(v); });
+      if (!none && !std::all_of(first, last, [](float v) { return std::isfinite(v); }))
+        throw SafetensorsError(path.string() + ": tensor '" + kStyleStatistics + "' holds a non-finite value for style '" +
+                               c.styles[s] + "'; the checkpoint is damaged");
+    }
+    state.style_statistics = std::move(it->second.values);
+  }
   if (auto it = file.metadata.find("training"); it != file.metadata.end()) {
     try {
       auto t = nlohmann::json::parse(it->second);

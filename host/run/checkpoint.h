@@ -27,6 +27,10 @@ struct TrainingState {
   // The training skeleton in a typical pose, one-frame BVH text (TrainingData::rig): what clips of
   // other skeletons are retargeted onto. Empty in checkpoints written before retargeting.
   std::string rig;
+  // A style VAE's style statistics by label (run/style_statistics.h: labels x 2 x latent), what
+  // generation takes for an emotion given without a style clip; stored as the tensor
+  // "style_statistics". Empty in checkpoints written before them, and for the other kinds.
+  std::vector<float> style_statistics;
   bool has_adam = true;
 };
 

@@ -10,6 +10,7 @@
 #include "host/motion/features.h"
 #include "host/motion/foot_contact.h"
 #include "host/motion/retarget.h"
+#include "host/run/style_statistics.h"
 
 namespace emovae::run {
 
@@ -98,10 +99,11 @@ std::vector<std::vector<float>> clip_features(const std::vector<const motion::Mo
 }
 
 // The style VAE's frames of every job, back to back: content clips encoded as `normal`, a style
-// clip once per emotion it is used with, one AdaIN per job, then the decoder.
+// clip once per emotion it is used with (a job without one: the model's stored statistics of its
+// emotion), one AdaIN per job, then the decoder.
 std::vector<float> style_vae_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
                                     const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
-                                    const GenerationSettings& settings, float gain) {
+                                    const GenerationSettings& settings, float gain, uint32_t latent) {
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
   std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
   model::Clips content_clips, style_clips;
@@ -115,7 +117,7 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
       content_clips.frames.push_back(uint32_t(clips[job.content]->frame_count));
     }
     auto key = std::make_pair(job.style, job.emotion);
-    if (!style_at.count(key)) {
+    if (job.style != kNoStyleClip && !style_at.count(key)) {
       style_at[key] = uint32_t(style_labels.size());
       const auto& f = features[job.style];
       style_clips.features.insert(style_clips.features.end(), f.begin(), f.end());
@@ -124,14 +126,25 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
     }
   }
   auto content_latents = generator.encode(content_clips, 0, content_labels, settings.sample, settings.seed);
-  auto style_latents = generator.encode(style_clips, 1, style_labels, settings.sample, settings.seed + 1);
+  auto style_latents = style_labels.empty() ? std::vector<float>()
+                                            : generator.encode(style_clips, 1, style_labels, settings.sample, settings.seed + 1);
+  // An emotion without a style clip: two rows with the stored statistics of its style after the
+  // clips' latents (AdaIN over them takes exactly those).
+  for (const ClipPair& job : jobs) {
+    auto key = std::make_pair(job.style, job.emotion);
+    if (job.style != kNoStyleClip || style_at.count(key)) continue;
+    style_at[key] = uint32_t(style_latents.size() / latent);
+    const float* stats = settings.style_statistics.data() + size_t(job.emotion) * 2 * latent;
+    const auto rows = rows_with_statistics(stats, stats + latent, latent);
+    style_latents.insert(style_latents.end(), rows.begin(), rows.end());
+  }
 
   std::vector<model::LatentPair> pairs;
   std::vector<uint32_t> decoder_labels, content_rows;  // per output frame: its label, its content frame
   for (const ClipPair& job : jobs) {
     const uint32_t content_frames = uint32_t(clips[job.content]->frame_count);
-    pairs.push_back({content_at[job.content], content_frames, style_at[{job.style, job.emotion}],
-                     uint32_t(clips[job.style]->frame_count), job.alpha});
+    const uint32_t style_frames = job.style == kNoStyleClip ? 2 : uint32_t(clips[job.style]->frame_count);
+    pairs.push_back({content_at[job.content], content_frames, style_at[{job.style, job.emotion}], style_frames, job.alpha});
     decoder_labels.resize(decoder_labels.size() + content_frames, job.emotion);
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[job.content] + f);
   }
@@ -194,9 +207,21 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
     if (job.emotion >= c.labels)
       throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
                                   std::to_string(c.labels) + " labels");
-    if (job.content >= given.size() || job.style >= given.size())
+    if (job.content >= given.size() || (job.style != kNoStyleClip && job.style >= given.size()))
       throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
                                   " of " + std::to_string(given.size()));
+    if (job.style == kNoStyleClip && c.kind == model::ModelKind::StyleVae) {
+      if (settings.style_statistics.empty())
+        throw std::runtime_error("the model stores no style statistics (its checkpoint was written before they were "
+                                 "stored): train it again, or give a style clip (--style)");
+      if (settings.style_statistics.size() != c.styles.size() * 2 * c.latent)
+        throw std::invalid_argument("generate: style statistics of another model (" +
+                                    std::to_string(settings.style_statistics.size()) + " values, expected " +
+                                    std::to_string(c.styles.size() * 2 * c.latent) + ")");
+      if (std::isnan(settings.style_statistics[size_t(job.emotion) * 2 * c.latent]))
+        throw std::runtime_error("the model saw no take in style '" + c.styles[job.emotion] +
+                                 "', so it stores no statistics of it: give a style clip (--style)");
+    }
   }
   const float gain = settings.gain.value_or(c.gain);
   if (!(gain >= 0.0f && gain <= kMaxGain))
@@ -212,7 +237,7 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   model::Generator generator(model);
   const std::vector<float> decoded = c.kind == model::ModelKind::Temporal
                                          ? temporal_frames(generator, clips, features, jobs, gain)
-                                         : style_vae_frames(generator, clips, features, jobs, settings, gain);
+                                         : style_vae_frames(generator, clips, features, jobs, settings, gain, c.latent);
   for (size_t k = 0; k < decoded.size(); ++k)
     if (!std::isfinite(decoded[k]))
       throw std::runtime_error("generation gave a non-finite feature (frame row " + std::to_string(k / c.features) +
@@ -250,7 +275,8 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
     }
     return it->second;
   };
-  for (const auto& job : jobs) pairs.push_back({add(job.content), add(job.style), job.emotion, job.alpha});
+  for (const auto& job : jobs)
+    pairs.push_back({add(job.content), job.style.empty() ? kNoStyleClip : add(job.style), job.emotion, job.alpha});
   auto out = generate(model, motion::load_motions(entries), names, pairs, settings);
   for (size_t j = 0; j < jobs.size(); ++j)
     if (!jobs[j].out.empty()) motion::write_bvh(out[j], jobs[j].out);

@@ -14,6 +14,8 @@
 namespace emovae::run {
 
 struct GenerationJob {
+  // style empty: no style clip, the model's stored statistics of `emotion` (a temporal model
+  // reads no style clip in any case).
   std::filesystem::path content, style;
   uint32_t emotion = 0;  // the style clip's label: an index of the model's styles (ModelConfig::styles)
   float alpha = 0.3f;
@@ -38,6 +40,9 @@ struct GenerationSettings {
   // Keep the feet where the content clip plants them (motion/foot_contact.h): the root path
   // follows the generated legs and IK holds each planted foot. Off: the content's root path as is.
   bool foot_contact = true;
+  // The model's style statistics by label (TrainingState::style_statistics): what a job without
+  // a style clip is mixed with. Empty: such jobs are refused (a checkpoint written before them).
+  std::vector<float> style_statistics;
 };
 
 // What evaluation, pictures and reports choose of generation beyond the model's own settings.
@@ -60,6 +65,8 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
 
 // The same for clips already in memory (the Python API): pairs of indices into `clips`; `names`
 // (one per clip: a file name, or what the caller calls it) name a refused clip. Nothing is written.
+// A pair's style index kNoStyleClip: the model's stored statistics of its emotion, no clip.
+constexpr size_t kNoStyleClip = size_t(-1);
 struct ClipPair {
   size_t content = 0, style = 0;
   uint32_t emotion = 0;

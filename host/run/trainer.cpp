@@ -14,6 +14,7 @@
 #include "host/model/temporal.h"
 #include "host/run/safetensors.h"
 #include "host/run/seed_mix.h"
+#include "host/run/style_statistics.h"
 
 namespace emovae::run {
 namespace {
@@ -297,7 +298,11 @@ std::vector<EpochRecord> Trainer::run() {
   return done;
 }
 
-void Trainer::save() { save_checkpoint(options_.out, model_, state_); }
+void Trainer::save() {
+  // What generation takes for an emotion without a style clip, from the weights being saved.
+  if (model_.config().kind == model::ModelKind::StyleVae) state_.style_statistics = style_statistics(model_, data_);
+  save_checkpoint(options_.out, model_, state_);
+}
 
 void Trainer::log_epoch(const EpochRecord& record) {
   if (!options_.log) return;
