@@ -123,7 +123,7 @@ std::shared_ptr<Model> load_model(const fs::path& path, const std::string& backe
 
 // One generation request: (content, style[, emotion[, alpha]]) or a dict with those keys.
 struct Request {
-  py::object content, style, emotion = py::none(), alpha = py::none();
+  py::object content, style = py::none(), emotion = py::none(), alpha = py::none();  // style None: the model's own
 };
 
 Request request_of(const py::handle& item, size_t k) {
@@ -138,7 +138,8 @@ Request request_of(const py::handle& item, size_t k) {
       else if (name == "alpha") r.alpha = py::reinterpret_borrow<py::object>(value);
       else throw py::value_error("pairs[" + std::to_string(k) + "]: unknown key '" + name + "' (content, style, emotion, alpha)");
     }
-    if (!r.content || !r.style) throw py::value_error("pairs[" + std::to_string(k) + "]: needs content and style");
+    if (!r.content || (r.style.is_none() && r.emotion.is_none()))
+      throw py::value_error("pairs[" + std::to_string(k) + "]: needs content and style, or content and emotion");
     return r;
   }
   py::sequence s = py::reinterpret_borrow<py::sequence>(item);
@@ -180,18 +181,26 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     const std::string where = "pairs[" + std::to_string(k++) + "]";
     run::ClipPair pair;
     pair.content = add(r.content, "content");
-    pair.style = add(r.style, "style");
     const std::string emotion = r.emotion.is_none() ? "" : py::str(r.emotion).cast<std::string>();
-    if (emotion.empty() && py::isinstance<motion::Motion>(r.style))
-      throw py::value_error(where + ": give emotion= when the style is a Motion (its emotion is read from a file's name)");
-    pair.emotion = run::style_emotion(names[pair.style], emotion, where, m.model->config().styles);
+    if (r.style.is_none()) {  // the style the model stores for the emotion
+      if (emotion.empty()) throw py::value_error(where + ": give emotion= (or a style clip)");
+      pair.style = run::kNoStyleClip;
+      pair.emotion = run::style_emotion("", emotion, where, m.model->config().styles);
+    } else {
+      pair.style = add(r.style, "style");
+      if (emotion.empty() && py::isinstance<motion::Motion>(r.style))
+        throw py::value_error(where + ": give emotion= when the style is a Motion (its emotion is read from a file's name)");
+      pair.emotion = run::style_emotion(names[pair.style], emotion, where, m.model->config().styles);
+    }
     pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
     pairs.push_back(pair);
   }
   if (pairs.empty()) throw py::value_error("generate_many: no pairs");
   if (joint_map) io::require_file(*joint_map, "joint_map", "a JSON joint map");
-  return run::generate(*m.model, clips, names, pairs,
-                       {sample, seed, m.state.skeleton, gain, m.state.rig, joint_map.value_or(fs::path()), {}, foot_contact});
+  run::GenerationSettings settings{sample, seed, m.state.skeleton, gain, m.state.rig, joint_map.value_or(fs::path()), {},
+                                   foot_contact};
+  settings.style_statistics = m.state.style_statistics;
+  return run::generate(*m.model, clips, names, pairs, settings);
 }
 
 // `motion` on another skeleton: `target`, a Skeleton (in its rest pose, at the motion's frame
@@ -465,17 +474,19 @@ PYBIND11_MODULE(_emovae, m) {
             one.append(py::make_tuple(content, style, emotion, alpha));
             return generate_many(mo, one, alpha, gain, sample, seed, joint_map, foot_contact).front();
           },
-          "content"_a, "style"_a, "emotion"_a = py::none(), "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
+          "content"_a, "style"_a = py::none(), "emotion"_a = py::none(), "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
           "seed"_a = 1, "joint_map"_a = py::none(), "foot_contact"_a = true,
           "`content` performed with the emotion of `style` (each a Motion or a BVH path), as emovae generate: "
-          "emotion defaults to the style file's name; gain to the model's own. Clips of another humanoid skeleton are "
+          "emotion defaults to the style file's name; without a style, emotion= alone takes the style the model "
+          "stores for it (no clip needed); gain defaults to the model's own. Clips of another humanoid skeleton are "
           "retargeted onto the model's (joint_map: a JSON map file, else built in or guessed) and the result is on the "
           "content's own skeleton. foot_contact=False keeps the content's root path as it is (by default the hips "
           "follow the generated legs and IK holds each foot where the content plants it, as emovae generate does).")
       .def("generate_many", &generate_many, "pairs"_a, "alpha"_a = 0.3f, "gain"_a = py::none(), "sample"_a = false,
            "seed"_a = 1, "joint_map"_a = py::none(), "foot_contact"_a = true,
            "Many pairs in one device pass, as emovae generate --batch-plan: each pair (content, style[, emotion[, alpha]]) "
-           "or a dict with those keys; returns the Motions in order.")
+           "or a dict with those keys (style None or left out: the style the model stores for the emotion); returns "
+           "the Motions in order.")
       .def_property_readonly(
           "rig",
           [](const Model& mo) -> std::optional<motion::Motion> {

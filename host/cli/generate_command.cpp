@@ -49,6 +49,7 @@ std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const s
                              " checkpoint; generation needs a style-transfer model (emovae train)");
   settings.skeleton = state.skeleton;
   settings.rig = state.rig;
+  settings.style_statistics = state.style_statistics;
   return std::move(model);
 }
 
@@ -82,13 +83,12 @@ void run_generate(const GenerateArgs& a) {
       jobs = run::read_batch_plan(a.plan, out_dir, a.alpha, a.emotion, model->config().styles, a.clips_dir);
     }
   } else {
-    // A temporal model generates from the label alone: --emotion stands for the style clip.
-    const bool label_alone = model->config().kind == model::ModelKind::Temporal && a.style.empty() && !a.emotion.empty();
-    if (a.content.empty() || (a.style.empty() && !label_alone) || a.out.empty())
-      throw std::runtime_error(std::string("give --content, --style and --out (or --batch-plan / --table with --out-dir)") +
-                               (model->config().kind == model::ModelKind::Temporal ? "; a temporal model takes --emotion instead of --style" : ""));
-    const std::string style = label_alone ? a.content : a.style;  // a temporal model reads no style clip
-    jobs.push_back({a.content, style, run::style_emotion(style, a.emotion, "--style", model->config().styles), a.alpha, a.out});
+    // --emotion without --style: the style the model stores for that emotion, no clip needed.
+    if (a.content.empty() || (a.style.empty() && a.emotion.empty()) || a.out.empty())
+      throw std::runtime_error("give --content, --out and --style or --emotion (or --batch-plan / --table with --out-dir)");
+    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, a.style.empty() ? "--emotion" : "--style",
+                                                           model->config().styles),
+                    a.alpha, a.out});
   }
   auto start = std::chrono::steady_clock::now();
   auto motions = run::generate(*model, jobs, settings);
@@ -107,7 +107,7 @@ void add_generate_command(CLI::App& app) {
   auto a = std::make_shared<GenerateArgs>();
   command->add_option("--model", a->model_path, "style-transfer checkpoint (emovae train)")->required();
   command->add_option("--content", a->content, "the motion to keep (BVH)");
-  command->add_option("--style", a->style, "an example of the emotion (BVH; a temporal model reads only its label, and --emotion alone will do)");
+  command->add_option("--style", a->style, "an example of the emotion (BVH; without it, --emotion takes the style the model stores for that emotion)");
   command->add_option("--emotion", a->emotion,
                       "the style's label, one of the model's styles (Bandai-Namco-1: its emotions; default: from the "
                       "style file's name)");

@@ -52,7 +52,8 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
   };
   const int content = column("content"), style = column("style"), emotion = column("emotion"), alpha = column("alpha"),
             out = column("out");
-  if (content < 0 || style < 0) throw std::runtime_error(path.string() + ":1: the header must name columns content and style");
+  if (content < 0 || (style < 0 && emotion < 0))
+    throw std::runtime_error(path.string() + ":1: the header must name columns content and style, or content and emotion");
   std::vector<GenerationJob> jobs;
   const fs::path base = clips_dir.empty() ? path.parent_path() : clips_dir;
   for (size_t number = 2; std::getline(in, line); ++number) {
@@ -62,13 +63,17 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
     if (cells.size() != header.size())
       throw std::runtime_error(where + ": expected " + std::to_string(header.size()) + " fields (the header's), found " +
                                std::to_string(cells.size()));
-    for (auto [name, at] : {std::pair{"content", content}, {"style", style}})
-      if (cells[at].empty()) throw std::runtime_error(where + ": field " + name + ": expected a BVH file, found nothing");
+    if (cells[content].empty()) throw std::runtime_error(where + ": field content: expected a BVH file, found nothing");
+    // No style clip (no style column, or an empty field): the style the model stores for the
+    // row's emotion, which must then be given.
+    const bool has_style = style >= 0 && !cells[style].empty();
+    const std::string given = emotion >= 0 && !cells[emotion].empty() ? cells[emotion] : default_emotion;
+    if (!has_style && given.empty())
+      throw std::runtime_error(where + ": field style: expected a BVH file, or an emotion in field emotion, found neither");
     GenerationJob job;
     job.content = base / cells[content];
-    job.style = base / cells[style];
-    job.emotion = style_emotion(job.style.string(), emotion >= 0 && !cells[emotion].empty() ? cells[emotion] : default_emotion,
-                                where, styles);
+    if (has_style) job.style = base / cells[style];
+    job.emotion = style_emotion(job.style.string(), given, where, styles);
     job.alpha = default_alpha;
     if (alpha >= 0 && !cells[alpha].empty()) {
       try {
@@ -81,7 +86,8 @@ std::vector<GenerationJob> read_batch_plan(const fs::path& path, const fs::path&
     }
     std::string name = out >= 0 && !cells[out].empty()
                            ? cells[out]
-                           : job.content.stem().string() + "__" + job.style.stem().string() + "_" + std::to_string(number) + ".bvh";
+                           : job.content.stem().string() + "__" + (has_style ? job.style.stem().string() : styles[job.emotion]) +
+                                 "_" + std::to_string(number) + ".bvh";
     job.out = out_dir / name;
     jobs.push_back(job);
   }

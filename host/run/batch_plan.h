@@ -1,6 +1,7 @@
 #pragma once
 // Batch plans for `emovae generate --batch-plan plan.csv`: a header naming the columns content
-// and style, optionally emotion, alpha and out; one pair per line. Relative paths are relative
+// and style, optionally emotion, alpha and out; one pair per line. Without a style column (or
+// with its field empty) a row takes the style the model stores for its emotion. Relative paths are relative
 // to `clips_dir` where given (--clips-dir), else to the CSV's folder; empty fields take the
 // command's --emotion and --alpha; errors name the file, the line and the field.
 #include <filesystem>

@@ -287,6 +287,33 @@ def test_generation_equals_the_command_line(model_path, backend, tmp_path):
     np.testing.assert_array_equal(many[0].channels, ours.channels)
     np.testing.assert_array_equal(many[1].channels, m.generate(content, clip("walk_happy_001"), alpha=0.5).channels)
     assert not np.array_equal(many[1].channels, ours.channels)
+    # An emotion alone, from the model file: the command line's bytes, in one call or many.
+    out = tmp_path / "kick_sad_alone.bvh"
+    cli = run_cli("generate", "--model", model_path, "--content", content, "--emotion", "sad", "--out", out, "--backend", backend)
+    assert cli.returncode == 0, cli.stderr
+    alone = m.generate(content, emotion="sad")
+    alone.write_bvh(tmp_path / "alone.bvh")
+    assert (tmp_path / "alone.bvh").read_bytes() == out.read_bytes()
+    assert not np.array_equal(alone.channels, ours.channels)  # not the style clip's statistics
+    # It moves the kick about as much as the data set's sad takes do as style clips (the issue's
+    # bar: 0.5-2 times their mean change of the joint angles).
+    def change(generated):
+        rotations = [i for i, name in enumerate(c for order in kick.skeleton.channel_order for c in order)
+                     if name.endswith("rotation")]
+        d = (generated.channels[:, rotations] - kick.channels[:, rotations] + 180) % 360 - 180
+        return np.abs(d).mean()
+    sad_takes = sorted(Path(DATA, "data").glob("dataset-1_*_sad_*.bvh"))
+    assert len(sad_takes) > 5
+    by_clips = np.mean([change(m.generate(kick, take, emotion="sad")) for take in sad_takes])
+    assert 0.5 * by_clips <= change(alone) <= 2 * by_clips, (change(alone), by_clips)
+    np.testing.assert_array_equal(m.generate_many([(kick, None, "sad"), {"content": kick, "emotion": "sad"}])[1].channels,
+                                  alone.channels)
+    with pytest.raises(ValueError, match="needs content and style, or content and emotion"):
+        m.generate_many([{"content": kick}])
+    with pytest.raises(ValueError, match="give emotion="):
+        m.generate(kick)
+    with pytest.raises(emovae.Error, match="unknown style 'joyful'"):
+        m.generate(kick, emotion="joyful")
 
 
 @needs_data
