@@ -47,4 +47,9 @@ grep -q 'none.safetensors (--model): no such file' "$dir/gen.txt" || { cat "$dir
 : >"$dir/m.safetensors"
 "$emovae" generate --model "$dir/m.safetensors" --content nope.bvh --style x.bvh --out o.bvh >"$dir/gen.txt" 2>&1
 grep -q 'nope.bvh (--content): no such file' "$dir/gen.txt" || { cat "$dir/gen.txt"; fail "missing content"; }
+# The benchmarks take --threads as every command does, and say which kernels run on how many.
+"$emovae" bench train --backends cpu --threads 1 --repeats 1 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench train"; }
+grep -q '^cpu (Eigen [0-9.]*, 1 threads)' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train --threads 1"; }
+"$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench generate"; }
+grep -q '^cpu (Eigen [0-9.]*, 1 threads)' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --threads 1"; }
 echo "cli checks passed"

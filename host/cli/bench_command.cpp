@@ -129,6 +129,7 @@ void add_bench_command(CLI::App& app) {
   // cpu first: lavapipe leaves worker threads behind that slow an Eigen run after it.
   train->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
   train->add_option("--device", options->device, "Vulkan device index or name substring");
+  train->add_option("--threads", options->threads, "threads of the cpu backend (default: all cores)");
   train->add_option("--repeats", *repeats, "timed steps per row (the median is reported)");
   train->add_flag("--profile", *profile, "also time each op of the step at batch 256 (timing adds some cost)");
   train->add_option("--load", *load, "also time each row with this many busy threads beside it")

@@ -140,20 +140,23 @@ void add_generate_command(CLI::App& app) {
 
 void add_bench_generate(CLI::App& bench) {
   auto* command = bench.add_subcommand("generate", "Generated frames per second, both backends, 1k/10k/100k frames");
-  auto device = std::make_shared<std::string>();
+  auto options = std::make_shared<nn::BackendOptions>();
   auto sizes = std::make_shared<std::vector<uint32_t>>(std::vector<uint32_t>{1000, 10000, 100000});
   auto kinds = std::make_shared<std::vector<std::string>>(std::vector<std::string>{"cpu", "vulkan"});
   auto variant = std::make_shared<std::string>("paper");
-  command->add_option("--device", *device, "Vulkan device index or name substring");
+  command->add_option("--device", options->device, "Vulkan device index or name substring");
+  command->add_option("--threads", options->threads, "threads of the cpu backend (default: all cores)");
   command->add_option("--frames", *sizes, "content clip lengths to time")->delimiter(',');
   command->add_option("--backends", *kinds, "backends to run, in order")->delimiter(',');
   command->add_option("--variant", *variant, "the model variant to time (emovae sweep's names; the temporal model: temporal)");
-  command->callback([device, sizes, kinds, variant] {
+  command->callback([options, sizes, kinds, variant] {
     const model::ModelConfig config = eval::parse_variants({*variant}).front().config;
     std::printf("%s (%s)\n\n| backend | frames | seconds (median of 3) | frames/s |\n|---|---|---|---|\n", variant->c_str(),
                 model::to_string(config.kind).c_str());
     for (const std::string& kind : *kinds) {
-      auto backend = nn::make_backend({kind, *device});
+      nn::BackendOptions o = *options;
+      o.kind = kind;
+      auto backend = nn::make_backend(o);
       std::fprintf(stderr, "%s\n", backend->describe().c_str());
       model::Model model(*backend, config);
       model.parameters().initialize(1);
