@@ -73,8 +73,8 @@ double foot_skate(const Motion& clip, const Feet& feet, const Contacts& planted)
 // `ankle_target`; the foot keeps its world orientation. A target out of reach straightens the leg
 // toward it, approaching full stretch smoothly (the last 1% of the leg's reach is a soft band,
 // so the knee never snaps between straight and bent); a straight knee shows no hinge and stays
-// straight. False (the frame unchanged) where
-// a joint of the leg cannot take any rotation (has_full_rotation).
+// straight. False (the frame unchanged) where a joint of the leg cannot take any rotation
+// (has_full_rotation).
 bool place_ankle(const Skeleton& skeleton, const Leg& leg, const glm::dvec3& ankle_target, double* frame);
 
 // `generated` (on content's skeleton, frame for frame, made on content's root path) with its
