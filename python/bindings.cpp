@@ -22,6 +22,7 @@
 #include "host/motion/retarget.h"
 #include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
+#include "host/run/emotion_track.h"
 #include "host/run/safetensors.h"
 #include "host/run/trainer.h"
 
@@ -152,6 +153,36 @@ Request request_of(const py::handle& item, size_t k) {
   return r;
 }
 
+// A track given in Python: a string ("normal@0,sad@1.5", as on the command line) or a list of
+// (seconds, name[, intensity]) tuples; none for a single name.
+std::optional<std::vector<run::TrackKey>> track_of(const py::object& given, const std::string& what) {
+  if (py::isinstance<py::str>(given)) {
+    const std::string text = py::str(given);
+    if (!run::is_track(text)) return std::nullopt;
+    return run::parse_track(text, what);
+  }
+  if (!py::isinstance<py::sequence>(given) || py::isinstance<py::array>(given)) return std::nullopt;
+  std::vector<run::TrackKey> keys;
+  size_t k = 0;
+  for (const auto& item : py::reinterpret_borrow<py::sequence>(given)) {
+    const std::string where = what + "[" + std::to_string(k++) + "]";
+    if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) < 2 || py::len(item) > 3)
+      throw py::value_error(where + ": expected a key (seconds, name[, intensity])");
+    py::sequence key = py::reinterpret_borrow<py::sequence>(item);
+    run::TrackKey t;
+    try {
+      t.seconds = key[0].cast<double>();
+      t.name = py::isinstance<motion::Motion>(key[1]) ? "" : py::str(key[1]).cast<std::string>();
+      if (py::len(key) == 3) t.intensity = key[2].cast<float>();
+    } catch (const py::cast_error&) {
+      throw py::value_error(where + ": expected a key (seconds, name[, intensity]) with numbers for seconds and intensity");
+    }
+    keys.push_back(t);
+  }
+  run::check_track(keys, what);
+  return keys;
+}
+
 std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, float default_alpha, std::optional<float> gain,
                                           bool sample, uint64_t seed, const std::optional<fs::path>& joint_map,
                                           bool foot_contact) {
@@ -181,6 +212,51 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     const std::string where = "pairs[" + std::to_string(k++) + "]";
     run::ClipPair pair;
     pair.content = add(r.content, "content");
+    const auto& styles = m.model->config().styles;
+    if (py::isinstance<py::array>(r.emotion)) {  // per-frame weights over the model's styles
+      if (!r.style.is_none()) throw py::value_error(where + ": per-frame style weights take no style clip");
+      const auto weights = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(r.emotion);
+      const size_t frames = clips[pair.content].frame_count;
+      if (!weights || weights.ndim() != 2 || size_t(weights.shape(0)) != frames || size_t(weights.shape(1)) != styles.size())
+        throw py::value_error(where + ": emotion weights: expected an array of " + std::to_string(frames) + " x " +
+                              std::to_string(styles.size()) + " (the content's frames x the model's styles " +
+                              data::styled_list(styles) + ", " + styles[0] + ")");
+      pair.style_weights.assign(weights.data(), weights.data() + weights.size());
+      pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
+      pairs.push_back(pair);
+      continue;
+    }
+    if (auto keys = track_of(r.emotion, where + ": emotion")) {  // emotions along the clip
+      if (!r.style.is_none())
+        throw py::value_error(where + ": emotion: a track of emotions takes the styles the model stores, not a style clip; "
+                              "give style clips along the clip as style=[(seconds, clip), ...]");
+      const auto emotions = run::key_emotions(*keys, styles, where + ": emotion");
+      for (size_t i = 0; i < keys->size(); ++i)
+        pair.track.push_back({(*keys)[i].seconds, run::kNoStyleClip, emotions[i], (*keys)[i].intensity});
+    } else if (py::isinstance<py::sequence>(r.style) && !py::isinstance<py::str>(r.style)) {  // style clips along it
+      const std::string fixed = r.emotion.is_none() ? "" : py::str(r.emotion).cast<std::string>();
+      size_t i = 0;
+      for (const auto& item : py::reinterpret_borrow<py::sequence>(r.style)) {
+        const std::string at = where + ": style[" + std::to_string(i++) + "]";
+        if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) < 2 || py::len(item) > 3)
+          throw py::value_error(at + ": expected a key (seconds, clip[, intensity])");
+        py::sequence key = py::reinterpret_borrow<py::sequence>(item);
+        run::StyleKey<size_t> k{key[0].cast<double>(), add(key[1], "style"), 0, std::nullopt};
+        if (py::len(key) == 3) k.intensity = key[2].cast<float>();
+        if (fixed.empty() && py::isinstance<motion::Motion>(key[1]))
+          throw py::value_error(at + ": give emotion= when a style is a Motion (its emotion is read from a file's name)");
+        k.emotion = run::style_emotion(names[k.style], fixed, at, styles);
+        pair.track.push_back(k);
+      }
+      std::vector<run::TrackKey> times;
+      for (const auto& k : pair.track) times.push_back({names[k.style], k.seconds, k.intensity});
+      run::check_track(times, where + ": style");
+    }
+    if (!pair.track.empty()) {
+      pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
+      pairs.push_back(pair);
+      continue;
+    }
     const std::string emotion = r.emotion.is_none() ? "" : py::str(r.emotion).cast<std::string>();
     if (r.style.is_none()) {  // the style the model stores for the emotion
       if (emotion.empty()) throw py::value_error(where + ": give emotion= (or a style clip)");
@@ -478,7 +554,11 @@ PYBIND11_MODULE(_emovae, m) {
           "seed"_a = 1, "joint_map"_a = py::none(), "foot_contact"_a = true,
           "`content` performed with the emotion of `style` (each a Motion or a BVH path), as emovae generate: "
           "emotion defaults to the style file's name; without a style, emotion= alone takes the style the model "
-          "stores for it (no clip needed); gain defaults to the model's own. Clips of another humanoid skeleton are "
+          "stores for it (no clip needed); gain defaults to the model's own. Emotion along the clip: "
+          "emotion=[(0.0, \"normal\"), (1.5, \"sad\"), (4.0, \"happy\", 0.5)] (keys at seconds, an optional intensity "
+          "each, linear between keys, held before the first and after the last; normal: the content as it is), the "
+          "same as a string \"normal@0,sad@1.5,happy*0.5@4\", or an array of per-frame weights over the model's "
+          "styles (frames x styles, rows summing to 1); style clips along it: style=[(0.0, clip_a), (2.0, clip_b)]. Clips of another humanoid skeleton are "
           "retargeted onto the model's (joint_map: a JSON map file, else built in or guessed) and the result is on the "
           "content's own skeleton. foot_contact=False keeps the content's root path as it is (by default the hips "
           "follow the generated legs and IK holds each foot where the content plants it, as emovae generate does).")

@@ -10,6 +10,7 @@
 #include "host/motion/features.h"
 #include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
+#include "host/run/emotion_track.h"
 #include "host/run/generation.h"
 #include "host/run/style_statistics.h"
 #include "support/backends.h"
@@ -105,7 +106,7 @@ TEST_F(GenerationTest, AlphaZeroIsTheContentsOwnReconstruction) {
   auto mixed = g.mix(latents, g.encode({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}}, 1, std::vector<uint32_t>(45, 0)),
                      {{0, 70, 0, 45, 0.0f}});
   EXPECT_EQ(mixed, latents);  // alpha 0: AdaIN leaves the content latents as they are
-  auto reconstruction = g.decode(latents, std::vector<uint32_t>(70, 0));
+  auto reconstruction = g.decode(latents, model::one_hot(std::vector<uint32_t>(70, 0), 5));
   auto layout = motion::feature_layout(content.skeleton);
   motion::Motion expected = motion::motion_from_features(reconstruction, 70, content, layout);
   EXPECT_EQ(generated[0].values, expected.values);
@@ -145,8 +146,8 @@ TEST_F(GenerationTest, VulkanAndEigenGenerateTheSameMotion) {
   auto layout = motion::feature_layout(a.skeleton);
   model::Generator ga(*cpu_model), gb(*gpu_model);
   motion::Motion content = motion::read_bvh(dir_ / "content.bvh");
-  auto fa = ga.decode(ga.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
-  auto fb = gb.decode(gb.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), std::vector<uint32_t>(70, 2));
+  auto fa = ga.decode(ga.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), model::one_hot(std::vector<uint32_t>(70, 2), 5));
+  auto fb = gb.decode(gb.encode({features_of(content), {70}}, 0, std::vector<uint32_t>(70, 0)), model::one_hot(std::vector<uint32_t>(70, 2), 5));
   for (size_t i = 0; i < fa.size(); ++i) ASSERT_NEAR(fa[i], fb[i], 1e-4) << "feature " << i;
   auto features = motion_features(a, layout);
   for (size_t f = 0; f < a.frame_count; ++f)
@@ -197,11 +198,12 @@ TEST_F(GenerationTest, WindowedResidualModelsMatchOnBothBackendsAndChangeTheCont
   {
     model::Generator g(*cpu_model);
     const model::Clips clips{motion_features(content, layout), {uint32_t(content.frame_count)}};
-    const std::vector<uint32_t> labels(content.frame_count, 2);
+    const auto labels = model::one_hot(std::vector<uint32_t>(content.frame_count, 2), cpu_model->config().labels);
     std::vector<uint32_t> rows(content.frame_count);
     for (uint32_t r = 0; r < rows.size(); ++r) rows[r] = r;
     const auto z = g.encode(clips, 0, std::vector<uint32_t>(content.frame_count, 0));
-    const auto once = g.decode(z, labels, &clips, &rows, 1.0f), twice = g.decode(z, labels, &clips, &rows, 2.0f);
+    const auto once = g.decode(z, labels, &clips, &rows, std::vector<float>(rows.size(), 1.0f)),
+               twice = g.decode(z, labels, &clips, &rows, std::vector<float>(rows.size(), 2.0f));
     for (size_t i = 0; i < once.size(); ++i)  // one rounding of each sum: 1e-6 on values below 3
       ASSERT_NEAR(twice[i] - clips.features[i], 2 * (once[i] - clips.features[i]), 1e-5) << "feature " << i;
   }
@@ -244,12 +246,18 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
   auto layout = motion::feature_layout(a[0].skeleton);
   const motion::Motion content = motion::read_bvh(dir_ / "content.bvh"), short_clip = motion::read_bvh(dir_ / "short_temporal.bvh");
   model::Generator g(*cpu_model);
+  // Clips of the given frames each in one style, at gain `gain`.
+  auto stylize = [](model::Generator& gen, const model::Clips& clips, const std::vector<uint32_t>& styles, float gain = 1.0f) {
+    std::vector<uint32_t> rows;
+    for (size_t k = 0; k < clips.frames.size(); ++k) rows.insert(rows.end(), clips.frames[k], styles[k]);
+    return gen.stylize(clips, model::one_hot(rows, 5), std::vector<float>(rows.size(), gain));
+  };
   const auto content_features = motion_features(content, layout), short_features = motion_features(short_clip, layout);
-  const auto alone = g.stylize({content_features, {70}}, {2});
-  EXPECT_EQ(g.stylize({content_features, {70}}, {2}, 0.0f), content_features);
+  const auto alone = stylize(g, {content_features, {70}}, {2});
+  EXPECT_EQ(stylize(g, {content_features, {70}}, {2}, 0.0f), content_features);
   model::Clips both{short_features, {20, 70}};
   both.features.insert(both.features.end(), content_features.begin(), content_features.end());
-  const auto together = g.stylize(both, {3, 2});
+  const auto together = stylize(g, both, {3, 2});
   for (size_t i = 0; i < alone.size(); ++i)  // one rounding of each sum, whatever the chunk: 1e-6
     ASSERT_NEAR(together[short_features.size() + i], alone[i], 1e-6) << "feature " << i;
   // 48 frames are two pieces, from frames 0 and 16: where they overlap, the change is their
@@ -265,8 +273,9 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
   auto frames_of = [&](size_t first, size_t count) {
     return std::vector<float>(content_features.begin() + first * F, content_features.begin() + (first + count) * F);
   };
-  const auto blended = gn.stylize({frames_of(0, 48), {48}}, {2});
-  const auto first_piece = gn.stylize({frames_of(0, 32), {32}}, {2}), second_piece = gn.stylize({frames_of(16, 32), {32}}, {2});
+  const auto blended = stylize(gn, {frames_of(0, 48), {48}}, {2});
+  const auto first_piece = stylize(gn, {frames_of(0, 32), {32}}, {2}),
+             second_piece = stylize(gn, {frames_of(16, 32), {32}}, {2});
   double largest_change = 0;
   for (size_t f = 0; f < 48; ++f)
     for (size_t k = 0; k < F; ++k) {
@@ -279,7 +288,7 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
       ASSERT_NEAR(blended[f * F + k] - content_features[f * F + k], expected, 1e-6) << "frame " << f << " feature " << k;
     }
   EXPECT_GT(largest_change, 1e-3);  // an initialised model changes the clip
-  EXPECT_THROW(g.stylize({content_features, {70}}, {5}), std::invalid_argument);  // 5 labels: 0..4
+  EXPECT_THROW(stylize(g, {content_features, {70}}, {5}), std::invalid_argument);  // 5 labels: 0..4
   testing::expect_no_validation_messages();
 }
 
@@ -376,6 +385,172 @@ TEST_F(GenerationTest, StoredStyleStatisticsStandForAStyleClip) {
     EXPECT_NE(run::generate(*model, {without_clip}, settings)[0].values, stored[0].values);
   }
   emovae::testing::expect_no_validation_messages();
+}
+
+// Emotion along the clip (run/emotion_track.h): the conditioning is blended frame by frame.
+// One key is the plain emotion; a key's frames before the next key's span are that emotion's
+// own; halfway between two keys of one emotion the gain is the mean of theirs, and between two
+// style clips the frame is the one that the mean of their AdaIN statistics (mean, deviation)
+// gives; the neutral style is the content as it is; both backends agree.
+TEST_F(GenerationTest, EmotionAlongTheClipBlendsTheConditioningFrameByFrame) {
+  model::ModelConfig config;
+  config.residual = true;
+  const std::string skeleton = chain_clip(1, 0).skeleton.signature();
+  motion::write_bvh(chain_clip(45, 9), dir_ / "style_b.bvh");
+  const motion::Motion content = motion::read_bvh(dir_ / "content.bvh");  // 70 frames at 1/30 s
+  const auto layout = motion::feature_layout(content.skeleton);
+  std::vector<std::vector<motion::Motion>> by_backend;
+  for (nn::Backend* backend : std::initializer_list<nn::Backend*>{&testing::cpu(), &testing::vulkan()}) {
+    model::Model model(*backend, config);
+    model.parameters().initialize(6);
+    const uint32_t L = config.latent;
+    run::GenerationSettings settings{false, 1, skeleton};
+    settings.style_statistics.resize(config.styles.size() * 2 * L);  // made-up ones, a different style each
+    for (size_t k = 0; k < config.styles.size(); ++k)
+      for (uint32_t i = 0; i < L; ++i) {
+        settings.style_statistics[k * 2 * L + i] = 0.3f * float(k) - 0.2f * float(i);
+        settings.style_statistics[k * 2 * L + L + i] = 0.5f + 0.4f * float(k) + 0.1f * float(i);
+      }
+    auto plain = [&](uint32_t emotion, std::optional<float> gain = std::nullopt) {
+      run::GenerationJob j{dir_ / "content.bvh", {}, emotion, 0.8f, {}};
+      auto s = settings;
+      s.gain = gain;
+      return run::generate(model, {j}, s)[0];
+    };
+    auto along = [&](std::vector<run::StyleKey<fs::path>> keys) {
+      run::GenerationJob j{dir_ / "content.bvh", {}, 0, 0.8f, {}};
+      j.track = std::move(keys);
+      return run::generate(model, {j}, settings)[0];
+    };
+    const motion::Motion sad = plain(3), happy = plain(2);
+    EXPECT_EQ(along({{0.0, {}, 3, std::nullopt}}).values, sad.values) << "one key";
+    EXPECT_EQ(along({{1.0, {}, 3, std::nullopt}}).values, sad.values) << "one key, held before it";
+    // happy up to 0.5 s (frame 15), sad from 1.5 s (frame 45): those frames are each emotion's own.
+    const motion::Motion both = along({{0.5, {}, 2, std::nullopt}, {1.5, {}, 3, std::nullopt}});
+    const size_t C = content.skeleton.channel_count();
+    for (size_t f = 0; f < 70; ++f) {
+      if (f > 15 && f < 45) continue;
+      const motion::Motion& own = f <= 15 ? happy : sad;
+      for (size_t k = 0; k < C; ++k) ASSERT_EQ(both.frame(f)[k], own.frame(f)[k]) << "frame " << f << " channel " << k;
+    }
+    EXPECT_NE(std::vector<double>(both.frame(30), both.frame(30) + C), std::vector<double>(sad.frame(30), sad.frame(30) + C));
+    // Intensity 1 at 0.5 s, 3 at 1.5 s: at 1 s (frame 30) the change is added twice.
+    const auto twice = motion_features(plain(3, 2.0f), layout);
+    const auto ramp = motion_features(along({{0.5, {}, 3, 1.0f}, {1.5, {}, 3, 3.0f}}), layout);
+    for (size_t k = 0; k < 132; ++k) ASSERT_NEAR(ramp[30 * 132 + k], twice[30 * 132 + k], 1e-5) << "feature " << k;
+    // Two style clips of one emotion: halfway, their statistics' mean. AdaIN's deviation is
+    // sqrt(variance + eps) on the style's side, so the mean deviation d stands as variance d^2 - eps.
+    model::Generator g(model);
+    auto stats_of = [&](const char* file) {
+      const motion::Motion m = motion::read_bvh(dir_ / file);
+      return run::latent_statistics(g.encode({features_of(m), {uint32_t(m.frame_count)}}, 1,
+                                             std::vector<uint32_t>(m.frame_count, 3)), L);
+    };
+    const auto a = stats_of("style.bvh"), b = stats_of("style_b.bvh");
+    run::GenerationSettings midway = settings;
+    const double eps = config.adain_epsilon;
+    for (uint32_t i = 0; i < L; ++i) {
+      const double deviation = (std::sqrt(a[L + i] + eps) + std::sqrt(b[L + i] + eps)) / 2;
+      midway.style_statistics[3 * 2 * L + i] = float((a[i] + b[i]) / 2);
+      midway.style_statistics[3 * 2 * L + L + i] = float(deviation * deviation - eps);
+    }
+    run::GenerationJob clips{dir_ / "content.bvh", {}, 0, 0.8f, {}};
+    clips.track = {{0.5, dir_ / "style.bvh", 3, std::nullopt}, {1.5, dir_ / "style_b.bvh", 3, std::nullopt}};
+    const auto blended = motion_features(run::generate(model, {clips}, settings)[0], layout);
+    run::GenerationJob mean_style{dir_ / "content.bvh", {}, 3, 0.8f, {}};
+    const auto expected = motion_features(run::generate(model, {mean_style}, midway)[0], layout);
+    for (size_t k = 0; k < 132; ++k) ASSERT_NEAR(blended[30 * 132 + k], expected[30 * 132 + k], 1e-4) << "feature " << k;
+    // normal, then sad from 1.5 s: the first frame is the content (its features' rounding only).
+    const motion::Motion calm = along({{0.0, {}, 0, std::nullopt}, {1.5, {}, 3, std::nullopt}});
+    for (size_t col : layout.rotation_columns)
+      ASSERT_LE(std::abs(std::remainder(calm.frame(0)[col] - content.frame(0)[col], 360.0)), 1e-3) << "channel " << col;
+    for (size_t k = 0; k < C; ++k) ASSERT_EQ(calm.frame(69)[k], sad.frame(69)[k]) << "channel " << k;
+    // Per-frame weights over the styles: one-hot sad everywhere is sad; a row that does not sum to 1 is refused.
+    run::ClipPair weighted{0, run::kNoStyleClip, 0, 0.8f};
+    weighted.style_weights.assign(70 * config.styles.size(), 0.0f);
+    for (size_t f = 0; f < 70; ++f) weighted.style_weights[f * config.styles.size() + 3] = 1.0f;
+    EXPECT_EQ(run::generate(model, {content}, {"content"}, {weighted}, settings)[0].values, sad.values);
+    weighted.style_weights[7 * config.styles.size() + 2] = 0.5f;
+    try {
+      run::generate(model, {content}, {"content"}, {weighted}, settings);
+      ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("frame 7's weights sum to 1.5"), std::string::npos) << e.what();
+    }
+    // The neutral style takes no intensity: it is the content as it is.
+    try {
+      along({{0.0, {}, 0, 0.5f}, {1.0, {}, 3, std::nullopt}});
+      ADD_FAILURE() << "no error";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("the neutral style 'normal' is the content as it is"), std::string::npos) << e.what();
+    }
+    by_backend.push_back({both, calm, along({{0.5, {}, 2, 0.5f}, {1.5, dir_ / "style.bvh", 3, std::nullopt}})});
+  }
+  expect_same_motions(by_backend[0], by_backend[1]);
+  testing::expect_no_validation_messages();
+}
+
+// The temporal model blends its labels and gains frame by frame too: one key is the plain
+// emotion, and a track gives the same motion on both backends.
+TEST_F(GenerationTest, TemporalModelsTakeEmotionsAlongTheClip) {
+  const std::string skeleton = chain_clip(1, 0).skeleton.signature();
+  std::vector<std::vector<motion::Motion>> by_backend;
+  for (nn::Backend* backend : std::initializer_list<nn::Backend*>{&testing::cpu(), &testing::vulkan()}) {
+    model::Model model(*backend, model::ModelConfig::temporal());
+    model.parameters().initialize(6);
+    run::GenerationJob plain{dir_ / "content.bvh", {}, 3, 0.3f, {}}, one = plain, two = plain;
+    one.track = {{0.0, {}, 3, std::nullopt}};
+    two.track = {{0.5, {}, 2, std::nullopt}, {1.5, {}, 3, 2.0f}};
+    const auto out = run::generate(model, {plain, one, two}, {false, 1, skeleton});
+    EXPECT_EQ(out[1].values, out[0].values);
+    EXPECT_NE(out[2].values, out[0].values);
+    by_backend.push_back({out[2]});
+  }
+  expect_same_motions(by_backend[0], by_backend[1]);
+  testing::expect_no_validation_messages();
+}
+
+// The command line's and Python's tracks: "name[*intensity]@seconds,...", refused by key.
+TEST(EmotionTrack, ParsesKeysAndRefusesBadOnesByName) {
+  const auto keys = run::parse_track("normal@0, sad@1.5,happy*0.5@4", "--emotion");
+  ASSERT_EQ(keys.size(), 3u);
+  EXPECT_EQ(keys[1].name, "sad");
+  EXPECT_EQ(keys[1].seconds, 1.5);
+  EXPECT_FALSE(keys[1].intensity);
+  EXPECT_EQ(keys[2].intensity, 0.5f);
+  EXPECT_EQ(run::parse_track("sad", "--emotion").size(), 1u);
+  EXPECT_EQ(run::parse_track("clips/a@b.bvh@2", "--style")[0].name, "clips/a@b.bvh");  // the last '@' is the time's
+  EXPECT_FALSE(run::is_track("sad"));
+  EXPECT_TRUE(run::is_track("sad@0"));
+  auto refused = [](const std::string& text, const std::string& words) {
+    try {
+      run::parse_track(text, "--emotion");
+      ADD_FAILURE() << text << ": no error, expected " << words;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(words), std::string::npos) << e.what();
+    }
+  };
+  refused("sad@2,happy@1", "--emotion: key 2 (happy@1.000000): keys go in time order, each after the one before (key 1 is at 2.000000 s)");
+  refused("sad@1,happy@1", "keys go in time order");
+  refused("sad@-1", "key 1 (sad@-1.000000): expected a time of 0 s or more");
+  refused("happy*11@0", "key 1 (happy*11.000000@0.000000): expected an intensity in [0, 10]");
+  refused("happy*-1@0", "expected an intensity in [0, 10]");
+  refused("sad@soon", "--emotion: key 1 'sad@soon': expected a time in seconds after '@'");
+  refused("sad*much@1", "expected an intensity after '*'");
+  refused("sad,happy@1", "key 1 'sad': expected name[*intensity]@seconds");
+  refused("@1", "expected an emotion or a style clip");
+  const data::StyleNames styles{"normal", "angry", "happy", "sad", "tired"};
+  EXPECT_EQ(run::key_emotions(keys, styles, "--emotion"), (std::vector<uint32_t>{0, 3, 2}));
+  try {
+    run::key_emotions(run::parse_track("sad@0,joyful@1", "--emotion"), styles, "--emotion");
+    ADD_FAILURE() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("--emotion: key 2 (joyful@1.000000): unknown style 'joyful'"), std::string::npos)
+        << e.what();
+  }
+  // Weights: held before the first key and after the last, linear between.
+  const auto w = run::key_weights({1.0, 2.0}, 5, 0.5);
+  EXPECT_EQ(w, (std::vector<float>{1, 0, 1, 0, 1, 0, 0.5f, 0.5f, 0, 1}));
 }
 
 TEST_F(GenerationTest, BadInputIsRefusedAndLeavesNoFile) {

@@ -12,6 +12,7 @@
 #include "host/io/input_file.h"
 #include "host/run/checkpoint.h"
 #include "host/run/batch_plan.h"
+#include "host/run/emotion_track.h"
 #include "host/run/workloads.h"
 
 namespace emovae::cli {
@@ -53,6 +54,32 @@ std::unique_ptr<model::Model> load_generator_model(nn::Backend& backend, const s
   return std::move(model);
 }
 
+// The one job of `generate --content --out`: one emotion, or one along the clip (--emotion
+// "normal@0,sad@1.5", or style clips --style a.bvh@0,b.bvh@2 with their emotions from their
+// names or --emotion).
+run::GenerationJob single_job(const GenerateArgs& a, bool style_track, const data::StyleNames& styles) {
+  run::GenerationJob job{a.content, a.style, 0, a.alpha, a.out};
+  const bool emotion_track = run::is_track(a.emotion);
+  if (emotion_track && !a.style.empty())
+    throw std::runtime_error("--emotion: a track of emotions takes the styles the model stores, not --style; give style "
+                             "clips along the clip as --style a.bvh@0,b.bvh@2");
+  if (emotion_track) {
+    const auto keys = run::parse_track(a.emotion, "--emotion");
+    const auto emotions = run::key_emotions(keys, styles, "--emotion");
+    for (size_t k = 0; k < keys.size(); ++k) job.track.push_back({keys[k].seconds, {}, emotions[k], keys[k].intensity});
+    if (job.track.size() == 1 && !job.track[0].intensity) job.track.clear(), job.emotion = emotions[0];
+  } else if (style_track) {
+    job.style.clear();
+    for (const auto& key : run::parse_track(a.style, "--style")) {
+      io::require_file(key.name, "--style", "a BVH file");
+      job.track.push_back({key.seconds, key.name, run::style_emotion(key.name, a.emotion, "--style", styles), key.intensity});
+    }
+  } else {
+    job.emotion = run::style_emotion(a.style, a.emotion, a.style.empty() ? "--emotion" : "--style", styles);
+  }
+  return job;
+}
+
 void run_generate(const GenerateArgs& a) {
   // Missing inputs first, before anything is read or inferred from their names.
   struct Input {
@@ -60,8 +87,13 @@ void run_generate(const GenerateArgs& a) {
     const std::string* file;
     const char* expected;
   };
+  // --style a.bvh@0,b.bvh@2: style clips along the clip (a file of that name is one clip; the
+  // track's files are checked as its keys are read).
+  const bool style_track = !a.style.empty() && !fs::exists(a.style) && run::is_track(a.style);
+  const std::string no_file;
   for (const Input& in : {Input{"--model", &a.model_path, "a checkpoint"}, {"--content", &a.content, "a BVH file"},
-                          {"--style", &a.style, "a BVH file"}, {"--batch-plan", &a.plan, "a CSV batch plan"},
+                          {"--style", style_track ? &no_file : &a.style, "a BVH file"},
+                          {"--batch-plan", &a.plan, "a CSV batch plan"},
                           {"--joint-map", &a.joint_map, "a JSON joint map"}})
     if (!in.file->empty()) io::require_file(*in.file, in.flag, in.expected);
   auto backend = open_backend(a.backend);
@@ -86,9 +118,7 @@ void run_generate(const GenerateArgs& a) {
     // --emotion without --style: the style the model stores for that emotion, no clip needed.
     if (a.content.empty() || (a.style.empty() && a.emotion.empty()) || a.out.empty())
       throw std::runtime_error("give --content, --out and --style or --emotion (or --batch-plan / --table with --out-dir)");
-    jobs.push_back({a.content, a.style, run::style_emotion(a.style, a.emotion, a.style.empty() ? "--emotion" : "--style",
-                                                           model->config().styles),
-                    a.alpha, a.out});
+    jobs.push_back(single_job(a, style_track, model->config().styles));
   }
   auto start = std::chrono::steady_clock::now();
   auto motions = run::generate(*model, jobs, settings);
@@ -107,10 +137,14 @@ void add_generate_command(CLI::App& app) {
   auto a = std::make_shared<GenerateArgs>();
   command->add_option("--model", a->model_path, "style-transfer checkpoint (emovae train)")->required();
   command->add_option("--content", a->content, "the motion to keep (BVH)");
-  command->add_option("--style", a->style, "an example of the emotion (BVH; without it, --emotion takes the style the model stores for that emotion)");
+  command->add_option("--style", a->style, "an example of the emotion (BVH; without it, --emotion takes the style the model stores for that emotion); "
+                      "style clips along the clip: a.bvh@0,b.bvh@2 (keys at seconds, a.bvh*0.5@0 for an intensity, "
+                      "linear between keys)");
   command->add_option("--emotion", a->emotion,
                       "the style's label, one of the model's styles (Bandai-Namco-1: its emotions; default: from the "
-                      "style file's name)");
+                      "style file's name); or emotions along the clip without --style: \"normal@0,sad@1.5,happy*0.5@4\" "
+                      "(keys at seconds, each an emotion and an intensity *g, default --gain; linear between keys, held "
+                      "before the first and after the last; normal: the content as it is)");
   // Alpha and gain are checked where generation starts (run::generate), for Python alike.
   command->add_option("--alpha", a->alpha, "AdaIN blend in [0, 1]: 0 keeps the content's latents, 1 takes the style's statistics")
       ->capture_default_str();
@@ -174,7 +208,8 @@ void add_bench_generate(CLI::App& bench) {
         for (int r = 0; r < 3; ++r) {
           auto start = std::chrono::steady_clock::now();
           if (config.kind == model::ModelKind::Temporal) {
-            generator.stylize({content, {frames}}, {2});
+            generator.stylize({content, {frames}}, model::one_hot(std::vector<uint32_t>(frames, 2), config.labels),
+                              std::vector<float>(frames, 1.0f));
           } else {
             std::vector<uint32_t> rows(frames);
             for (uint32_t f = 0; f < frames; ++f) rows[f] = f;
@@ -182,7 +217,7 @@ void add_bench_generate(CLI::App& bench) {
             auto zc = generator.encode(base, 0, std::vector<uint32_t>(frames, 0));
             auto zs = generator.encode({style, {300}}, 1, std::vector<uint32_t>(300, 2));
             auto mixed = generator.mix(zc, zs, {{0, frames, 0, 300, 0.3f}});
-            generator.decode(mixed, std::vector<uint32_t>(frames, 2), config.residual ? &base : nullptr,
+            generator.decode(mixed, model::one_hot(std::vector<uint32_t>(frames, 2), config.labels), config.residual ? &base : nullptr,
                              config.residual ? &rows : nullptr);
           }
           times.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());

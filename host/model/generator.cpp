@@ -33,6 +33,17 @@ struct Generator::StylizePlan {
   nn::PlanId plan;
 };
 
+std::vector<float> one_hot(const std::vector<uint32_t>& rows, uint32_t labels) {
+  std::vector<float> weights(rows.size() * labels, 0.0f);
+  for (size_t r = 0; r < rows.size(); ++r) {
+    if (rows[r] >= labels)
+      throw std::invalid_argument("label " + std::to_string(rows[r]) + " is outside the model's " + std::to_string(labels) +
+                                  " labels");
+    weights[r * labels + rows[r]] = 1.0f;
+  }
+  return weights;
+}
+
 Generator::Generator(Model& model, uint32_t max_chunk) : model_(model), max_chunk_(max_chunk) {}
 Generator::~Generator() = default;
 
@@ -195,11 +206,14 @@ std::vector<float> Generator::mix(const std::vector<float>& content_latents, con
   return b.read(out);
 }
 
-std::vector<float> Generator::decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
-                                     const Clips* base, const std::vector<uint32_t>* base_rows, float gain) {
+std::vector<float> Generator::decode(const std::vector<float>& latents, const std::vector<float>& label_weights,
+                                     const Clips* base, const std::vector<uint32_t>* base_rows,
+                                     const std::vector<float>& gains) {
   const ModelConfig& c = model_.config();
   const uint32_t rows = uint32_t(latents.size() / c.latent);
-  if (labels.size() != rows) throw std::invalid_argument("decode: one label per latent row is needed");
+  if (label_weights.size() != size_t(rows) * c.labels)
+    throw std::invalid_argument("decode: one row of label weights per latent row is needed");
+  if (!gains.empty() && gains.size() != rows) throw std::invalid_argument("decode: one gain per latent row is needed");
   if (c.residual && (!base || !base_rows || base_rows->size() != rows))
     throw std::invalid_argument("decode: a residual model needs the frame each latent row changes");
   nn::Backend& b = model_.backend();
@@ -218,12 +232,7 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
     std::vector<float> input(size_t(plan.input.rows) * width, 0.0f);
     for (uint32_t r = 0; r < count; ++r) {
       std::copy_n(latents.data() + size_t(first + r) * c.latent, c.latent, input.data() + size_t(r) * width);
-      if (c.labels) {
-        if (labels[first + r] >= c.labels)
-          throw std::invalid_argument("label " + std::to_string(labels[first + r]) + " is outside the model's " +
-                                      std::to_string(c.labels) + " emotions");
-        input[size_t(r) * width + c.latent + labels[first + r]] = 1.0f;
-      }
+      std::copy_n(label_weights.data() + size_t(first + r) * c.labels, c.labels, input.data() + size_t(r) * width + c.latent);
     }
     b.write(plan.input, input);
     if (table) {
@@ -237,10 +246,12 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
     b.run(plan.plan);
     std::vector<float> out = b.read(plan.decoder->output().row_range(0, count).col_range(middle, c.features));
     if (table)  // the change, added to the frame it changes
-      for (uint32_t r = 0; r < count; ++r)
+      for (uint32_t r = 0; r < count; ++r) {
+        const float gain = gains.empty() ? 1.0f : gains[first + r];
         for (uint32_t k = 0; k < c.features; ++k)
           out[size_t(r) * c.features + k] =
               base->features[size_t((*base_rows)[first + r]) * c.features + k] + gain * out[size_t(r) * c.features + k];
+      }
     features.insert(features.end(), out.begin(), out.end());
     first += count;
   }
@@ -261,7 +272,7 @@ Generator::StylizePlan& Generator::stylize_plan(Plans<StylizePlan>& plans, const
   plan->norm = std::make_unique<InstanceNorm>(b, c.latent, c.adain_epsilon);
   nn::Allocations& memory = plan->memory;
   plan->frames = memory.alloc(rows, 3, nn::HostAccess::Input);
-  plan->labels = memory.alloc(steps, 1, nn::HostAccess::Input);
+  plan->labels = memory.alloc(steps, c.labels, nn::HostAccess::Input);  // each step's label weights
   plan->input = memory.alloc(rows, c.window_width());
   plan->clip_frames = memory.alloc(rows, c.features);
   plan->decoder_input = memory.alloc(steps, temporal_decoder_inputs(c));
@@ -273,27 +284,27 @@ Generator::StylizePlan& Generator::stylize_plan(Plans<StylizePlan>& plans, const
   record_step_frames(b, c, plan->clip_frames, plan->decoder_input);
   plan->encoder->record_forward(plan->input);
   plan->norm->record(plan->encoder->output(), plan->decoder_input.col_range(0, c.latent));
-  b.onehot(plan->labels, plan->decoder_input.col_range(c.latent, c.labels));
+  // The label weights copied beside the latents (labels + 0 labels: exactly the weights).
+  b.add_scaled(plan->labels, plan->labels, 0.0f, plan->decoder_input.col_range(c.latent, c.labels));
   plan->decoder->record_forward(plan->decoder_input);
   plan->plan = memory.end_plan();
   return *plan;
 }
 
-std::vector<float> Generator::stylize(const Clips& clips, const std::vector<uint32_t>& labels, float gain) {
+std::vector<float> Generator::stylize(const Clips& clips, const std::vector<float>& label_weights,
+                                     const std::vector<float>& gains) {
   const ModelConfig& c = model_.config();
   if (c.kind != ModelKind::Temporal) throw std::invalid_argument("stylize: a temporal model is needed");
-  if (labels.size() != clips.frames.size()) throw std::invalid_argument("stylize: one label per clip is needed");
-  for (uint32_t label : labels)
-    if (label >= c.labels)
-      throw std::invalid_argument("label " + std::to_string(label) + " is outside the model's " + std::to_string(c.labels) +
-                                  " styles");
+  const uint32_t F = c.features, hop = kTemporalClip / 2;
+  const size_t rows = clips.features.size() / F;
+  if (label_weights.size() != rows * c.labels) throw std::invalid_argument("stylize: one row of label weights per frame is needed");
+  if (gains.size() != rows) throw std::invalid_argument("stylize: one gain per frame is needed");
   nn::Backend& b = model_.backend();
   const auto table = upload(clips);
-  const uint32_t F = c.features, hop = kTemporalClip / 2;
   // The clips the model stylises: (first row of the clip in the table, its clip's first row,
-  // its last row, its label).
+  // its last row).
   struct Piece {
-    uint32_t start, first, last, label;
+    uint32_t start, first, last;
   };
   std::vector<Piece> pieces;
   for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++]) {
@@ -301,26 +312,30 @@ std::vector<float> Generator::stylize(const Clips& clips, const std::vector<uint
     if (n == 0) continue;
     const uint32_t last_start = n > kTemporalClip ? n - kTemporalClip : 0;
     for (uint32_t s = 0;; s = std::min(s + hop, last_start)) {
-      pieces.push_back({first + s, first, first + n - 1, labels[k]});
+      pieces.push_back({first + s, first, first + n - 1});
       if (s == last_start) break;
     }
   }
   const uint32_t most = std::max(1u, max_chunk_ / kTemporalClip);
-  std::vector<double> change(clips.features.size(), 0.0), weight(clips.features.size() / F, 0.0);
+  std::vector<double> change(clips.features.size(), 0.0), weight(rows, 0.0);
   Plans<StylizePlan> plans;
   for (size_t done = 0; done < pieces.size();) {
     const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done));
     const uint32_t size = std::min(most, (count + 7) / 8 * 8);  // few distinct plans
     StylizePlan& plan = stylize_plan(plans, table->features, size);
     std::vector<uint32_t> refs(size_t(size) * kTemporalClip * 3, 0);  // padding clips take row 0 (clip [0, 0])
-    std::vector<float> step_labels(size_t(size) * kTemporalSteps, 0.0f);
+    std::vector<float> step_labels(size_t(size) * kTemporalSteps * c.labels, 0.0f);
     for (uint32_t p = 0; p < count; ++p) {
       const Piece& piece = pieces[done + p];
       for (uint32_t f = 0; f < kTemporalClip; ++f) {
         uint32_t* ref = refs.data() + (size_t(p) * kTemporalClip + f) * 3;
         ref[0] = std::min(piece.start + f, piece.last), ref[1] = piece.first, ref[2] = piece.last;
       }
-      std::fill_n(step_labels.begin() + size_t(p) * kTemporalSteps, kTemporalSteps, float(piece.label));
+      for (uint32_t s = 0; s < kTemporalSteps; ++s) {
+        const uint32_t middle = std::min(piece.start + s * kTemporalStride + kTemporalStride / 2, piece.last);
+        std::copy_n(label_weights.data() + size_t(middle) * c.labels, c.labels,
+                    step_labels.data() + (size_t(p) * kTemporalSteps + s) * c.labels);
+      }
     }
     b.write_indices(plan.frames, refs);
     b.write(plan.labels, step_labels);
@@ -339,9 +354,9 @@ std::vector<float> Generator::stylize(const Clips& clips, const std::vector<uint
     done += count;
   }
   std::vector<float> frames(clips.features.size());
-  for (size_t row = 0; row < weight.size(); ++row)
+  for (size_t row = 0; row < rows; ++row)
     for (uint32_t k = 0; k < F; ++k)
-      frames[row * F + k] = clips.features[row * F + k] + gain * float(change[row * F + k] / weight[row]);
+      frames[row * F + k] = clips.features[row * F + k] + gains[row] * float(change[row * F + k] / weight[row]);
   return frames;
 }
 

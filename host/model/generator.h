@@ -27,6 +27,10 @@ struct Clips {
   std::vector<uint32_t> frames;
 };
 
+// Label weights of one label per row (rows x `labels`, one-hot), what decode and stylize take for
+// one emotion a row; refuses a label that is not one of the model's.
+std::vector<float> one_hot(const std::vector<uint32_t>& rows, uint32_t labels);
+
 class Generator {
  public:
   explicit Generator(Model& model, uint32_t max_chunk = 4096);
@@ -41,20 +45,22 @@ class Generator {
   // Mixed latents of every pair, back to back in pair order.
   std::vector<float> mix(const std::vector<float>& content_latents, const std::vector<float>& style_latents,
                          const std::vector<LatentPair>& pairs);
-  // Frames (rows x features) decoded from latent rows, each row conditioned on labels[row]: the
-  // middle frame of the window the decoder reconstructs around it. A residual model changes
-  // given frames: row r is frame base_rows[r] of `base` (required there, ignored else) plus
-  // `gain` times the decoder's change.
-  std::vector<float> decode(const std::vector<float>& latents, const std::vector<uint32_t>& labels,
+  // Frames (rows x features) decoded from latent rows, each row conditioned on its label weights
+  // (label_weights: rows x labels, a one-hot row for one emotion, a blend of two along an
+  // emotion track): the middle frame of the window the decoder reconstructs around it. A
+  // residual model changes given frames: row r is frame base_rows[r] of `base` (required there,
+  // ignored else) plus gains[r] times the decoder's change (gains: one per row, or empty for 1).
+  std::vector<float> decode(const std::vector<float>& latents, const std::vector<float>& label_weights,
                             const Clips* base = nullptr, const std::vector<uint32_t>* base_rows = nullptr,
-                            float gain = 1.0f);
-  // Temporal model (model/temporal.h): every clip in style labels[clip], as frames (rows x
-  // features): its frames plus `gain` times the change the model writes. A clip is cut into
-  // clips of kTemporalClip frames every half clip (the last one ending on its last frame; a
+                            const std::vector<float>& gains = {});
+  // Temporal model (model/temporal.h): every clip's frames (rows x features) plus gains[row]
+  // times the change the model writes, conditioned per frame on label_weights (rows x labels,
+  // one-hot for one style; a content step takes the weights of its middle frame). A clip is cut
+  // into clips of kTemporalClip frames every half clip (the last one ending on its last frame; a
   // shorter clip repeats its last frame), each stylised on its own; a frame's change is the mean
   // of its clips' changes weighted by a triangle that peaks at each one's middle, so that they
   // join without a step.
-  std::vector<float> stylize(const Clips& clips, const std::vector<uint32_t>& labels, float gain = 1.0f);
+  std::vector<float> stylize(const Clips& clips, const std::vector<float>& label_weights, const std::vector<float>& gains);
 
  private:
   struct EncodePlan;

@@ -10,6 +10,7 @@
 #include "host/motion/features.h"
 #include "host/motion/foot_contact.h"
 #include "host/motion/retarget.h"
+#include "host/run/emotion_track.h"
 #include "host/run/style_statistics.h"
 
 namespace emovae::run {
@@ -98,17 +99,95 @@ std::vector<std::vector<float>> clip_features(const std::vector<const motion::Mo
   return features;
 }
 
+// A job's conditioning as generation blends it: its sources (a style clip or the stored
+// statistics of an emotion, a label, a gain) and each content frame's weight of each (frames x
+// sources). One emotion is one source of weight 1 at every frame, so that it goes the way of a
+// track with one key and gives the same bytes.
+struct Blend {
+  std::vector<StyleKey<size_t>> sources;
+  std::vector<float> weights;
+};
+
+Blend blend_of(const ClipPair& job, size_t frames, double frame_time, uint32_t styles) {
+  Blend blend;
+  if (!job.style_weights.empty()) {
+    for (uint32_t k = 0; k < styles; ++k) blend.sources.push_back({0.0, kNoStyleClip, k, std::nullopt});
+    blend.weights = job.style_weights;
+  } else if (!job.track.empty()) {
+    blend.sources = job.track;
+    std::vector<double> seconds;
+    for (const auto& key : job.track) seconds.push_back(key.seconds);
+    blend.weights = key_weights(seconds, frames, frame_time);
+  } else {
+    blend.sources = {{0.0, job.style, job.emotion, std::nullopt}};
+    blend.weights.assign(frames, 1.0f);
+  }
+  // A source no frame takes is left out: a style the weights never use needs no statistics.
+  const size_t n = blend.sources.size();
+  Blend used;
+  std::vector<size_t> kept;
+  for (size_t s = 0; s < n; ++s)
+    for (size_t f = 0; f < frames; ++f)
+      if (blend.weights[f * n + s] != 0.0f) {
+        kept.push_back(s);
+        used.sources.push_back(blend.sources[s]);
+        break;
+      }
+  for (size_t f = 0; f < frames; ++f)
+    for (size_t s : kept) used.weights.push_back(blend.weights[f * n + s]);
+  return used;
+}
+
+// The gain of a source's change: none for the neutral style on a residual model (a key of it is
+// the content as it is), else its intensity, else the call's gain.
+float source_gain(const StyleKey<size_t>& source, const model::ModelConfig& c, float gain) {
+  if (c.residual && source.emotion == 0) return 0.0f;
+  return source.intensity.value_or(gain);
+}
+
+// Per output frame, back to back over the jobs: the label weights (frames x labels) and the gain
+// of the blended conditioning.
+struct FrameConditioning {
+  std::vector<float> label_weights, gains;
+};
+FrameConditioning frame_conditioning(const std::vector<Blend>& blends, const model::ModelConfig& c, float gain) {
+  FrameConditioning out;
+  for (const Blend& blend : blends) {
+    const size_t n = blend.sources.size(), frames = blend.weights.size() / n;
+    for (size_t f = 0; f < frames; ++f) {
+      std::vector<float> labels(c.labels, 0.0f);
+      float g = 0.0f;
+      for (size_t s = 0; s < n; ++s) {
+        const float w = blend.weights[f * n + s];
+        if (w == 0.0f) continue;
+        labels[blend.sources[s].emotion] += w;
+        g += w * source_gain(blend.sources[s], c, gain);
+      }
+      out.label_weights.insert(out.label_weights.end(), labels.begin(), labels.end());
+      out.gains.push_back(g);
+    }
+  }
+  return out;
+}
+
 // The style VAE's frames of every job, back to back: content clips encoded as `normal`, a style
-// clip once per emotion it is used with (a job without one: the model's stored statistics of its
-// emotion), one AdaIN per job, then the decoder.
+// clip once per emotion it is used with (a source without one: the model's stored statistics of
+// its emotion), one AdaIN per job and source, each frame's mixed latents the sources' weighted
+// sum, then the decoder. AdaIN is linear in the style's mean and deviation, so the weighted sum
+// of a frame's mixed latents is its latents mixed with the weighted mean and deviation: what is
+// blended is the conditioning, before the decoder, not finished clips.
 std::vector<float> style_vae_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
                                     const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
-                                    const GenerationSettings& settings, float gain, uint32_t latent) {
+                                    const std::vector<Blend>& blends, const GenerationSettings& settings,
+                                    const model::ModelConfig& c, float gain) {
+  const uint32_t latent = c.latent;
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
   std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
+  std::map<std::pair<size_t, uint32_t>, uint32_t> style_frames;
   model::Clips content_clips, style_clips;
   std::vector<uint32_t> content_labels, style_labels;
-  for (const ClipPair& job : jobs) {
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const ClipPair& job = jobs[j];
     if (!content_at.count(job.content)) {
       content_at[job.content] = uint32_t(content_labels.size());
       const auto& f = features[job.content];
@@ -116,13 +195,15 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
       content_labels.resize(content_labels.size() + clips[job.content]->frame_count, 0);
       content_clips.frames.push_back(uint32_t(clips[job.content]->frame_count));
     }
-    auto key = std::make_pair(job.style, job.emotion);
-    if (job.style != kNoStyleClip && !style_at.count(key)) {
+    for (const auto& source : blends[j].sources) {
+      auto key = std::make_pair(source.style, source.emotion);
+      if (source.style == kNoStyleClip || style_at.count(key)) continue;
       style_at[key] = uint32_t(style_labels.size());
-      const auto& f = features[job.style];
+      style_frames[key] = uint32_t(clips[source.style]->frame_count);
+      const auto& f = features[source.style];
       style_clips.features.insert(style_clips.features.end(), f.begin(), f.end());
-      style_labels.resize(style_labels.size() + clips[job.style]->frame_count, job.emotion);
-      style_clips.frames.push_back(uint32_t(clips[job.style]->frame_count));
+      style_labels.resize(style_labels.size() + clips[source.style]->frame_count, source.emotion);
+      style_clips.frames.push_back(uint32_t(clips[source.style]->frame_count));
     }
   }
   auto content_latents = generator.encode(content_clips, 0, content_labels, settings.sample, settings.seed);
@@ -130,41 +211,59 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
                                             : generator.encode(style_clips, 1, style_labels, settings.sample, settings.seed + 1);
   // An emotion without a style clip: two rows with the stored statistics of its style after the
   // clips' latents (AdaIN over them takes exactly those).
-  for (const ClipPair& job : jobs) {
-    auto key = std::make_pair(job.style, job.emotion);
-    if (job.style != kNoStyleClip || style_at.count(key)) continue;
-    style_at[key] = uint32_t(style_latents.size() / latent);
-    const float* stats = settings.style_statistics.data() + size_t(job.emotion) * 2 * latent;
-    const auto rows = rows_with_statistics(stats, stats + latent, latent);
-    style_latents.insert(style_latents.end(), rows.begin(), rows.end());
-  }
+  for (const Blend& blend : blends)
+    for (const auto& source : blend.sources) {
+      auto key = std::make_pair(source.style, source.emotion);
+      if (source.style != kNoStyleClip || style_at.count(key)) continue;
+      style_at[key] = uint32_t(style_latents.size() / latent);
+      style_frames[key] = 2;
+      const float* stats = settings.style_statistics.data() + size_t(source.emotion) * 2 * latent;
+      const auto rows = rows_with_statistics(stats, stats + latent, latent);
+      style_latents.insert(style_latents.end(), rows.begin(), rows.end());
+    }
 
   std::vector<model::LatentPair> pairs;
-  std::vector<uint32_t> decoder_labels, content_rows;  // per output frame: its label, its content frame
-  for (const ClipPair& job : jobs) {
+  std::vector<uint32_t> content_rows;  // per output frame: its content frame
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const ClipPair& job = jobs[j];
     const uint32_t content_frames = uint32_t(clips[job.content]->frame_count);
-    const uint32_t style_frames = job.style == kNoStyleClip ? 2 : uint32_t(clips[job.style]->frame_count);
-    pairs.push_back({content_at[job.content], content_frames, style_at[{job.style, job.emotion}], style_frames, job.alpha});
-    decoder_labels.resize(decoder_labels.size() + content_frames, job.emotion);
+    for (const auto& source : blends[j].sources) {
+      const auto key = std::make_pair(source.style, source.emotion);
+      pairs.push_back({content_at[job.content], content_frames, style_at[key], style_frames[key], job.alpha});
+    }
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[job.content] + f);
   }
-  auto mixed = generator.mix(content_latents, style_latents, pairs);
-  return generator.decode(mixed, decoder_labels, &content_clips, &content_rows, gain);
+  const auto mixed = generator.mix(content_latents, style_latents, pairs);
+  // Each frame's latents: its sources' mixed latents, weighted (one source: weight 1, as they are).
+  std::vector<float> blended(content_rows.size() * latent, 0.0f);
+  size_t pair_row = 0, row = 0;
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const size_t n = blends[j].sources.size(), frames = clips[jobs[j].content]->frame_count;
+    for (size_t f = 0; f < frames; ++f, ++row)
+      for (size_t s = 0; s < n; ++s) {
+        const float w = blends[j].weights[f * n + s];
+        if (w == 0.0f) continue;
+        const float* from = mixed.data() + (pair_row + s * frames + f) * latent;
+        for (uint32_t k = 0; k < latent; ++k) blended[row * latent + k] += w * from[k];
+      }
+    pair_row += n * frames;
+  }
+  const FrameConditioning conditioning = frame_conditioning(blends, c, gain);
+  return generator.decode(blended, conditioning.label_weights, &content_clips, &content_rows, conditioning.gains);
 }
 
-// The temporal model's: each job's content clip in the job's style (its label: the style clip
-// is not read, a label alone is enough).
+// The temporal model's: each job's content clip, each frame conditioned on its sources' labels
+// and gains, weighted (the style clips are not read: a label is enough).
 std::vector<float> temporal_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
                                    const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
-                                   float gain) {
+                                   const std::vector<Blend>& blends, const model::ModelConfig& c, float gain) {
   model::Clips content;
-  std::vector<uint32_t> labels;
   for (const ClipPair& job : jobs) {
     content.features.insert(content.features.end(), features[job.content].begin(), features[job.content].end());
     content.frames.push_back(uint32_t(clips[job.content]->frame_count));
-    labels.push_back(job.emotion);
   }
-  return generator.stylize(content, labels, gain);
+  const FrameConditioning conditioning = frame_conditioning(blends, c, gain);
+  return generator.stylize(content, conditioning.label_weights, conditioning.gains);
 }
 
 // The feet of each content clip of the jobs, on its own skeleton (the map it was retargeted by,
@@ -201,33 +300,69 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   if (!c.is_stylizer())
     throw std::runtime_error("generation needs a style-transfer model; this is an " + model::to_string(c.kind) + " model");
   if (names.size() != given.size()) throw std::invalid_argument("generate: one name per clip");
-  for (const auto& job : jobs) {
-    if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
-      throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
-    if (job.emotion >= c.labels)
-      throw std::invalid_argument("style index " + std::to_string(job.emotion) + " is not one of the model's " +
-                                  std::to_string(c.labels) + " labels");
-    if (job.content >= given.size() || (job.style != kNoStyleClip && job.style >= given.size()))
-      throw std::invalid_argument("generate: a pair names clip " + std::to_string(std::max(job.content, job.style)) +
-                                  " of " + std::to_string(given.size()));
-    if (job.style == kNoStyleClip && c.kind == model::ModelKind::StyleVae) {
-      if (settings.style_statistics.empty())
-        throw std::runtime_error("the model stores no style statistics (its checkpoint was written before they were "
-                                 "stored): train it again, or give a style clip (--style)");
-      if (settings.style_statistics.size() != c.styles.size() * 2 * c.latent)
-        throw std::invalid_argument("generate: style statistics of another model (" +
-                                    std::to_string(settings.style_statistics.size()) + " values, expected " +
-                                    std::to_string(c.styles.size() * 2 * c.latent) + ")");
-      if (std::isnan(settings.style_statistics[size_t(job.emotion) * 2 * c.latent]))
-        throw std::runtime_error("the model saw no take in style '" + c.styles[job.emotion] +
-                                 "', so it stores no statistics of it: give a style clip (--style)");
-    }
-  }
   const float gain = settings.gain.value_or(c.gain);
   if (!(gain >= 0.0f && gain <= kMaxGain))
     throw std::invalid_argument("gain must lie in [0, " + std::to_string(int(kMaxGain)) + "], got " + std::to_string(gain));
-  if (gain != 1.0f && !c.residual)
-    throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
+  std::vector<Blend> blends;
+  for (const auto& job : jobs) {
+    if (!(job.alpha >= 0.0f && job.alpha <= 1.0f))
+      throw std::invalid_argument("alpha must lie in [0, 1], got " + std::to_string(job.alpha));
+    if (job.content >= given.size())
+      throw std::invalid_argument("generate: a pair names clip " + std::to_string(job.content) + " of " +
+                                  std::to_string(given.size()));
+    const motion::Motion& content = given[job.content];
+    if (!job.style_weights.empty()) {
+      if (job.style_weights.size() != content.frame_count * c.styles.size())
+        throw std::invalid_argument(names[job.content] + ": style weights of " + std::to_string(job.style_weights.size()) +
+                                    " values, expected one row per frame over the model's styles (" +
+                                    std::to_string(content.frame_count) + " x " + std::to_string(c.styles.size()) + ")");
+      for (size_t f = 0; f < content.frame_count; ++f) {
+        double sum = 0;
+        for (size_t k = 0; k < c.styles.size(); ++k) {
+          const float w = job.style_weights[f * c.styles.size() + k];
+          if (!(w >= 0.0f && w <= 1.0f))
+            throw std::invalid_argument("style weights: frame " + std::to_string(f) + ", style '" + c.styles[k] +
+                                        "': expected a weight in [0, 1], got " + std::to_string(w));
+          sum += w;
+        }
+        if (std::abs(sum - 1.0) > 1e-4)
+          throw std::invalid_argument("style weights: frame " + std::to_string(f) + "'s weights sum to " +
+                                      std::to_string(sum) + ", expected 1");
+      }
+    }
+    for (size_t k = 1; k < job.track.size(); ++k)
+      if (!(job.track[k].seconds > job.track[k - 1].seconds))
+        throw std::invalid_argument("generate: the keys of an emotion track go in time order (key " + std::to_string(k + 1) + ")");
+    blends.push_back(blend_of(job, content.frame_count, content.frame_time, uint32_t(c.styles.size())));
+    for (const auto& source : blends.back().sources) {
+      if (source.emotion >= c.labels)
+        throw std::invalid_argument("style index " + std::to_string(source.emotion) + " is not one of the model's " +
+                                    std::to_string(c.labels) + " labels");
+      if (source.style != kNoStyleClip && source.style >= given.size())
+        throw std::invalid_argument("generate: a pair names clip " + std::to_string(source.style) + " of " +
+                                    std::to_string(given.size()));
+      if (source.intensity && c.residual && source.emotion == 0)
+        throw std::invalid_argument("the neutral style '" + c.styles[0] +
+                                    "' is the content as it is: it takes no intensity");
+      if (source.intensity && !(*source.intensity >= 0.0f && *source.intensity <= kMaxGain))
+        throw std::invalid_argument("intensity must lie in [0, " + std::to_string(int(kMaxGain)) + "], got " +
+                                    std::to_string(*source.intensity));
+      if (source_gain(source, c, gain) != 1.0f && !c.residual)
+        throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
+      if (source.style == kNoStyleClip && c.kind == model::ModelKind::StyleVae) {
+        if (settings.style_statistics.empty())
+          throw std::runtime_error("the model stores no style statistics (its checkpoint was written before they were "
+                                   "stored): train it again, or give a style clip (--style)");
+        if (settings.style_statistics.size() != c.styles.size() * 2 * c.latent)
+          throw std::invalid_argument("generate: style statistics of another model (" +
+                                      std::to_string(settings.style_statistics.size()) + " values, expected " +
+                                      std::to_string(c.styles.size() * 2 * c.latent) + ")");
+        if (std::isnan(settings.style_statistics[size_t(source.emotion) * 2 * c.latent]))
+          throw std::runtime_error("the model saw no take in style '" + c.styles[source.emotion] +
+                                   "', so it stores no statistics of it: give a style clip (--style)");
+      }
+    }
+  }
   const ModelClips on_model = on_model_skeleton(given, names, settings);
   const auto feet = settings.foot_contact ? content_feet(given, names, jobs, on_model, settings)
                                           : std::map<size_t, std::optional<motion::Feet>>{};
@@ -236,8 +371,8 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
 
   model::Generator generator(model);
   const std::vector<float> decoded = c.kind == model::ModelKind::Temporal
-                                         ? temporal_frames(generator, clips, features, jobs, gain)
-                                         : style_vae_frames(generator, clips, features, jobs, settings, gain, c.latent);
+                                         ? temporal_frames(generator, clips, features, jobs, blends, c, gain)
+                                         : style_vae_frames(generator, clips, features, jobs, blends, settings, c, gain);
   for (size_t k = 0; k < decoded.size(); ++k)
     if (!std::isfinite(decoded[k]))
       throw std::runtime_error("generation gave a non-finite feature (frame row " + std::to_string(k / c.features) +
@@ -275,8 +410,12 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<Gene
     }
     return it->second;
   };
-  for (const auto& job : jobs)
-    pairs.push_back({add(job.content), job.style.empty() ? kNoStyleClip : add(job.style), job.emotion, job.alpha});
+  for (const auto& job : jobs) {
+    ClipPair pair{add(job.content), job.style.empty() ? kNoStyleClip : add(job.style), job.emotion, job.alpha};
+    for (const auto& key : job.track)
+      pair.track.push_back({key.seconds, key.style.empty() ? kNoStyleClip : add(key.style), key.emotion, key.intensity});
+    pairs.push_back(pair);
+  }
   auto out = generate(model, motion::load_motions(entries), names, pairs, settings);
   for (size_t j = 0; j < jobs.size(); ++j)
     if (!jobs[j].out.empty()) motion::write_bvh(out[j], jobs[j].out);

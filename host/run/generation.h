@@ -13,6 +13,19 @@
 
 namespace emovae::run {
 
+// One key of an emotion along the content clip (run/emotion_track.h): from `seconds` on, the
+// conditioning of a style clip (none: the model's stored statistics of `emotion`), `emotion`'s
+// label and the change's gain `intensity` (unset: the settings' gain), linear to the next key.
+// A key in the neutral style (label 0) is the content as it is: on a residual model its change
+// is none, and it takes no intensity.
+template <class Clip>
+struct StyleKey {
+  double seconds = 0.0;
+  Clip style{};
+  uint32_t emotion = 0;
+  std::optional<float> intensity;
+};
+
 struct GenerationJob {
   // style empty: no style clip, the model's stored statistics of `emotion` (a temporal model
   // reads no style clip in any case).
@@ -20,6 +33,8 @@ struct GenerationJob {
   uint32_t emotion = 0;  // the style clip's label: an index of the model's styles (ModelConfig::styles)
   float alpha = 0.3f;
   std::filesystem::path out;  // empty: not written
+  // Emotion along the clip, in place of style and emotion: keys in time order (check_track).
+  std::vector<StyleKey<std::filesystem::path>> track;
 };
 
 struct GenerationSettings {
@@ -71,6 +86,11 @@ struct ClipPair {
   size_t content = 0, style = 0;
   uint32_t emotion = 0;
   float alpha = 0.3f;
+  // Emotion along the clip, in place of style and emotion: keys in time order (check_track).
+  std::vector<StyleKey<size_t>> track;
+  // Or each content frame's weights over the model's styles (frames x styles, each row
+  // non-negative and summing to 1), each style by its stored statistics.
+  std::vector<float> style_weights;
 };
 std::vector<motion::Motion> generate(model::Model& model, const std::vector<motion::Motion>& clips,
                                      const std::vector<std::string>& names, const std::vector<ClipPair>& pairs,

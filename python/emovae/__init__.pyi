@@ -8,6 +8,9 @@ import numpy.typing as npt
 PathLike = Union[str, os.PathLike[str]]
 ClipLike = Union["Motion", PathLike]
 Pair = Union[Sequence[Any], Mapping[str, Any]]
+# Emotion along a clip: keys (seconds, emotion[, intensity]), or the command line's "sad@0,happy*0.5@2".
+EmotionTrack = Sequence[Union[tuple[float, str], tuple[float, str, float]]]
+StyleTrack = Sequence[Union[tuple[float, ClipLike], tuple[float, ClipLike, float]]]
 
 class Error(RuntimeError): ...
 class BvhError(Error): ...
@@ -99,7 +102,8 @@ class Model:
     def styles(self) -> list[str]: ...
     @property
     def rig(self) -> Optional[Motion]: ...
-    def generate(self, content: ClipLike, style: Optional[ClipLike] = None, emotion: Optional[str] = None, alpha: float = 0.3,
+    def generate(self, content: ClipLike, style: Union[ClipLike, StyleTrack, None] = None,
+                 emotion: Union[str, EmotionTrack, npt.NDArray[np.float32], None] = None, alpha: float = 0.3,
                  gain: Optional[float] = None, sample: bool = False, seed: int = 1,
                  joint_map: Optional[PathLike] = None, foot_contact: bool = True) -> Motion: ...
     def generate_many(self, pairs: Iterable[Pair], alpha: float = 0.3, gain: Optional[float] = None,

@@ -4,6 +4,7 @@ on both backends. Tests that need the data set skip, saying so, without EMOVAE_D
 import json
 import math
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -314,6 +315,121 @@ def test_generation_equals_the_command_line(model_path, backend, tmp_path):
         m.generate(kick)
     with pytest.raises(emovae.Error, match="unknown style 'joyful'"):
         m.generate(kick, emotion="joyful")
+
+
+def rotation_matrices(m):
+    """Each joint's local rotation at each frame, [joints with rotations][frames, 3, 3]."""
+    def turn(axis, a):
+        c, s = np.cos(a), np.sin(a)
+        r = np.zeros((len(a), 3, 3))
+        r[:, 0, 0] = r[:, 1, 1] = r[:, 2, 2] = 1
+        i, j = {"X": (1, 2), "Y": (2, 0), "Z": (0, 1)}[axis]
+        r[:, i, i], r[:, j, j], r[:, i, j], r[:, j, i] = c, c, -s, s
+        return r
+    ch, col, out = np.asarray(m.channels), 0, []
+    for order in m.skeleton.channel_order:
+        r = None
+        for name in order:
+            if name.endswith("rotation"):
+                t = turn(name[0], np.radians(ch[:, col]))
+                r = t if r is None else r @ t
+            col += 1
+        if r is not None:
+            out.append(r)
+    return out
+
+
+def angle_between(a, b):
+    """Per frame, the largest angle between one joint's rotations in a and in b (degrees)."""
+    rel = [np.einsum("fji,fjk->fik", x, y) for x, y in zip(a, b)]
+    return np.max([np.degrees(np.arccos(np.clip((np.trace(r, axis1=1, axis2=2) - 1) / 2, -1, 1))) for r in rel], axis=0)
+
+
+def frame_turns(m):
+    """Per step from a frame to the next, the largest turn of any joint (degrees)."""
+    r = rotation_matrices(m)
+    return angle_between([x[:-1] for x in r], [x[1:] for x in r])
+
+
+@needs_data
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_emotion_along_the_clip(model_path, backend, tmp_path):
+    m = emovae.load_model(model_path, backend=backend)
+    content = clip("kick_normal_001")
+    kick = emovae.read_bvh(content)
+    end = (kick.frame_count - 1) * kick.frame_time
+    # One key is the plain emotion, byte for byte, on the command line and in Python.
+    outs = {}
+    for name, emotion in (("plain", "sad"), ("key", "sad@0")):
+        outs[name] = tmp_path / f"{name}.bvh"
+        cli = run_cli("generate", "--model", model_path, "--content", content, "--emotion", emotion, "--out", outs[name],
+                      "--backend", backend)
+        assert cli.returncode == 0, cli.stderr
+    assert outs["key"].read_bytes() == outs["plain"].read_bytes()
+    m.generate(content, emotion=[(0.0, "sad")]).write_bvh(tmp_path / "python.bvh")
+    assert (tmp_path / "python.bvh").read_bytes() == outs["plain"].read_bytes()
+    sad, happy = emovae.read_bvh(outs["plain"]), m.generate(kick, emotion="happy")
+    # normal, then sad at the end: it starts as the content and ends as sad does. The feet, when
+    # kept, hold each planted foot at its contact span's mean offset, which the frames after the
+    # first move: the first frame is the content's without them (the trained default, with them:
+    # 0.03° on this kick, docs/results.md).
+    calm = m.generate(kick, emotion=[(0.0, "normal"), (end, "sad")])
+    assert angle_between(rotation_matrices(calm), rotation_matrices(sad))[-1] <= 0.5
+    np.testing.assert_array_equal(m.generate(kick, emotion=f"normal@0,sad@{end}").channels, calm.channels)
+    loose = m.generate(kick, emotion=[(0.0, "normal"), (end, "sad")], foot_contact=False)
+    assert angle_between(rotation_matrices(loose), rotation_matrices(kick))[0] <= 0.1
+    sad_loose = m.generate(kick, emotion="sad", foot_contact=False)
+    assert angle_between(rotation_matrices(loose), rotation_matrices(sad_loose))[-1] <= 0.5
+    np.testing.assert_array_equal(m.generate(kick, emotion="normal").channels,  # normal alone: the content as it is
+                                  m.generate(kick, emotion="sad", gain=0).channels)
+    # Sad, then happy over one second: before and after, each emotion's own frames (the feet,
+    # kept over the whole clip, move them by a fraction of a degree); in between, no frame turns
+    # further than the two emotions' own turns there plus the blend's own rate (their largest
+    # difference over the transition's span, per frame), plus 1° for a decoder that is not linear
+    # in its conditioning and the feet's correction.
+    for name in ("kick_normal_001", "walk_normal_001"):
+        c = emovae.read_bvh(clip(name))
+        s, h = m.generate(c, emotion="sad"), m.generate(c, emotion="happy")
+        t0 = (c.frame_count - 1) * c.frame_time / 3
+        along = m.generate(c, emotion=[(t0, "sad"), (t0 + 1.0, "happy")])
+        f0, f1 = int(t0 / c.frame_time), int(np.ceil((t0 + 1.0) / c.frame_time))
+        ra, rs, rh = rotation_matrices(along), rotation_matrices(s), rotation_matrices(h)
+        assert angle_between(ra, rs)[:f0 + 1].max() <= 1.0 and angle_between(ra, rh)[f1:].max() <= 1.0
+        rate = angle_between(rs, rh)[f0:f1 + 1].max() * c.frame_time / 1.0
+        excess = frame_turns(along) - np.maximum(frame_turns(s), frame_turns(h))
+        assert excess[f0:f1].max() <= rate + 1.0, (name, excess[f0:f1].max(), rate)
+    # Intensities, per-frame weights over the styles, and style clips along the clip.
+    assert not np.array_equal(m.generate(kick, emotion=[(0.0, "sad", 2.0)]).channels, sad.channels)
+    weights = np.zeros((kick.frame_count, len(m.styles)), np.float32)
+    weights[:, m.styles.index("sad")] = 1
+    np.testing.assert_array_equal(m.generate(kick, emotion=weights).channels, sad.channels)
+    walk_sad, walk_happy = clip("walk_sad_001"), clip("walk_happy_001")
+    by_clips = m.generate(kick, style=[(0.0, walk_sad), (2.0, walk_happy)])
+    cli = run_cli("generate", "--model", model_path, "--content", content, "--style", f"{walk_sad}@0,{walk_happy}@2",
+                  "--out", tmp_path / "clips.bvh", "--backend", backend)
+    assert cli.returncode == 0, cli.stderr
+    np.testing.assert_array_equal(emovae.read_bvh(tmp_path / "clips.bvh").channels, by_clips.channels)
+    np.testing.assert_array_equal(m.generate(kick, style=[(0.0, walk_sad)]).channels, m.generate(kick, walk_sad).channels)
+    # Refused by name, alike on the command line and in Python.
+    for track, words in (("sad@2,happy@1", "keys go in time order"), ("sad@0,joyful@1", "unknown style 'joyful'"),
+                         ("sad@-1", "expected a time of 0 s or more"), ("sad*11@0", "expected an intensity in [0, 10]"),
+                         ("sad*-0.5@0", "expected an intensity in [0, 10]")):
+        cli = run_cli("generate", "--model", model_path, "--content", content, "--emotion", track, "--out",
+                      tmp_path / "refused.bvh", "--backend", backend)
+        assert cli.returncode != 0 and words in cli.stderr, cli.stderr
+        assert not (tmp_path / "refused.bvh").exists()
+        with pytest.raises(emovae.Error, match=re.escape(words)):
+            m.generate(kick, emotion=track)
+        keys = [(float(k.split("@")[1]), k.split("@")[0].split("*")[0]) + ((float(k.split("*")[1].split("@")[0]),)
+                                                                         if "*" in k else ()) for k in track.split(",")]
+        with pytest.raises(emovae.Error, match=re.escape(words)):
+            m.generate(kick, emotion=keys)
+    with pytest.raises(ValueError, match=re.escape("emotion weights: expected an array of")):
+        m.generate(kick, emotion=weights[:10])
+    with pytest.raises(ValueError, match="expected a key"):
+        m.generate(kick, emotion=[(0.0,)])
+    with pytest.raises(ValueError, match="the neutral style 'normal' is the content as it is: it takes no intensity"):
+        m.generate(kick, emotion=[(0.0, "normal", 0.5), (1.0, "sad")])
 
 
 @needs_data
