@@ -19,3 +19,23 @@ endif()
 file(WRITE ${EMOVAE_PYTHON_DIR}/_build.py
      "# Written by CMake: the interpreter this build is for, and where it finds numpy.\n"
      "PYTHON = '${Python3_EXECUTABLE}'\nNUMPY_SITE = '${EMOVAE_NUMPY_SITE}'\n")
+
+# The Blender add-on (python/blender/emovae_blender) with the package beside it, as one zip
+# that Blender's "Install from file" takes: build/blender/emovae_blender.zip (module
+# emovae_blender). Written to a temporary name and renamed, so a zip that is there is whole.
+set(EMOVAE_ADDON_SOURCES __init__.py armature_motion.py bvh_import.py operators.py panel.py)
+list(TRANSFORM EMOVAE_ADDON_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/blender/emovae_blender/)
+set(EMOVAE_ADDON_ROOT ${CMAKE_BINARY_DIR}/blender)
+set(EMOVAE_ADDON_DIR ${EMOVAE_ADDON_ROOT}/emovae_blender)
+add_custom_command(
+  OUTPUT ${EMOVAE_ADDON_ROOT}/emovae_blender.zip
+  COMMAND ${CMAKE_COMMAND} -E rm -rf ${EMOVAE_ADDON_DIR}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${EMOVAE_ADDON_DIR}/emovae
+  COMMAND ${CMAKE_COMMAND} -E copy ${EMOVAE_ADDON_SOURCES} ${EMOVAE_ADDON_DIR}
+  COMMAND ${CMAKE_COMMAND} -E copy $<TARGET_FILE:_emovae> ${EMOVAE_PYTHON_DIR}/__init__.py ${EMOVAE_PYTHON_DIR}/_build.py
+          ${EMOVAE_PYTHON_DIR}/py.typed ${EMOVAE_ADDON_DIR}/emovae
+  COMMAND ${CMAKE_COMMAND} -E chdir ${EMOVAE_ADDON_ROOT} ${CMAKE_COMMAND} -E tar cf emovae_blender.zip.tmp --format=zip emovae_blender
+  COMMAND ${CMAKE_COMMAND} -E chdir ${EMOVAE_ADDON_ROOT} ${CMAKE_COMMAND} -E rename emovae_blender.zip.tmp emovae_blender.zip
+  DEPENDS _emovae ${EMOVAE_ADDON_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/emovae/__init__.py
+  COMMENT "Blender add-on: build/blender/emovae_blender.zip")
+add_custom_target(blender_addon ALL DEPENDS ${EMOVAE_ADDON_ROOT}/emovae_blender.zip)

@@ -62,6 +62,13 @@ set_tests_properties(TrainInterruptedByCtrlCResumes PROPERTIES SKIP_RETURN_CODE 
 add_test(NAME OwnSkeletonsAndNewUsersMistakes
          COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/own_skeleton_test.sh $<TARGET_FILE:emovae> ${PROJECT_SOURCE_DIR}/../shared/datasets/other-skeletons)
 set_tests_properties(OwnSkeletonsAndNewUsersMistakes PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+# The Blender add-on in headless Blender: installed from the zip, applied to the Mixamo capture, refusals.
+foreach(check install apply refusals)
+  add_test(NAME BlenderAddon_${check}
+           COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/blender_addon_test.sh $<TARGET_FILE:emovae>
+                   ${CMAKE_BINARY_DIR}/blender/emovae_blender.zip ${PROJECT_SOURCE_DIR}/../shared/datasets/other-skeletons ${check})
+  set_tests_properties(BlenderAddon_${check} PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 300)
+endforeach()
 # The same seed and backend give byte-identical study tables.
 add_test(NAME StudyIsReproducible COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/study_reproducible_test.sh $<TARGET_FILE:emovae>)
 set_tests_properties(StudyIsReproducible PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 900)
