@@ -1,6 +1,8 @@
 // GEMM throughput of the model's layer shapes, and the fixed costs of submits and dispatches,
-// on the Vulkan backend and the Eigen backend in one run.
-//   emovae_bench_ops [--benchmark_filter=...] [--benchmark_min_time=...]
+// on the Vulkan backend and the CPU backend in one run, the CPU's products by the system's BLAS
+// (cpu: nn/blas.h, where one is found) and by Eigen (cpu-eigen) side by side.
+//   emovae_bench_ops [--threads=N] [--benchmark_filter=...] [--benchmark_min_time=...]
+// --threads: the CPU backend's threads (default: one per core); --threads=1 gives GFLOP/s per core.
 // Each timed iteration replays a plan of kRepeat identical ops in one submit, so submit cost is
 // spread; each op writes its own output, so nothing orders them (a GPU may overlap them, as in
 // a real step independent products). GFLOP/s counts 2*M*N*K per op. Before timing, every
@@ -16,6 +18,7 @@
 #include <random>
 
 #include "host/nn/backend.h"
+#include "host/nn/cpu_backend.h"
 
 namespace {
 using emovae::nn::Activation;
@@ -23,13 +26,15 @@ using emovae::nn::Backend;
 using emovae::nn::Tensor;
 
 constexpr int kRepeat = 20;
+int cpu_threads = 0;  // --threads
 
 Backend& backend(const std::string& kind) {
   static std::map<std::string, std::unique_ptr<Backend>> backends;
   auto& b = backends[kind];
   if (!b) {
-    b = emovae::nn::make_backend({kind});
-    std::fprintf(stderr, "%s\n", b->describe().c_str());
+    if (kind == "vulkan") b = emovae::nn::make_backend({kind});
+    else b = std::make_unique<emovae::nn::CpuBackend>(cpu_threads, kind == "cpu");
+    std::fprintf(stderr, "%s: %s\n", kind.c_str(), b->describe().c_str());
   }
   return *b;
 }
@@ -114,7 +119,7 @@ void BM_Submit(benchmark::State& state, int dispatches) {
 int register_all() {
   const std::pair<uint32_t, uint32_t> layers[] = {{137, 216}, {216, 648}, {648, 216}, {216, 132}};
   const char* names[] = {"forward", "dX=dY.W", "dW=dYT.X"};
-  for (std::string kind : {"vulkan", "cpu"})
+  for (std::string kind : {"vulkan", "cpu", "cpu-eigen"})
     for (uint32_t batch : {256u, 1024u})
       for (auto [in, out] : layers)
         for (Product p : {Forward, BackwardInput, BackwardParams}) {
@@ -127,7 +132,17 @@ int register_all() {
   benchmark::RegisterBenchmark("vulkan/submit_200_dispatches", BM_Submit, 200)->Unit(benchmark::kMicrosecond)->UseRealTime();
   return 0;
 }
-const int registered = register_all();
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  std::vector<char*> rest;
+  for (int i = 0; i < argc; ++i) {
+    if (std::string(argv[i]).rfind("--threads=", 0) == 0) cpu_threads = std::stoi(argv[i] + 10);
+    else rest.push_back(argv[i]);
+  }
+  int count = int(rest.size());
+  register_all();
+  benchmark::Initialize(&count, rest.data());
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -1,4 +1,4 @@
-add_library(emovae_nn STATIC nn/allocations.cpp nn/backend.cpp nn/cpu_backend.cpp nn/vulkan_backend.cpp nn/philox.cpp nn/thread_pool.cpp)
+add_library(emovae_nn STATIC nn/allocations.cpp nn/backend.cpp nn/cpu_backend.cpp nn/blas.cpp nn/vulkan_backend.cpp nn/philox.cpp nn/thread_pool.cpp)
 target_include_directories(emovae_nn PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/..)
 target_link_libraries(emovae_nn PUBLIC emovae_compute Eigen3::Eigen Threads::Threads)
 # Philox's normal draws must round like the `precise` GLSL twin: no fused multiply-adds.

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 
 packages=(cmake ninja-build g++ pkg-config libvulkan-dev libvulkan1 mesa-vulkan-drivers vulkan-validationlayers
           glslang-tools libglm-dev libeigen3-dev libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev
-          nlohmann-json3-dev libstb-dev libcairo2-dev fonts-dejavu-core chromium
+          nlohmann-json3-dev libstb-dev libcairo2-dev fonts-dejavu-core chromium libopenblas0-pthread
           python3-dev pybind11-dev python3-numpy python3-pytest python3-pip python3-venv)
 missing=()
 for p in "${packages[@]}"; do

@@ -49,7 +49,15 @@ grep -q 'none.safetensors (--model): no such file' "$dir/gen.txt" || { cat "$dir
 grep -q 'nope.bvh (--content): no such file' "$dir/gen.txt" || { cat "$dir/gen.txt"; fail "missing content"; }
 # The benchmarks take --threads as every command does, and say which kernels run on how many.
 "$emovae" bench train --backends cpu --threads 1 --repeats 1 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench train"; }
-grep -q '^cpu (Eigen [0-9.]*, 1 threads)' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train --threads 1"; }
+kernels='^cpu (\(Eigen [0-9.]*\|OpenBLAS [0-9.]*, [A-Za-z0-9]* kernels.*\), 1 threads)'
+grep -q "$kernels" "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train --threads 1"; }
 "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench generate"; }
-grep -q '^cpu (Eigen [0-9.]*, 1 threads)' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --threads 1"; }
+grep -q "$kernels" "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --threads 1"; }
+# EMOVAE_BLAS=eigen takes Eigen's products; a name it does not know is refused.
+EMOVAE_BLAS=eigen "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 ||
+  { cat "$dir/bench.txt"; fail "EMOVAE_BLAS=eigen"; }
+grep -q '^cpu (Eigen [0-9.]*, 1 threads)' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "EMOVAE_BLAS=eigen is not Eigen"; }
+EMOVAE_BLAS=mkl "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 &&
+  fail "EMOVAE_BLAS=mkl was taken"
+grep -q 'EMOVAE_BLAS=mkl: expected eigen or openblas' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "EMOVAE_BLAS=mkl"; }
 echo "cli checks passed"

@@ -33,8 +33,11 @@ class OpsTest : public ::testing::Test {
   void TearDown() override { testing::expect_no_validation_messages(); }
 };
 
-// The GEMMs run on Eigen and on Vulkan with each of its two kernels.
-std::vector<nn::Backend*> gemm_backends() { return {&cpu(), &vulkan(), &testing::vulkan_shared_tiles()}; }
+// The GEMMs run on the CPU with the system's BLAS (where one is found) and with Eigen, and on
+// Vulkan with each of its two kernels.
+std::vector<nn::Backend*> gemm_backends() {
+  return {&cpu(), &testing::cpu_eigen(), &vulkan(), &testing::vulkan_shared_tiles()};
+}
 
 struct GemmShape {
   uint32_t groups, m, n, k;
@@ -163,6 +166,35 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
       expect_within(backend->read(tdw), dw, dw_bound, who + " dW");
       expect_within(backend->read(tdb), db, db_bound, who + " db");
     }
+  }
+}
+
+// The CPU's products are the same from run to run and from one backend to another of the same
+// thread count, with the system's BLAS as with Eigen: each block of rows goes to one call.
+TEST_F(OpsTest, CpuProductsAreTheSameFromRunToRun) {
+  const GemmShape s{2, 1000, 216, 137};
+  auto x = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, 3), w = uniform_values(size_t(s.groups) * s.n * s.k, -1, 1, 4);
+  auto dy = uniform_values(size_t(s.groups) * s.m * s.n, -1, 1, 5);
+  auto run = [&](nn::Backend& backend) {
+    Tensor tx = tensor_with(backend, s.groups, s.m, s.k, x), tw = tensor_with(backend, s.groups, s.n, s.k, w);
+    Tensor tb = backend.alloc(s.groups, 1, s.n), ty = backend.alloc(s.groups, s.m, s.n);
+    Tensor tdy = tensor_with(backend, s.groups, s.m, s.n, dy), tdx = backend.alloc(s.groups, s.m, s.k);
+    Tensor tdw = backend.alloc(s.groups, s.n, s.k), tdb = backend.alloc(s.groups, 1, s.n);
+    backend.begin_plan();
+    backend.linear(tx, tw, tb, ty, Activation::Relu);
+    backend.linear_backward_input(tdy, tw, tdx, &tx);
+    backend.linear_backward_params(tdy, tx, tdw, tdb);
+    backend.run(backend.end_plan());
+    std::vector<float> out = backend.read(ty), dx = backend.read(tdx), dw = backend.read(tdw);
+    out.insert(out.end(), dx.begin(), dx.end());
+    out.insert(out.end(), dw.begin(), dw.end());
+    return out;
+  };
+  for (bool blas : {true, false}) {
+    nn::CpuBackend first(2, blas), second(2, blas);
+    const auto a = run(first);
+    EXPECT_EQ(run(first), a) << first.describe();
+    EXPECT_EQ(run(second), a) << second.describe();
   }
 }
 

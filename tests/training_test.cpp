@@ -238,10 +238,11 @@ struct RunResult {
 // A critic trained once, on Eigen: each backend's critic training parts from the other's by
 // rounding over its hundreds of steps, so runs that compare backends share one critic.
 std::map<std::string, std::vector<float>> shared_critic(const run::TrainingData& data, const ModelConfig& config) {
-  model::Model model(testing::cpu(), config);
-  nn::Allocations memory(testing::cpu());
+  nn::CpuBackend& reference = testing::cpu_eigen();  // the Eigen reference: the same critic whatever BLAS is installed
+  model::Model model(reference, config);
+  nn::Allocations memory(reference);
   const nn::Tensor table = memory.alloc(data.frame_count(), data.feature_count);
-  testing::cpu().write(table, data.frames);
+  reference.write(table, data.frames);
   run::train_critic(model, data, table, 3);
   return model.critic_parameters()->read(model::ParameterSet::Slot::Value);
 }
@@ -406,7 +407,9 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // to ~lr per such step, growing with the steps. How far rounding alone takes them apart is
 // measured, not guessed: the same 50 steps on Eigen with 1 and with 3 threads against 2 (other
 // blockings, other rounding, same math; one blocking alone may happen to round as 2 threads do
-// where another does not: the critic of pairs parts by 1e-8 on 1 thread, by 1e-4 on 3). Vulkan
+// where another does not: the critic of pairs parts by 1e-8 on 1 thread, by 1e-4 on 3). The
+// CPU backend with the system's BLAS (nn/blas.h) is one more rounding of the same math, held to
+// the same bounds against Eigen. Vulkan
 // may differ from Eigen by the larger of lr and twice the larger of the two,
 // at most and on average (1e-4 lr on average where rounding leaves no trace). A wrong gradient
 // moves whole tensors apart by ~lr every step: a mean difference far above either bound.
@@ -414,7 +417,7 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // from one distribution, it learns noise, so the critics' variants train on styles that differ.
 TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
   const auto plain = synthetic_data(700), styled = styled_data();
-  nn::CpuBackend one_thread(1), three_threads(3);
+  nn::CpuBackend one_thread(1, false), three_threads(3, false);  // Eigen's products, other blockings
   for (const auto& [variant, config] : model_variants()) {
     const run::TrainingData& data = config.has_critic() ? styled : plain;
     run::TrainOptions options;
@@ -425,7 +428,8 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
     const auto critic = config.has_critic() ? shared_critic(data, config) : std::map<std::string, std::vector<float>>{};
     const auto* shared = config.has_critic() ? &critic : nullptr;
     auto gpu = train(testing::vulkan(), data, config, options, 50, shared);
-    auto cpu = train(testing::cpu(), data, config, options, 50, shared);
+    auto cpu = train(testing::cpu_eigen(), data, config, options, 50, shared);
+    auto blas = train(testing::cpu(), data, config, options, 50, shared);
     const RunResult other_roundings[] = {train(one_thread, data, config, options, 50, shared),
                                          train(three_threads, data, config, options, 50, shared)};
     ASSERT_EQ(gpu.steps.size(), 50u) << variant;
@@ -452,6 +456,9 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
                 variant.c_str(), backends.max, backends.mean, rounding.max, rounding.mean);
     EXPECT_LT(backends.max, std::max(lr, 2 * rounding.max)) << variant;
     EXPECT_LT(backends.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant;
+    const ParameterDifference products = difference(cpu, blas);
+    EXPECT_LT(products.max, std::max(lr, 2 * rounding.max)) << variant << ": " << testing::cpu().describe();
+    EXPECT_LT(products.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant << ": " << testing::cpu().describe();
     // And it learns: the last ten steps' loss below the first ten's (one step's loss depends on
     // its batch's style, which a critic's term makes plain).
     double first = 0, last = 0;

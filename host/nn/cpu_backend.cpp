@@ -10,6 +10,7 @@
 #include <thread>
 #include <optional>
 
+#include "host/nn/blas.h"
 #include "host/nn/philox.h"
 
 namespace emovae::nn {
@@ -83,16 +84,53 @@ void parallel_blocks(ThreadPool& pool, uint32_t groups, uint32_t rows, Task task
 
 }  // namespace
 
-CpuBackend::CpuBackend(int threads)
-    : pool_(std::make_unique<ThreadPool>(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))) {
+CpuBackend::CpuBackend(int threads, bool use_system_blas)
+    : pool_(std::make_unique<ThreadPool>(threads > 0 ? threads : int(std::max(1u, std::thread::hardware_concurrency())))),
+      blas_(use_system_blas ? system_blas() : nullptr) {
   Eigen::setNbThreads(1);  // parallelism comes from parallel_blocks
 }
 
 CpuBackend::~CpuBackend() = default;
 
 std::string CpuBackend::describe() const {
-  return "cpu (Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +
-         std::to_string(EIGEN_MINOR_VERSION) + ", " + std::to_string(pool_->threads()) + " threads)";
+  const std::string products = blas_ ? blas_->describe
+                                     : "Eigen " + std::to_string(EIGEN_WORLD_VERSION) + "." +
+                                           std::to_string(EIGEN_MAJOR_VERSION) + "." + std::to_string(EIGEN_MINOR_VERSION);
+  return "cpu (" + products + ", " + std::to_string(pool_->threads()) + " threads)";
+}
+
+// c (m x n) = op(a) op(b) by the system's BLAS, where there is one (false: none, Eigen's
+// products then). Row-major: `ld` is each one's row stride.
+// OpenBLAS takes other kernels for other sizes (its small-matrix ones among them), so a row's
+// sums would depend on how many rows it is computed with. Rows of A (untransposed: the rows of
+// a clip or a batch) therefore go in tiles of kBlasTile rows, the last one padded with zero
+// rows: every row is computed by the same call on any clip, alone or beside others.
+constexpr uint32_t kBlasTile = 128;
+
+bool CpuBackend::blas_product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
+                              float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
+  if (!blas_) return false;
+  if (m == 0 || n == 0) return true;
+  const int tb = trans_b ? kCblasTrans : kCblasNoTrans;
+  if (trans_a) {  // A^T: its rows are the product's output features, a size the model fixes
+    blas_->sgemm(kCblasRowMajor, kCblasTrans, tb, int(m), int(n), int(k), 1.0f, a, int(lda), b, int(ldb), 0.0f, c, int(ldc));
+    return true;
+  }
+  uint32_t first = 0;
+  for (; first + kBlasTile <= m; first += kBlasTile)
+    blas_->sgemm(kCblasRowMajor, kCblasNoTrans, tb, int(kBlasTile), int(n), int(k), 1.0f, a + uint64_t(first) * lda,
+                 int(lda), b, int(ldb), 0.0f, c + uint64_t(first) * ldc, int(ldc));
+  if (first < m) {
+    const uint32_t rest = m - first;
+    thread_local std::vector<float> tile_a, tile_c;
+    tile_a.assign(size_t(kBlasTile) * k, 0.0f);
+    tile_c.resize(size_t(kBlasTile) * n);
+    for (uint32_t r = 0; r < rest; ++r) std::copy_n(a + uint64_t(first + r) * lda, k, tile_a.data() + size_t(r) * k);
+    blas_->sgemm(kCblasRowMajor, kCblasNoTrans, tb, int(kBlasTile), int(n), int(k), 1.0f, tile_a.data(), int(std::max(k, 1u)), b,
+                 int(ldb), 0.0f, tile_c.data(), int(n));
+    for (uint32_t r = 0; r < rest; ++r) std::copy_n(tile_c.data() + size_t(r) * n, n, c + uint64_t(first + r) * ldc);
+  }
+  return true;
 }
 
 uint32_t CpuBackend::create_buffer(uint64_t floats, HostAccess) {
@@ -169,10 +207,14 @@ void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b
   recording_.push_back([=, this] {
     parallel_blocks(*pool_, x.groups, x.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto Y = view(data(y), y, g).middleRows(first, count);
-      Y.noalias() = view(data(x), x, g).middleRows(first, count) * view(data(w), w, g).transpose();
-      Y.rowwise() += view(data(b), b, g).row(0);
-      if (act == Activation::Relu) Y = Y.cwiseMax(0.0f);
-      if (act == Activation::Tanh) Y = Y.array().tanh();
+      if (!blas_product(&view(data(x), x, g)(first, 0), x.ld, false, view(data(w), w, g).data(), w.ld, true, Y.data(),
+                        y.ld, count, y.cols, x.cols))
+        Y.noalias() = view(data(x), x, g).middleRows(first, count) * view(data(w), w, g).transpose();
+      // Bias and activation in one pass over the block (the same operations as two).
+      const auto bias = view(data(b), b, g).row(0);
+      if (act == Activation::Relu) Y = (Y.rowwise() + bias).cwiseMax(0.0f);
+      else if (act == Activation::Tanh) Y = (Y.rowwise() + bias).array().tanh().matrix();
+      else Y.rowwise() += bias;
     });
   });
 }
@@ -184,7 +226,9 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
   recording_.push_back([=, this] {
     parallel_blocks(*pool_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DX = view(data(dx), dx, g).middleRows(first, count);
-      DX.noalias() = view(data(dy), dy, g).middleRows(first, count) * view(data(w), w, g);
+      if (!blas_product(&view(data(dy), dy, g)(first, 0), dy.ld, false, view(data(w), w, g).data(), w.ld, false,
+                        DX.data(), dx.ld, count, dx.cols, dy.cols))
+        DX.noalias() = view(data(dy), dy, g).middleRows(first, count) * view(data(w), w, g);
       if (mask) DX = (view(data(*mask), *mask, g).middleRows(first, count).array() > 0.0f).select(DX, 0.0f);
     });
   });
@@ -195,7 +239,9 @@ void CpuBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x
     // Blocks of dW's rows: the output features, i.e. columns of dY.
     parallel_blocks(*pool_, dy.groups, dw.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DY = view(data(dy), dy, g).middleCols(first, count);
-      view(data(dw), dw, g).middleRows(first, count).noalias() = DY.transpose() * view(data(x), x, g);
+      if (!blas_product(DY.data(), dy.ld, true, view(data(x), x, g).data(), x.ld, false, &view(data(dw), dw, g)(first, 0),
+                        dw.ld, count, dw.cols, dy.rows))
+        view(data(dw), dw, g).middleRows(first, count).noalias() = DY.transpose() * view(data(x), x, g);
       view(data(db), db, g).row(0).segment(first, count) = DY.colwise().sum();
     });
   });

@@ -10,9 +10,13 @@
 
 namespace emovae::nn {
 
+struct Blas;
+
 class CpuBackend final : public Backend {
  public:
-  explicit CpuBackend(int threads = 0);  // 0: one per core
+  // threads 0: one per core. system_blas: the products by the system's BLAS where one is found
+  // (nn/blas.h), else by Eigen.
+  explicit CpuBackend(int threads = 0, bool system_blas = true);
   ~CpuBackend() override;
   std::string describe() const override;
 
@@ -55,6 +59,10 @@ class CpuBackend final : public Backend {
   std::vector<double> op_milliseconds(PlanId plan) const override { return op_ms_.at(plan); }
 
  private:
+  // c (m x n, row stride ldc) = op(a) op(b), op a transpose where asked, over k, by the system's
+  // BLAS; false where there is none (the op then takes Eigen's product, the reference).
+  bool blas_product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
+                    uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
   // 64-byte aligned: Eigen's small products peel elements until aligned, so an unaligned base
   // would make results depend on where the allocator put each buffer.
   using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
@@ -63,6 +71,7 @@ class CpuBackend final : public Backend {
   std::vector<std::vector<std::function<void()>>> plans_;
   std::vector<std::vector<double>> op_ms_;  // by plan: each op's time in the last replay, if profiled
   std::unique_ptr<ThreadPool> pool_;
+  const Blas* blas_;  // the system's BLAS for the products (nn/blas.h), or null: Eigen's
 };
 
 }  // namespace emovae::nn

@@ -7,6 +7,11 @@ nn::CpuBackend& cpu() {
   return backend;
 }
 
+nn::CpuBackend& cpu_eigen() {
+  static nn::CpuBackend backend(2, false);
+  return backend;
+}
+
 nn::VulkanBackend& vulkan() {
   static nn::VulkanBackend backend(nn::VulkanOptions{"", true});
   return backend;

@@ -12,6 +12,9 @@
 namespace emovae::testing {
 
 nn::CpuBackend& cpu();
+// The CPU backend with Eigen's products, where cpu() takes the system's BLAS (nn/blas.h); the
+// same backend as cpu() where no BLAS is found.
+nn::CpuBackend& cpu_eigen();
 // The Vulkan backend on the default device, validation layers on where installed.
 nn::VulkanBackend& vulkan();
 // The same with the other GEMM kernel, shared-memory tiles (what a GPU gets by default).
