@@ -8,6 +8,7 @@ zip="$2"
 captures="$3"
 check="$4"
 . "$(dirname "$0")/with_data_set.sh"
+[ -f "$captures/mixamo_freebvh.bvh" ] || { echo "no captures of other skeletons at $captures: skipped"; exit 77; }
 fail() { echo "FAIL: $*"; exit 1; }
 if ! command -v blender >/dev/null 2>&1; then
   [ -n "${EMOVAE_REQUIRE_BLENDER:-}" ] && fail "EMOVAE_REQUIRE_BLENDER is set and Blender is not installed"
