@@ -153,6 +153,26 @@ Request request_of(const py::handle& item, size_t k) {
   return r;
 }
 
+// One key of a track given in Python: (seconds, what[, intensity]), `what` an emotion or a clip.
+struct KeyTuple {
+  double seconds;
+  py::object what;
+  std::optional<float> intensity;
+};
+KeyTuple key_tuple(const py::handle& item, const std::string& where, const char* what) {
+  const std::string expected = std::string("expected a key (seconds, ") + what + "[, intensity])";
+  if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) < 2 || py::len(item) > 3)
+    throw py::value_error(where + ": " + expected);
+  py::sequence key = py::reinterpret_borrow<py::sequence>(item);
+  try {
+    KeyTuple t{key[0].cast<double>(), key[1], std::nullopt};
+    if (py::len(key) == 3) t.intensity = key[2].cast<float>();
+    return t;
+  } catch (const py::cast_error&) {
+    throw py::value_error(where + ": " + expected + " with numbers for seconds and intensity");
+  }
+}
+
 // A track given in Python: a string ("normal@0,sad@1.5", as on the command line) or a list of
 // (seconds, name[, intensity]) tuples; none for a single name.
 std::optional<std::vector<run::TrackKey>> track_of(const py::object& given, const std::string& what) {
@@ -165,19 +185,9 @@ std::optional<std::vector<run::TrackKey>> track_of(const py::object& given, cons
   std::vector<run::TrackKey> keys;
   size_t k = 0;
   for (const auto& item : py::reinterpret_borrow<py::sequence>(given)) {
-    const std::string where = what + "[" + std::to_string(k++) + "]";
-    if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) < 2 || py::len(item) > 3)
-      throw py::value_error(where + ": expected a key (seconds, name[, intensity])");
-    py::sequence key = py::reinterpret_borrow<py::sequence>(item);
-    run::TrackKey t;
-    try {
-      t.seconds = key[0].cast<double>();
-      t.name = py::isinstance<motion::Motion>(key[1]) ? "" : py::str(key[1]).cast<std::string>();
-      if (py::len(key) == 3) t.intensity = key[2].cast<float>();
-    } catch (const py::cast_error&) {
-      throw py::value_error(where + ": expected a key (seconds, name[, intensity]) with numbers for seconds and intensity");
-    }
-    keys.push_back(t);
+    const KeyTuple key = key_tuple(item, what + "[" + std::to_string(k++) + "]", "name");
+    keys.push_back({py::isinstance<motion::Motion>(key.what) ? "" : py::str(key.what).cast<std::string>(), key.seconds,
+                    key.intensity});
   }
   run::check_track(keys, what);
   return keys;
@@ -213,6 +223,7 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
     run::ClipPair pair;
     pair.content = add(r.content, "content");
     const auto& styles = m.model->config().styles;
+    pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
     if (py::isinstance<py::array>(r.emotion)) {  // per-frame weights over the model's styles
       if (!r.style.is_none()) throw py::value_error(where + ": per-frame style weights take no style clip");
       const auto weights = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(r.emotion);
@@ -222,7 +233,6 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
                               std::to_string(styles.size()) + " (the content's frames x the model's styles " +
                               data::styled_list(styles) + ", " + styles[0] + ")");
       pair.style_weights.assign(weights.data(), weights.data() + weights.size());
-      pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
       pairs.push_back(pair);
       continue;
     }
@@ -238,12 +248,9 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
       size_t i = 0;
       for (const auto& item : py::reinterpret_borrow<py::sequence>(r.style)) {
         const std::string at = where + ": style[" + std::to_string(i++) + "]";
-        if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) < 2 || py::len(item) > 3)
-          throw py::value_error(at + ": expected a key (seconds, clip[, intensity])");
-        py::sequence key = py::reinterpret_borrow<py::sequence>(item);
-        run::StyleKey<size_t> k{key[0].cast<double>(), add(key[1], "style"), 0, std::nullopt};
-        if (py::len(key) == 3) k.intensity = key[2].cast<float>();
-        if (fixed.empty() && py::isinstance<motion::Motion>(key[1]))
+        const KeyTuple key = key_tuple(item, at, "clip");
+        run::StyleKey<size_t> k{key.seconds, add(key.what, "style"), 0, key.intensity};
+        if (fixed.empty() && py::isinstance<motion::Motion>(key.what))
           throw py::value_error(at + ": give emotion= when a style is a Motion (its emotion is read from a file's name)");
         k.emotion = run::style_emotion(names[k.style], fixed, at, styles);
         pair.track.push_back(k);
@@ -253,7 +260,6 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
       run::check_track(times, where + ": style");
     }
     if (!pair.track.empty()) {
-      pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
       pairs.push_back(pair);
       continue;
     }
@@ -268,7 +274,6 @@ std::vector<motion::Motion> generate_many(Model& m, const py::iterable& items, f
         throw py::value_error(where + ": give emotion= when the style is a Motion (its emotion is read from a file's name)");
       pair.emotion = run::style_emotion(names[pair.style], emotion, where, m.model->config().styles);
     }
-    pair.alpha = r.alpha.is_none() ? default_alpha : r.alpha.cast<float>();
     pairs.push_back(pair);
   }
   if (pairs.empty()) throw py::value_error("generate_many: no pairs");

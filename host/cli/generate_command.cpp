@@ -67,7 +67,6 @@ run::GenerationJob single_job(const GenerateArgs& a, bool style_track, const dat
     const auto keys = run::parse_track(a.emotion, "--emotion");
     const auto emotions = run::key_emotions(keys, styles, "--emotion");
     for (size_t k = 0; k < keys.size(); ++k) job.track.push_back({keys[k].seconds, {}, emotions[k], keys[k].intensity});
-    if (job.track.size() == 1 && !job.track[0].intensity) job.track.clear(), job.emotion = emotions[0];
   } else if (style_track) {
     job.style.clear();
     for (const auto& key : run::parse_track(a.style, "--style")) {

@@ -155,7 +155,8 @@ FrameConditioning frame_conditioning(const std::vector<Blend>& blends, const mod
   for (const Blend& blend : blends) {
     const size_t n = blend.sources.size(), frames = blend.weights.size() / n;
     for (size_t f = 0; f < frames; ++f) {
-      std::vector<float> labels(c.labels, 0.0f);
+      out.label_weights.resize(out.label_weights.size() + c.labels, 0.0f);
+      float* labels = out.label_weights.data() + out.label_weights.size() - c.labels;
       float g = 0.0f;
       for (size_t s = 0; s < n; ++s) {
         const float w = blend.weights[f * n + s];
@@ -163,7 +164,6 @@ FrameConditioning frame_conditioning(const std::vector<Blend>& blends, const mod
         labels[blend.sources[s].emotion] += w;
         g += w * source_gain(blend.sources[s], c, gain);
       }
-      out.label_weights.insert(out.label_weights.end(), labels.begin(), labels.end());
       out.gains.push_back(g);
     }
   }
@@ -182,8 +182,7 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
                                     const model::ModelConfig& c, float gain) {
   const uint32_t latent = c.latent;
   std::map<size_t, uint32_t> content_at;                    // clip -> first row in the content latents
-  std::map<std::pair<size_t, uint32_t>, uint32_t> style_at;  // (clip, emotion) -> first row
-  std::map<std::pair<size_t, uint32_t>, uint32_t> style_frames;
+  std::map<std::pair<size_t, uint32_t>, std::pair<uint32_t, uint32_t>> style_at;  // (clip, emotion) -> (first row, rows)
   model::Clips content_clips, style_clips;
   std::vector<uint32_t> content_labels, style_labels;
   for (size_t j = 0; j < jobs.size(); ++j) {
@@ -198,8 +197,7 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
     for (const auto& source : blends[j].sources) {
       auto key = std::make_pair(source.style, source.emotion);
       if (source.style == kNoStyleClip || style_at.count(key)) continue;
-      style_at[key] = uint32_t(style_labels.size());
-      style_frames[key] = uint32_t(clips[source.style]->frame_count);
+      style_at[key] = {uint32_t(style_labels.size()), uint32_t(clips[source.style]->frame_count)};
       const auto& f = features[source.style];
       style_clips.features.insert(style_clips.features.end(), f.begin(), f.end());
       style_labels.resize(style_labels.size() + clips[source.style]->frame_count, source.emotion);
@@ -215,8 +213,7 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
     for (const auto& source : blend.sources) {
       auto key = std::make_pair(source.style, source.emotion);
       if (source.style != kNoStyleClip || style_at.count(key)) continue;
-      style_at[key] = uint32_t(style_latents.size() / latent);
-      style_frames[key] = 2;
+      style_at[key] = {uint32_t(style_latents.size() / latent), 2};
       const float* stats = settings.style_statistics.data() + size_t(source.emotion) * 2 * latent;
       const auto rows = rows_with_statistics(stats, stats + latent, latent);
       style_latents.insert(style_latents.end(), rows.begin(), rows.end());
@@ -228,8 +225,8 @@ std::vector<float> style_vae_frames(model::Generator& generator, const std::vect
     const ClipPair& job = jobs[j];
     const uint32_t content_frames = uint32_t(clips[job.content]->frame_count);
     for (const auto& source : blends[j].sources) {
-      const auto key = std::make_pair(source.style, source.emotion);
-      pairs.push_back({content_at[job.content], content_frames, style_at[key], style_frames[key], job.alpha});
+      const auto [first, rows] = style_at[{source.style, source.emotion}];
+      pairs.push_back({content_at[job.content], content_frames, first, rows, job.alpha});
     }
     for (uint32_t f = 0; f < content_frames; ++f) content_rows.push_back(content_at[job.content] + f);
   }
