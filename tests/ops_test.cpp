@@ -198,6 +198,45 @@ TEST_F(OpsTest, CpuProductsAreTheSameFromRunToRun) {
   }
 }
 
+// A row's product does not depend on how many rows it is computed with (a clip alone and in a
+// batch plan, a block of any thread count): OpenBLAS takes other kernels for small calls, which
+// the backend keeps out of reach (blas_product), and Eigen's blocking depends on the sizes.
+// Every layer shape of the models, forward and backward to the input, on both of the CPU's
+// product paths and thread counts, rows alone and inside 1000: the same bits.
+TEST_F(OpsTest, CpuRowsDoNotDependOnTheRowsBesideThem) {
+  const std::pair<uint32_t, uint32_t> layers[] = {{216, 137}, {648, 216}, {216, 648}, {132, 216}, {6, 216}, {216, 8},
+                                                   {216, 132}, {216, 1320}};  // (outputs, inputs)
+  const uint32_t all = 1000;
+  for (bool blas : {true, false})
+    for (int threads : {1, 2}) {
+      nn::CpuBackend backend(threads, blas);
+      for (auto [n, k] : layers) {
+        const auto x = uniform_values(size_t(all) * k, -1, 1, n), w = uniform_values(size_t(n) * k, -1, 1, k);
+        const auto dy = uniform_values(size_t(all) * n, -1, 1, n + k);
+        auto run = [&](uint32_t rows) {
+          Tensor tx = tensor_with(backend, 1, rows, k, std::vector<float>(x.begin(), x.begin() + size_t(rows) * k));
+          Tensor tdy = tensor_with(backend, 1, rows, n, std::vector<float>(dy.begin(), dy.begin() + size_t(rows) * n));
+          Tensor tw = tensor_with(backend, 1, n, k, w), tb = backend.alloc(1, 1, n);
+          Tensor ty = backend.alloc(1, rows, n), tdx = backend.alloc(1, rows, k);
+          backend.begin_plan();
+          backend.linear(tx, tw, tb, ty, Activation::None);
+          backend.linear_backward_input(tdy, tw, tdx, nullptr);
+          backend.run(backend.end_plan());
+          return std::pair{backend.read(ty), backend.read(tdx)};
+        };
+        const auto [y_all, dx_all] = run(all);
+        for (uint32_t rows : {1u, 2u, 3u, 7u, 8u, 15u, 16u, 17u, 35u, 36u, 79u, 80u, 81u, 100u, 127u, 128u, 129u, 255u, 300u, 384u,
+                               771u, 999u}) {
+          const auto [y, dx] = run(rows);
+          const std::string what = backend.describe() + ", layer " + std::to_string(k) + " -> " + std::to_string(n) +
+                                   ", " + std::to_string(rows) + " rows";
+          EXPECT_TRUE(std::equal(y.begin(), y.end(), y_all.begin())) << what << ": forward";
+          EXPECT_TRUE(std::equal(dx.begin(), dx.end(), dx_all.begin())) << what << ": backward to the input";
+        }
+      }
+    }
+}
+
 // On GPUs (shared tiles) a weight gradient with few output blocks and a long reduction is cut
 // into slices added by a second pass (its results are checked with the other shapes above,
 // {1, 1000, 137, 216} among them); lavapipe's register blocks take it in one.

@@ -265,6 +265,18 @@ RunResult train(nn::Backend& backend, const run::TrainingData& data, const Model
   return {trainer.steps(), parameters};
 }
 
+// f() with Eigen's products blocked for an L1 cache of `kib` KiB: their sums over k cut into
+// other blocks (of 32 terms for 8 KiB, 72 for 16 KiB, against a few hundred for today's L1
+// caches), added in another order. Eigen's blocking is process-wide; it is put back after.
+template <class F>
+auto with_l1_cache(std::ptrdiff_t kib, F f) {
+  const std::ptrdiff_t l1 = Eigen::l1CacheSize(), l2 = Eigen::l2CacheSize(), l3 = Eigen::l3CacheSize();
+  Eigen::setCpuCacheSizes(kib * 1024, l2, l3);
+  auto result = f();
+  Eigen::setCpuCacheSizes(l1, l2, l3);
+  return result;
+}
+
 struct ParameterDifference {
   double max = 0, mean = 0;
 };
@@ -398,20 +410,25 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // Loss terms: both backends compute the same sums up to float rounding, 1e-4 relative, plus
 // 1e-6 absolute for the KL terms, which cancel terms of order one (1 + log var - mu^2 - var):
 // their rounding is ~4 L u ~ 1e-6 absolute however small the KL itself becomes. Once the
-// parameters have parted by rounding (below), a term may differ by more: where Eigen on 1 or 3
-// threads differs from 2 threads by more than that bound at a step, Vulkan may differ by twice
-// the larger difference (the KL terms of the critics' variants after 25 steps or so).
+// parameters have parted by rounding (below), a term may differ by more: where Eigen with
+// another rounding (below) differs from the reference by more than that bound at a step,
+// Vulkan may differ by twice the largest difference (the KL terms of the critics' variants
+// after 25 steps or so).
 // Parameters: the same gradients up to rounding (~1e-6 relative) change Adam's normalised
 // update (about lr per step) by a similar fraction; but where a gradient is ~0, or a ReLU unit
 // sits at its kink for some frame, rounding decides the step, and the trajectories part by up
 // to ~lr per such step, growing with the steps. How far rounding alone takes them apart is
 // measured, not guessed: the same 50 steps on Eigen with 1 and with 3 threads against 2 (other
-// blockings, other rounding, same math; one blocking alone may happen to round as 2 threads do
-// where another does not: the critic of pairs parts by 1e-8 on 1 thread, by 1e-4 on 3). The
-// CPU backend with the system's BLAS (nn/blas.h) is one more rounding of the same math, held to
-// the same bounds against Eigen. Vulkan
-// may differ from Eigen by the larger of lr and twice the larger of the two,
-// at most and on average (1e-4 lr on average where rounding leaves no trace). A wrong gradient
+// row blocks: other rounding in the weight gradients, whose blocks are the output features;
+// a row's own sums do not depend on its block), and on 2 threads with the sums over k cut
+// into blocks of 32 and of 72 terms (same math, other rounding in every product). One
+// rounding alone may happen to round as the reference does where another does not: the
+// critic of pairs parts by 1e-8 on 1 thread, by 1e-4 on 3; the residual window-3 model by 6e-10
+// on average with blocks of 32, by 7e-7 with blocks of 72, and Vulkan by 6e-8 (ReLU units at
+// their kinks). The CPU backend with the system's BLAS (nn/blas.h) is one more rounding of the
+// same math, held to the same bounds against Eigen. Vulkan may differ from Eigen by the larger
+// of lr and twice the largest of these, at most and on average (1e-4 lr on average where
+// rounding leaves no trace). A wrong gradient
 // moves whole tensors apart by ~lr every step: a mean difference far above either bound.
 // A critic trains on the clips' styles: on the factor-model clips, where every style is drawn
 // from one distribution, it learns noise, so the critics' variants train on styles that differ.
@@ -431,7 +448,9 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
     auto cpu = train(testing::cpu_eigen(), data, config, options, 50, shared);
     auto blas = train(testing::cpu(), data, config, options, 50, shared);
     const RunResult other_roundings[] = {train(one_thread, data, config, options, 50, shared),
-                                         train(three_threads, data, config, options, 50, shared)};
+                                         train(three_threads, data, config, options, 50, shared),
+                                         with_l1_cache(8, [&] { return train(testing::cpu_eigen(), data, config, options, 50, shared); }),
+                                         with_l1_cache(16, [&] { return train(testing::cpu_eigen(), data, config, options, 50, shared); })};
     ASSERT_EQ(gpu.steps.size(), 50u) << variant;
     ASSERT_EQ(cpu.steps.size(), 50u) << variant;
     const auto names = model::loss_names(config);
@@ -448,15 +467,20 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
       }
     if (measured) std::printf("%s: %zu of the terms held to twice rounding's difference\n", variant.c_str(), measured);
     const double lr = config.learning_rate;
-    const ParameterDifference backends = difference(cpu, gpu), one = difference(cpu, other_roundings[0]),
-                              three = difference(cpu, other_roundings[1]);
-    const ParameterDifference rounding{std::max(one.max, three.max), std::max(one.mean, three.mean)};
-    std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen 1 or 3 vs 2 "
-                "threads) max %.3g, mean %.3g\n",
+    ParameterDifference rounding;
+    for (const RunResult& other : other_roundings) {
+      const ParameterDifference d = difference(cpu, other);
+      rounding = {std::max(rounding.max, d.max), std::max(rounding.mean, d.mean)};
+    }
+    const ParameterDifference backends = difference(cpu, gpu);
+    std::printf("%s: parameters after 50 steps: |vulkan - cpu| max %.3g, mean %.3g; rounding alone (Eigen on 1 or 3 "
+                "threads, or its sums over k in other blocks) max %.3g, mean %.3g\n",
                 variant.c_str(), backends.max, backends.mean, rounding.max, rounding.mean);
     EXPECT_LT(backends.max, std::max(lr, 2 * rounding.max)) << variant;
     EXPECT_LT(backends.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant;
     const ParameterDifference products = difference(cpu, blas);
+    std::printf("%s: |%s - cpu| max %.3g, mean %.3g\n", variant.c_str(), testing::cpu().describe().c_str(), products.max,
+                products.mean);
     EXPECT_LT(products.max, std::max(lr, 2 * rounding.max)) << variant << ": " << testing::cpu().describe();
     EXPECT_LT(products.mean, std::max(1e-4 * lr, 2 * rounding.mean)) << variant << ": " << testing::cpu().describe();
     // And it learns: the last ten steps' loss below the first ten's (one step's loss depends on

@@ -15,13 +15,13 @@
 namespace emovae::nn {
 
 struct Blas {
-  // cblas_sgemm, row-major: C = alpha op(A) op(B) + beta C.
+  // cblas_sgemm: C = alpha op(A) op(B) + beta C.
   using Sgemm = void (*)(int layout, int trans_a, int trans_b, int m, int n, int k, float alpha, const float* a, int lda,
                          const float* b, int ldb, float beta, float* c, int ldc);
   Sgemm sgemm = nullptr;
   std::string describe;  // e.g. "OpenBLAS 0.3.21, SkylakeX kernels (OPENBLAS_CORETYPE=Haswell overridden: ...)"
 };
-constexpr int kCblasRowMajor = 101, kCblasNoTrans = 111, kCblasTrans = 112;
+constexpr int kCblasColMajor = 102, kCblasNoTrans = 111, kCblasTrans = 112;
 
 // The BLAS the CPU backend takes: by EMOVAE_BLAS, "eigen" for none, "openblas" (the default)
 // for OpenBLAS where it is found. Loaded once; null where none is used.

@@ -18,6 +18,7 @@ namespace {
 
 using RowMatrix = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 using View = Eigen::Map<RowMatrix, Eigen::Unaligned, Eigen::OuterStride<>>;
+using Row = Eigen::Map<Eigen::ArrayXf>;  // one row of a tensor, contiguous
 
 constexpr uint32_t kMinBlockRows = 8;
 
@@ -66,19 +67,29 @@ ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps)
   return {mean, std::sqrt(sq / float(t.rows) + eps)};
 }
 
-// Runs task(g, first, count) over every group and a fixed partition of `rows` into one block
-// per thread (smaller blocks were measured to slow Eigen's products more than they helped on a
-// loaded machine). Eigen's own multi-threaded GEMM gives results that vary from run to run;
-// single-threaded Eigen on fixed blocks is deterministic for a given thread count, whichever
-// thread runs a block.
+// Runs task(g, first, count) over every group and a fixed partition of `rows` into blocks, the
+// threads shared out among the groups: one block per thread for one group, one per group where
+// the groups are as many as the threads (larger calls: faster products; smaller blocks were
+// measured to slow the products more than they helped on a loaded machine). Eigen's own
+// multi-threaded GEMM gives results that vary from run to run; single-threaded calls on fixed
+// blocks are deterministic for a given thread count, whichever thread runs a block.
 template <class Task>
 void parallel_blocks(ThreadPool& pool, uint32_t groups, uint32_t rows, Task task) {
+  const uint32_t threads_per_group = (uint32_t(pool.threads()) + groups - 1) / groups;
   const uint32_t blocks =
-      std::max<uint32_t>(1, std::min<uint32_t>(uint32_t(pool.threads()), (rows + kMinBlockRows - 1) / kMinBlockRows));
+      std::max<uint32_t>(1, std::min<uint32_t>(threads_per_group, (rows + kMinBlockRows - 1) / kMinBlockRows));
   const uint32_t per_block = (rows + blocks - 1) / blocks;
   pool.run(groups * blocks, [&](uint32_t t) {
     const uint32_t g = t / blocks, first = (t % blocks) * per_block;
     if (first < rows) task(g, first, std::min(per_block, rows - first));
+  });
+}
+
+// task(r) for every row r < rows, over the same blocks: for ops whose rows are independent.
+template <class RowTask>
+void parallel_rows(ThreadPool& pool, uint32_t rows, RowTask task) {
+  parallel_blocks(pool, 1, rows, [&](uint32_t, uint32_t first, uint32_t count) {
+    for (uint32_t r = first; r < first + count; ++r) task(r);
   });
 }
 
@@ -99,38 +110,67 @@ std::string CpuBackend::describe() const {
   return "cpu (" + products + ", " + std::to_string(pool_->threads()) + " threads)";
 }
 
-// c (m x n) = op(a) op(b) by the system's BLAS, where there is one (false: none, Eigen's
-// products then). Row-major: `ld` is each one's row stride.
-// OpenBLAS takes other kernels for other sizes (its small-matrix ones among them), so a row's
-// sums would depend on how many rows it is computed with. Rows of A (untransposed: the rows of
-// a clip or a batch) therefore go in tiles of kBlasTile rows, the last one padded with zero
-// rows: every row is computed by the same call on any clip, alone or beside others.
-constexpr uint32_t kBlasTile = 128;
+// A row of an untransposed A (the rows of a clip or a batch) must come out the same whatever
+// the number of rows it is computed with: a clip alone and in a batch plan, blocks of any thread
+// count (a test checks every layer shape). Each library keeps to that only for some row counts:
+// - OpenBLAS's general kernels for any count, but it takes other kernels for small calls: its
+//   "small matrix" ones where m n k <= 1e6 (AVX-512 CPUs), its "direct" one for row-major
+//   untransposed calls with m n k < 7.3e6. So calls are made in the column-major form (the same
+//   product, C^T = op(B)^T op(A)^T; the direct kernel is row-major only) with enough rows for
+//   m n k to reach twice the small kernels' bound (16 rows for a 216 x 648 layer), and products
+//   that would need more than kBlasMaxMinRows for it go to Eigen (a few MFLOP: layers of the
+//   latent's width).
+// - Eigen's for whole panels of rows (its register blocks): a last partial panel is summed by
+//   other code. Rows go in multiples of kEigenPanel (a multiple of its panels on any x86).
+// The rows past the last whole call go in one call of their own, padded with zero rows.
+constexpr uint32_t kBlasMaxMinRows = 128, kEigenPanel = 16;
+constexpr double kBlasMinWork = 2e6;
 
-bool CpuBackend::blas_product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
+// The fewest rows of an untransposed call to OpenBLAS of this n and k: a multiple of 16.
+uint32_t blas_min_rows(uint32_t n, uint32_t k) {
+  const double rows = std::ceil(kBlasMinWork / (double(n) * std::max(k, 1u)));
+  return rows > kBlasMaxMinRows ? kBlasMaxMinRows + 1 : (uint32_t(rows) + 15) / 16 * 16;
+}
+
+bool CpuBackend::takes_blas(bool trans_a, uint32_t n, uint32_t k) const {
+  return blas_ && (trans_a || blas_min_rows(n, k) <= kBlasMaxMinRows);
+}
+
+void CpuBackend::product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
                               float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
-  if (!blas_) return false;
-  if (m == 0 || n == 0) return true;
-  const int tb = trans_b ? kCblasTrans : kCblasNoTrans;
+  if (takes_blas(trans_a, n, k)) {
+    blas_->sgemm(kCblasColMajor, trans_b ? kCblasTrans : kCblasNoTrans, trans_a ? kCblasTrans : kCblasNoTrans, int(n),
+                 int(m), int(k), 1.0f, b, int(ldb), a, int(lda), 0.0f, c, int(ldc));
+    return;
+  }
+  const View A(const_cast<float*>(a), trans_a ? k : m, trans_a ? m : k, Eigen::OuterStride<>(lda));
+  const View B(const_cast<float*>(b), trans_b ? n : k, trans_b ? k : n, Eigen::OuterStride<>(ldb));
+  View C(c, m, n, Eigen::OuterStride<>(ldc));
+  if (trans_a && trans_b) C.noalias() = A.transpose() * B.transpose();
+  else if (trans_a) C.noalias() = A.transpose() * B;
+  else if (trans_b) C.noalias() = A * B.transpose();
+  else C.noalias() = A * B;
+}
+
+void CpuBackend::product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
+                         float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
+  if (m == 0 || n == 0) return;
   if (trans_a) {  // A^T: its rows are the product's output features, a size the model fixes
-    blas_->sgemm(kCblasRowMajor, kCblasTrans, tb, int(m), int(n), int(k), 1.0f, a, int(lda), b, int(ldb), 0.0f, c, int(ldc));
-    return true;
+    product_call(a, lda, true, b, ldb, trans_b, c, ldc, m, n, k);
+    return;
   }
-  uint32_t first = 0;
-  for (; first + kBlasTile <= m; first += kBlasTile)
-    blas_->sgemm(kCblasRowMajor, kCblasNoTrans, tb, int(kBlasTile), int(n), int(k), 1.0f, a + uint64_t(first) * lda,
-                 int(lda), b, int(ldb), 0.0f, c + uint64_t(first) * ldc, int(ldc));
-  if (first < m) {
-    const uint32_t rest = m - first;
-    thread_local std::vector<float> tile_a, tile_c;
-    tile_a.assign(size_t(kBlasTile) * k, 0.0f);
-    tile_c.resize(size_t(kBlasTile) * n);
-    for (uint32_t r = 0; r < rest; ++r) std::copy_n(a + uint64_t(first + r) * lda, k, tile_a.data() + size_t(r) * k);
-    blas_->sgemm(kCblasRowMajor, kCblasNoTrans, tb, int(kBlasTile), int(n), int(k), 1.0f, tile_a.data(), int(std::max(k, 1u)), b,
-                 int(ldb), 0.0f, tile_c.data(), int(n));
-    for (uint32_t r = 0; r < rest; ++r) std::copy_n(tile_c.data() + size_t(r) * n, n, c + uint64_t(first + r) * ldc);
-  }
-  return true;
+  const bool blas = takes_blas(false, n, k);
+  const uint32_t padded_rows = blas ? blas_min_rows(n, k) : kEigenPanel;
+  const uint32_t whole = blas ? (m >= padded_rows ? m : 0) : m - m % kEigenPanel;
+  if (whole > 0) product_call(a, lda, false, b, ldb, trans_b, c, ldc, whole, n, k);
+  if (whole == m) return;
+  const uint32_t rest = m - whole;
+  thread_local std::vector<float> tile_a, tile_c;
+  tile_a.assign(size_t(padded_rows) * k, 0.0f);
+  tile_c.resize(size_t(padded_rows) * n);
+  for (uint32_t r = 0; r < rest; ++r) std::copy_n(a + uint64_t(whole + r) * lda, k, tile_a.data() + size_t(r) * k);
+  product_call(tile_a.data(), std::max(k, 1u), false, b, ldb, trans_b, tile_c.data(), n, padded_rows, n, k);
+  for (uint32_t r = 0; r < rest; ++r) std::copy_n(tile_c.data() + size_t(r) * n, n, c + uint64_t(whole + r) * ldc);
 }
 
 uint32_t CpuBackend::create_buffer(uint64_t floats, HostAccess) {
@@ -191,7 +231,7 @@ void CpuBackend::record_gather_windows(const Tensor& table, const Tensor& index,
   recording_.push_back([=, this] {
     const float* idx = data(index);
     const int64_t half = (int64_t(window) - 1) / 2;
-    for (uint32_t r = 0; r < dst.rows; ++r) {
+    parallel_rows(*pool_, dst.rows, [&](uint32_t r) {
       const int64_t p = index_at(idx + uint64_t(r) * index.ld), first = index_at(idx + uint64_t(r) * index.ld + 1),
                     last = index_at(idx + uint64_t(r) * index.ld + 2);
       for (uint32_t w = 0; w < window; ++w) {
@@ -199,7 +239,7 @@ void CpuBackend::record_gather_windows(const Tensor& table, const Tensor& index,
         std::copy_n(data(table) + uint64_t(row) * table.ld, table.cols,
                     data(dst) + uint64_t(r) * dst.ld + uint64_t(w) * table.cols);
       }
-    }
+    });
   });
 }
 
@@ -207,14 +247,17 @@ void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b
   recording_.push_back([=, this] {
     parallel_blocks(*pool_, x.groups, x.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto Y = view(data(y), y, g).middleRows(first, count);
-      if (!blas_product(&view(data(x), x, g)(first, 0), x.ld, false, view(data(w), w, g).data(), w.ld, true, Y.data(),
-                        y.ld, count, y.cols, x.cols))
-        Y.noalias() = view(data(x), x, g).middleRows(first, count) * view(data(w), w, g).transpose();
-      // Bias and activation in one pass over the block (the same operations as two).
-      const auto bias = view(data(b), b, g).row(0);
-      if (act == Activation::Relu) Y = (Y.rowwise() + bias).cwiseMax(0.0f);
-      else if (act == Activation::Tanh) Y = (Y.rowwise() + bias).array().tanh().matrix();
-      else Y.rowwise() += bias;
+      product(&view(data(x), x, g)(first, 0), x.ld, false, view(data(w), w, g).data(), w.ld, true, Y.data(), y.ld, count,
+              y.cols, x.cols);
+      // Bias and activation in one pass over each row (the same operations as two), a row at a
+      // time: as a contiguous array Eigen vectorizes it (tanh too), as a strided block it did not.
+      const Row bias(view(data(b), b, g).data(), y.cols);
+      for (uint32_t r = 0; r < count; ++r) {
+        Row out(Y.row(r).data(), y.cols);
+        if (act == Activation::Relu) out = (out + bias).max(0.0f);
+        else if (act == Activation::Tanh) out = (out + bias).tanh();
+        else out += bias;
+      }
     });
   });
 }
@@ -226,10 +269,13 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
   recording_.push_back([=, this] {
     parallel_blocks(*pool_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DX = view(data(dx), dx, g).middleRows(first, count);
-      if (!blas_product(&view(data(dy), dy, g)(first, 0), dy.ld, false, view(data(w), w, g).data(), w.ld, false,
-                        DX.data(), dx.ld, count, dx.cols, dy.cols))
-        DX.noalias() = view(data(dy), dy, g).middleRows(first, count) * view(data(w), w, g);
-      if (mask) DX = (view(data(*mask), *mask, g).middleRows(first, count).array() > 0.0f).select(DX, 0.0f);
+      product(&view(data(dy), dy, g)(first, 0), dy.ld, false, view(data(w), w, g).data(), w.ld, false, DX.data(), dx.ld,
+              count, dx.cols, dy.cols);
+      if (mask)
+        for (uint32_t r = 0; r < count; ++r) {
+          Row out(DX.row(r).data(), dx.cols);
+          out = (Row(&view(data(*mask), *mask, g)(first + r, 0), dx.cols) > 0.0f).select(out, 0.0f);
+        }
     });
   });
 }
@@ -239,9 +285,8 @@ void CpuBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x
     // Blocks of dW's rows: the output features, i.e. columns of dY.
     parallel_blocks(*pool_, dy.groups, dw.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DY = view(data(dy), dy, g).middleCols(first, count);
-      if (!blas_product(DY.data(), dy.ld, true, view(data(x), x, g).data(), x.ld, false, &view(data(dw), dw, g)(first, 0),
-                        dw.ld, count, dw.cols, dy.rows))
-        view(data(dw), dw, g).middleRows(first, count).noalias() = DY.transpose() * view(data(x), x, g);
+      product(DY.data(), dy.ld, true, view(data(x), x, g).data(), x.ld, false, &view(data(dw), dw, g)(first, 0), dw.ld,
+              count, dw.cols, dy.rows);
       view(data(db), db, g).row(0).segment(first, count) = DY.colwise().sum();
     });
   });
@@ -251,8 +296,9 @@ void CpuBackend::record_onehot(const Tensor& labels, const Tensor& dst) {
   recording_.push_back([=, this] {
     const float* l = data(labels);
     float* d = data(dst);
-    for (uint32_t r = 0; r < dst.rows; ++r)
+    parallel_rows(*pool_, dst.rows, [&](uint32_t r) {
       for (uint32_t c = 0; c < dst.cols; ++c) d[r * dst.ld + c] = (float(c) == l[r * labels.ld]) ? 1.0f : 0.0f;
+    });
   });
 }
 
@@ -262,7 +308,7 @@ void CpuBackend::record_reparameterize(const Tensor& stats, const Tensor& contro
     Control ctl = read_control(data(control));
     const uint32_t latent = eps.cols;
     const float* s = data(stats);
-    for (uint32_t r = 0; r < stats.rows; ++r) {
+    parallel_rows(*pool_, stats.rows, [&](uint32_t r) {
       float kl = 0;
       for (uint32_t c = 0; c < latent; ++c) {
         float mu = s[r * stats.ld + c], logvar = s[r * stats.ld + latent + c];
@@ -272,7 +318,7 @@ void CpuBackend::record_reparameterize(const Tensor& stats, const Tensor& contro
         kl += 1.0f + logvar - mu * mu - std::exp(logvar);
       }
       data(kl_rows)[r * kl_rows.ld] = -0.5f * kl;
-    }
+    });
   });
 }
 
@@ -282,13 +328,14 @@ void CpuBackend::record_reparameterize_backward(const Tensor& stats, const Tenso
     const uint32_t latent = eps.cols;
     const float* s = data(stats);
     float* d = data(dstats);
-    for (uint32_t r = 0; r < stats.rows; ++r)
+    parallel_rows(*pool_, stats.rows, [&](uint32_t r) {
       for (uint32_t c = 0; c < latent; ++c) {
         float mu = s[r * stats.ld + c], logvar = s[r * stats.ld + latent + c];
         float g = data(dz)[r * dz.ld + c], e = data(eps)[r * eps.ld + c];
         d[r * dstats.ld + c] = g + kl_scale * mu;
         d[r * dstats.ld + latent + c] = g * 0.5f * std::exp(0.5f * logvar) * e + kl_scale * 0.5f * (std::exp(logvar) - 1.0f);
       }
+    });
   });
 }
 
@@ -336,7 +383,7 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor*
   recording_.push_back([=, this] {
     const float *py = data(y), *pt = data(target);
     float *pd = data(dy), *ps = data(sq_rows);
-    for (uint32_t r = 0; r < y.rows; ++r) {
+    parallel_rows(*pool_, y.rows, [&](uint32_t r) {
       const float* yrow = py + uint64_t(r) * y.ld;
       const float* trow = pt + uint64_t(r % target.rows) * target.ld;
       const float w = weights ? data(*weights)[uint64_t(r) * weights->ld] : 1.0f;
@@ -351,17 +398,26 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor*
         return diff * diff;
       });
       ps[uint64_t(r) * sq_rows.ld] = w * sum;
-    }
+    });
   });
 }
 
 void CpuBackend::record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
   recording_.push_back([=, this] {
-    for (uint32_t r = 0; r < a.rows; ++r)
-      for (uint32_t c = 0; c < a.cols; ++c) {
-        const float product = scale * data(b)[uint64_t(r) * b.ld + c];  // rounded before the sum, as the shader's
-        data(out)[uint64_t(r) * out.ld + c] = data(a)[uint64_t(r) * a.ld + c] + product;
+    const float *pa = data(a), *pb = data(b);
+    float* po = data(out);
+    auto add = [&](uint64_t row_a, uint64_t row_b, uint64_t row_out, uint32_t first, uint32_t count) {
+      for (uint32_t c = first; c < first + count; ++c) {
+        const float product = scale * pb[row_b + c];  // rounded before the sum, as the shader's
+        po[row_out + c] = pa[row_a + c] + product;
       }
+    };
+    // A single long row (a model's flat gradients) goes in blocks of columns, other tensors by rows.
+    if (a.rows == 1)
+      parallel_blocks(*pool_, 1, a.cols, [&](uint32_t, uint32_t first, uint32_t count) { add(0, 0, 0, first, count); });
+    else
+      parallel_rows(*pool_, a.rows,
+                    [&](uint32_t r) { add(uint64_t(r) * a.ld, uint64_t(r) * b.ld, uint64_t(r) * out.ld, 0, a.cols); });
   });
 }
 
@@ -390,16 +446,22 @@ void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Te
     // whatever the blocking. The moments of a parameter whose gradient stays zero (a dead ReLU
     // unit) decay geometrically into the denormal range, which x86 computes on ~100x slower:
     // both backends set them to zero there instead (adam.comp does the same).
-    parallel_blocks(*pool_, 1, params.cols, [&](uint32_t, uint32_t first, uint32_t count) {
-      using Flat = Eigen::Map<Eigen::ArrayXf>;
-      Flat theta(data(params) + first, count), m1(data(m) + first, count), m2(data(v) + first, count);
-      Eigen::Map<const Eigen::ArrayXf> g(data(grads) + first, count);
-      const float smallest_normal = std::numeric_limits<float>::min();
-      m1 = config.beta1 * m1 + (1.0f - config.beta1) * g;
-      m1 = (m1.abs() < smallest_normal).select(0.0f, m1);
-      m2 = config.beta2 * m2 + (1.0f - config.beta2) * g.square();
-      m2 = (m2.abs() < smallest_normal).select(0.0f, m2);
-      theta -= ctl.lr * (m1 / ctl.correction1) / ((m2 / ctl.correction2).sqrt() + config.epsilon);
+    // Each block goes in chunks that stay in the L1 cache between the five statements (each is a
+    // pass of its own), so the parameters and moments are read from memory once.
+    constexpr uint32_t kChunk = 1024;
+    parallel_blocks(*pool_, 1, params.cols, [&](uint32_t, uint32_t block_first, uint32_t block_count) {
+      for (uint32_t first = block_first; first < block_first + block_count; first += kChunk) {
+        const uint32_t count = std::min(kChunk, block_first + block_count - first);
+        using Flat = Eigen::Map<Eigen::ArrayXf>;
+        Flat theta(data(params) + first, count), m1(data(m) + first, count), m2(data(v) + first, count);
+        Eigen::Map<const Eigen::ArrayXf> g(data(grads) + first, count);
+        const float smallest_normal = std::numeric_limits<float>::min();
+        m1 = config.beta1 * m1 + (1.0f - config.beta1) * g;
+        m1 = (m1.abs() < smallest_normal).select(0.0f, m1);
+        m2 = config.beta2 * m2 + (1.0f - config.beta2) * g.square();
+        m2 = (m2.abs() < smallest_normal).select(0.0f, m2);
+        theta -= ctl.lr * (m1 / ctl.correction1) / ((m2 / ctl.correction2).sqrt() + config.epsilon);
+      }
     });
   });
 }

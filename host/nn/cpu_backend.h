@@ -59,10 +59,14 @@ class CpuBackend final : public Backend {
   std::vector<double> op_milliseconds(PlanId plan) const override { return op_ms_.at(plan); }
 
  private:
-  // c (m x n, row stride ldc) = op(a) op(b), op a transpose where asked, over k, by the system's
-  // BLAS; false where there is none (the op then takes Eigen's product, the reference).
-  bool blas_product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
+  // c (m x n, row stride ldc) = op(a) op(b), op a transpose where asked, over k: by the system's
+  // BLAS where it takes the product, else by Eigen (the reference), in calls that keep each row's
+  // sums independent of the rows beside it (cpu_backend.cpp says how).
+  void product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
+               uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
+  void product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
                     uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
+  bool takes_blas(bool trans_a, uint32_t n, uint32_t k) const;
   // 64-byte aligned: Eigen's small products peel elements until aligned, so an unaligned base
   // would make results depend on where the allocator put each buffer.
   using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
