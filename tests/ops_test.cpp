@@ -198,11 +198,14 @@ TEST_F(OpsTest, CpuProductsAreTheSameFromRunToRun) {
   }
 }
 
-// A row's product does not depend on how many rows it is computed with (a clip alone and in a
-// batch plan, a block of any thread count): OpenBLAS takes other kernels for small calls, which
-// the backend keeps out of reach (blas_product), and Eigen's blocking depends on the sizes.
-// Every layer shape of the models, forward and backward to the input, on both of the CPU's
-// product paths and thread counts, rows alone and inside 1000: the same bits.
+// A row's product does not depend on how many rows it is computed with, nor on where in its
+// tensor it is (a clip alone and in a batch plan, a block of any thread count): OpenBLAS takes
+// other kernels for small calls, which the backend keeps out of reach (CpuBackend::product),
+// Eigen sums a last partial panel of rows otherwise, and its element-wise passes peel elements
+// until an address is aligned. Every layer shape of the models, forward (with the tanh
+// epilogue) and backward to the input (with the ReLU mask), on both of the CPU's product
+// paths and thread counts, rows alone, from row 0 and from row 5, against the same rows
+// inside 1000: the same bits.
 TEST_F(OpsTest, CpuRowsDoNotDependOnTheRowsBesideThem) {
   const std::pair<uint32_t, uint32_t> layers[] = {{216, 137}, {648, 216}, {216, 648}, {132, 216}, {6, 216}, {216, 8},
                                                    {216, 132}, {216, 1320}};  // (outputs, inputs)
@@ -212,27 +215,34 @@ TEST_F(OpsTest, CpuRowsDoNotDependOnTheRowsBesideThem) {
       nn::CpuBackend backend(threads, blas);
       for (auto [n, k] : layers) {
         const auto x = uniform_values(size_t(all) * k, -1, 1, n), w = uniform_values(size_t(n) * k, -1, 1, k);
-        const auto dy = uniform_values(size_t(all) * n, -1, 1, n + k);
-        auto run = [&](uint32_t rows) {
-          Tensor tx = tensor_with(backend, 1, rows, k, std::vector<float>(x.begin(), x.begin() + size_t(rows) * k));
-          Tensor tdy = tensor_with(backend, 1, rows, n, std::vector<float>(dy.begin(), dy.begin() + size_t(rows) * n));
-          Tensor tw = tensor_with(backend, 1, n, k, w), tb = backend.alloc(1, 1, n);
+        const auto dy = uniform_values(size_t(all) * n, -1, 1, n + k), bias = uniform_values(n, -1, 1, n * k);
+        auto run = [&](uint32_t first, uint32_t rows) {
+          auto rows_of = [&](const std::vector<float>& v, uint32_t cols) {
+            return std::vector<float>(v.begin() + size_t(first) * cols, v.begin() + size_t(first + rows) * cols);
+          };
+          Tensor tx = tensor_with(backend, 1, rows, k, rows_of(x, k)), tdy = tensor_with(backend, 1, rows, n, rows_of(dy, n));
+          Tensor tw = tensor_with(backend, 1, n, k, w), tb = tensor_with(backend, 1, 1, n, bias);
           Tensor ty = backend.alloc(1, rows, n), tdx = backend.alloc(1, rows, k);
           backend.begin_plan();
-          backend.linear(tx, tw, tb, ty, Activation::None);
-          backend.linear_backward_input(tdy, tw, tdx, nullptr);
-          backend.run(backend.end_plan());
-          return std::pair{backend.read(ty), backend.read(tdx)};
+          backend.linear(tx, tw, tb, ty, Activation::Tanh);
+          backend.linear_backward_input(tdy, tw, tdx, &tx);  // x's signs as the ReLU's mask
+          const nn::PlanId plan = backend.end_plan();
+          backend.run(plan);
+          backend.free(plan);
+          auto result = std::pair{backend.read(ty), backend.read(tdx)};
+          for (const Tensor& t : {tx, tdy, tw, tb, ty, tdx}) backend.free(t);
+          return result;
         };
-        const auto [y_all, dx_all] = run(all);
-        for (uint32_t rows : {1u, 2u, 3u, 7u, 8u, 15u, 16u, 17u, 35u, 36u, 79u, 80u, 81u, 100u, 127u, 128u, 129u, 255u, 300u, 384u,
-                               771u, 999u}) {
-          const auto [y, dx] = run(rows);
-          const std::string what = backend.describe() + ", layer " + std::to_string(k) + " -> " + std::to_string(n) +
-                                   ", " + std::to_string(rows) + " rows";
-          EXPECT_TRUE(std::equal(y.begin(), y.end(), y_all.begin())) << what << ": forward";
-          EXPECT_TRUE(std::equal(dx.begin(), dx.end(), dx_all.begin())) << what << ": backward to the input";
-        }
+        const auto [y_all, dx_all] = run(0, all);
+        for (uint32_t first : {0u, 5u})
+          for (uint32_t rows : {1u, 2u, 3u, 7u, 8u, 15u, 16u, 17u, 35u, 36u, 79u, 80u, 81u, 100u, 127u, 128u, 129u, 255u,
+                                300u, 384u, 771u, 990u}) {
+            const auto [y, dx] = run(first, rows);
+            const std::string what = backend.describe() + ", layer " + std::to_string(k) + " -> " + std::to_string(n) +
+                                     ", rows " + std::to_string(first) + " to " + std::to_string(first + rows - 1);
+            EXPECT_TRUE(std::equal(y.begin(), y.end(), y_all.begin() + size_t(first) * n)) << what << ": forward";
+            EXPECT_TRUE(std::equal(dx.begin(), dx.end(), dx_all.begin() + size_t(first) * k)) << what << ": backward to the input";
+          }
       }
     }
 }

@@ -270,11 +270,12 @@ RunResult train(nn::Backend& backend, const run::TrainingData& data, const Model
 // caches), added in another order. Eigen's blocking is process-wide; it is put back after.
 template <class F>
 auto with_l1_cache(std::ptrdiff_t kib, F f) {
-  const std::ptrdiff_t l1 = Eigen::l1CacheSize(), l2 = Eigen::l2CacheSize(), l3 = Eigen::l3CacheSize();
-  Eigen::setCpuCacheSizes(kib * 1024, l2, l3);
-  auto result = f();
-  Eigen::setCpuCacheSizes(l1, l2, l3);
-  return result;
+  struct Restore {
+    std::ptrdiff_t l1 = Eigen::l1CacheSize(), l2 = Eigen::l2CacheSize(), l3 = Eigen::l3CacheSize();
+    ~Restore() { Eigen::setCpuCacheSizes(l1, l2, l3); }
+  } restore;
+  Eigen::setCpuCacheSizes(kib * 1024, restore.l2, restore.l3);
+  return f();
 }
 
 struct ParameterDifference {

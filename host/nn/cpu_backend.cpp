@@ -67,17 +67,18 @@ ColumnStats column_stats(const float* p, const Tensor& t, uint32_t c, float eps)
   return {mean, std::sqrt(sq / float(t.rows) + eps)};
 }
 
-// Runs task(g, first, count) over every group and a fixed partition of `rows` into blocks, the
-// threads shared out among the groups: one block per thread for one group, one per group where
-// the groups are as many as the threads (larger calls: faster products; smaller blocks were
-// measured to slow the products more than they helped on a loaded machine). Eigen's own
-// multi-threaded GEMM gives results that vary from run to run; single-threaded calls on fixed
-// blocks are deterministic for a given thread count, whichever thread runs a block.
+// Runs task(g, first, count) over every group and a fixed partition of `rows` into blocks of
+// at least `min_rows`: as many blocks per group as threads, or, where the groups share the
+// threads out evenly, that share (a grouped layer with as many groups as threads: one block
+// each, the larger calls the faster; smaller blocks were measured to slow the products more
+// than they helped on a loaded machine). Eigen's own multi-threaded GEMM gives results that vary
+// from run to run; single-threaded calls on fixed blocks are deterministic for a given thread
+// count, whichever thread runs a block.
 template <class Task>
-void parallel_blocks(ThreadPool& pool, uint32_t groups, uint32_t rows, Task task) {
-  const uint32_t threads_per_group = (uint32_t(pool.threads()) + groups - 1) / groups;
-  const uint32_t blocks =
-      std::max<uint32_t>(1, std::min<uint32_t>(threads_per_group, (rows + kMinBlockRows - 1) / kMinBlockRows));
+void parallel_blocks(ThreadPool& pool, uint32_t groups, uint32_t rows, Task task, uint32_t min_rows = kMinBlockRows) {
+  const uint32_t threads = uint32_t(pool.threads());
+  const uint32_t share = groups > 0 && threads % groups == 0 ? threads / groups : threads;
+  const uint32_t blocks = std::max<uint32_t>(1, std::min<uint32_t>(share, (rows + min_rows - 1) / min_rows));
   const uint32_t per_block = (rows + blocks - 1) / blocks;
   pool.run(groups * blocks, [&](uint32_t t) {
     const uint32_t g = t / blocks, first = (t % blocks) * per_block;
@@ -126,14 +127,19 @@ std::string CpuBackend::describe() const {
 constexpr uint32_t kBlasMaxMinRows = 128, kEigenPanel = 16;
 constexpr double kBlasMinWork = 2e6;
 
-// The fewest rows of an untransposed call to OpenBLAS of this n and k: a multiple of 16.
-uint32_t blas_min_rows(uint32_t n, uint32_t k) {
+// The fewest rows of an untransposed call to OpenBLAS of this n and k, a multiple of 16; past
+// kBlasMaxMinRows, kBlasMaxMinRows + 1 (the product is Eigen's).
+static uint32_t blas_min_rows(uint32_t n, uint32_t k) {
   const double rows = std::ceil(kBlasMinWork / (double(n) * std::max(k, 1u)));
   return rows > kBlasMaxMinRows ? kBlasMaxMinRows + 1 : (uint32_t(rows) + 15) / 16 * 16;
 }
 
 bool CpuBackend::takes_blas(bool trans_a, uint32_t n, uint32_t k) const {
   return blas_ && (trans_a || blas_min_rows(n, k) <= kBlasMaxMinRows);
+}
+
+uint32_t CpuBackend::product_rows(uint32_t n, uint32_t k) const {
+  return takes_blas(false, n, k) ? blas_min_rows(n, k) : kEigenPanel;
 }
 
 void CpuBackend::product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
@@ -155,13 +161,13 @@ void CpuBackend::product_call(const float* a, uint32_t lda, bool trans_a, const 
 void CpuBackend::product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
                          float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
   if (m == 0 || n == 0) return;
-  if (trans_a) {  // A^T: its rows are the product's output features, a size the model fixes
+  if (trans_a) {  // A^T: its rows are the product's output features (the weight gradients), not frames
     product_call(a, lda, true, b, ldb, trans_b, c, ldc, m, n, k);
     return;
   }
   const bool blas = takes_blas(false, n, k);
-  const uint32_t padded_rows = blas ? blas_min_rows(n, k) : kEigenPanel;
-  const uint32_t whole = blas ? (m >= padded_rows ? m : 0) : m - m % kEigenPanel;
+  const uint32_t padded_rows = product_rows(n, k);
+  const uint32_t whole = blas ? (m >= padded_rows ? m : 0) : m - m % padded_rows;
   if (whole > 0) product_call(a, lda, false, b, ldb, trans_b, c, ldc, whole, n, k);
   if (whole == m) return;
   const uint32_t rest = m - whole;
@@ -258,7 +264,7 @@ void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b
         else if (act == Activation::Tanh) out = (out + bias).tanh();
         else out += bias;
       }
-    });
+    }, product_rows(y.cols, x.cols));
   });
 }
 
@@ -276,7 +282,7 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
           Row out(DX.row(r).data(), dx.cols);
           out = (Row(&view(data(*mask), *mask, g)(first + r, 0), dx.cols) > 0.0f).select(out, 0.0f);
         }
-    });
+    }, product_rows(dx.cols, dy.cols));
   });
 }
 

@@ -60,13 +60,17 @@ class CpuBackend final : public Backend {
 
  private:
   // c (m x n, row stride ldc) = op(a) op(b), op a transpose where asked, over k: by the system's
-  // BLAS where it takes the product, else by Eigen (the reference), in calls that keep each row's
-  // sums independent of the rows beside it (cpu_backend.cpp says how).
+  // BLAS where it takes the product, else by Eigen (the reference). With `a` untransposed (its
+  // rows a clip's or a batch's), in calls that keep each row's sums independent of the rows
+  // beside it (cpu_backend.cpp says how); a transposed `a` (weight gradients) in one call.
   void product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
                uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
   void product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
                     uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
   bool takes_blas(bool trans_a, uint32_t n, uint32_t k) const;
+  // The fewest rows `product` computes an untransposed product of this n and k with (it pads
+  // fewer), and the multiple Eigen's calls are made of: a row block smaller is work wasted.
+  uint32_t product_rows(uint32_t n, uint32_t k) const;
   // 64-byte aligned: Eigen's small products peel elements until aligned, so an unaligned base
   // would make results depend on where the allocator put each buffer.
   using AlignedFloats = std::vector<float, Eigen::aligned_allocator<float>>;
