@@ -19,7 +19,7 @@ struct Blas {
   using Sgemm = void (*)(int layout, int trans_a, int trans_b, int m, int n, int k, float alpha, const float* a, int lda,
                          const float* b, int ldb, float beta, float* c, int ldc);
   Sgemm sgemm = nullptr;
-  std::string describe;  // e.g. "OpenBLAS 0.3.21, SkylakeX kernels (OPENBLAS_CORETYPE=Haswell overridden: ...)"
+  std::string describe;  // e.g. "OpenBLAS 0.3.21, Cooperlake kernels (OPENBLAS_CORETYPE=Haswell not taken: ...)"
 };
 constexpr int kCblasColMajor = 102, kCblasNoTrans = 111, kCblasTrans = 112;
 

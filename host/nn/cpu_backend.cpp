@@ -127,26 +127,21 @@ std::string CpuBackend::describe() const {
 constexpr uint32_t kBlasMaxMinRows = 128, kEigenPanel = 16;
 constexpr double kBlasMinWork = 2e6;
 
+namespace {
+
 // The fewest rows of an untransposed call to OpenBLAS of this n and k, a multiple of 16; past
 // kBlasMaxMinRows, kBlasMaxMinRows + 1 (the product is Eigen's).
-static uint32_t blas_min_rows(uint32_t n, uint32_t k) {
+uint32_t blas_min_rows(uint32_t n, uint32_t k) {
   const double rows = std::ceil(kBlasMinWork / (double(n) * std::max(k, 1u)));
   return rows > kBlasMaxMinRows ? kBlasMaxMinRows + 1 : (uint32_t(rows) + 15) / 16 * 16;
 }
 
-bool CpuBackend::takes_blas(bool trans_a, uint32_t n, uint32_t k) const {
-  return blas_ && (trans_a || blas_min_rows(n, k) <= kBlasMaxMinRows);
-}
-
-uint32_t CpuBackend::product_rows(uint32_t n, uint32_t k) const {
-  return takes_blas(false, n, k) ? blas_min_rows(n, k) : kEigenPanel;
-}
-
-void CpuBackend::product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
-                              float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
-  if (takes_blas(trans_a, n, k)) {
-    blas_->sgemm(kCblasColMajor, trans_b ? kCblasTrans : kCblasNoTrans, trans_a ? kCblasTrans : kCblasNoTrans, int(n),
-                 int(m), int(k), 1.0f, b, int(ldb), a, int(lda), 0.0f, c, int(ldc));
+// One call: by `blas` where given, else by Eigen.
+void call_product(const Blas* blas, const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb,
+                  bool trans_b, float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) {
+  if (blas) {
+    blas->sgemm(kCblasColMajor, trans_b ? kCblasTrans : kCblasNoTrans, trans_a ? kCblasTrans : kCblasNoTrans, int(n),
+                int(m), int(k), 1.0f, b, int(ldb), a, int(lda), 0.0f, c, int(ldc));
     return;
   }
   const View A(const_cast<float*>(a), trans_a ? k : m, trans_a ? m : k, Eigen::OuterStride<>(lda));
@@ -158,24 +153,34 @@ void CpuBackend::product_call(const float* a, uint32_t lda, bool trans_a, const 
   else C.noalias() = A * B;
 }
 
+}  // namespace
+
+bool CpuBackend::takes_blas(bool trans_a, uint32_t n, uint32_t k) const {
+  return blas_ && (trans_a || blas_min_rows(n, k) <= kBlasMaxMinRows);
+}
+
+uint32_t CpuBackend::product_rows(uint32_t n, uint32_t k) const {
+  return takes_blas(false, n, k) ? blas_min_rows(n, k) : kEigenPanel;
+}
+
 void CpuBackend::product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b,
                          float* c, uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const {
   if (m == 0 || n == 0) return;
+  const Blas* blas = takes_blas(trans_a, n, k) ? blas_ : nullptr;
   if (trans_a) {  // A^T: its rows are the product's output features (the weight gradients), not frames
-    product_call(a, lda, true, b, ldb, trans_b, c, ldc, m, n, k);
+    call_product(blas, a, lda, true, b, ldb, trans_b, c, ldc, m, n, k);
     return;
   }
-  const bool blas = takes_blas(false, n, k);
   const uint32_t padded_rows = product_rows(n, k);
   const uint32_t whole = blas ? (m >= padded_rows ? m : 0) : m - m % padded_rows;
-  if (whole > 0) product_call(a, lda, false, b, ldb, trans_b, c, ldc, whole, n, k);
+  if (whole > 0) call_product(blas, a, lda, false, b, ldb, trans_b, c, ldc, whole, n, k);
   if (whole == m) return;
   const uint32_t rest = m - whole;
   thread_local std::vector<float> tile_a, tile_c;
   tile_a.assign(size_t(padded_rows) * k, 0.0f);
   tile_c.resize(size_t(padded_rows) * n);
   for (uint32_t r = 0; r < rest; ++r) std::copy_n(a + uint64_t(whole + r) * lda, k, tile_a.data() + size_t(r) * k);
-  product_call(tile_a.data(), std::max(k, 1u), false, b, ldb, trans_b, tile_c.data(), n, padded_rows, n, k);
+  call_product(blas, tile_a.data(), std::max(k, 1u), false, b, ldb, trans_b, tile_c.data(), n, padded_rows, n, k);
   for (uint32_t r = 0; r < rest; ++r) std::copy_n(tile_c.data() + size_t(r) * n, n, c + uint64_t(whole + r) * ldc);
 }
 

@@ -65,8 +65,7 @@ class CpuBackend final : public Backend {
   // beside it (cpu_backend.cpp says how); a transposed `a` (weight gradients) in one call.
   void product(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
                uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
-  void product_call(const float* a, uint32_t lda, bool trans_a, const float* b, uint32_t ldb, bool trans_b, float* c,
-                    uint32_t ldc, uint32_t m, uint32_t n, uint32_t k) const;
+  // Whether the system's BLAS takes a product of this n and k (else Eigen does).
   bool takes_blas(bool trans_a, uint32_t n, uint32_t k) const;
   // The fewest rows `product` computes an untransposed product of this n and k with (it pads
   // fewer), and the multiple Eigen's calls are made of: a row block smaller is work wasted.
