@@ -70,13 +70,14 @@ layout(local_size_x_id = 0) in;
 #endif
 layout(constant_id = 1) const bool A_ALONG_R = true;  // A(i, r) at i*lda + r, else r*lda + i
 layout(constant_id = 2) const bool B_ALONG_R = true;  // B(r, j) at j*ldb + r, else r*ldb + j
-layout(constant_id = 3) const uint MODE = 0;         // the epilogue: STORE ... BIAS_GRAD below
+layout(constant_id = 3) const uint MODE = 0;         // the epilogue: STORE ... MASK_LEAKY below
+layout(constant_id = 6) const float LEAKY_SLOPE = 0.0;  // nn::kLeakyReluSlope, for the *_LEAKY modes
 
 layout(binding = 0) uniform samplerBuffer A;
 layout(binding = 1) uniform samplerBuffer B;
 layout(binding = 2, rgba32f) uniform writeonly imageBuffer C;
 layout(binding = 3) uniform samplerBuffer Bias;  // bias, for the BIAS* modes
-layout(binding = 4) uniform samplerBuffer Aux;   // activation output, for MASK_RELU
+layout(binding = 4) uniform samplerBuffer Aux;   // activation output, for MASK_RELU and MASK_LEAKY
 layout(binding = 5) writeonly buffer DBbuf { float DB[]; };  // bias gradient, for BIAS_GRAD
 layout(binding = 6) writeonly buffer Cbuf { float Cs[]; };   // C, for a last quad of fewer than 4 columns
 
@@ -90,7 +91,8 @@ layout(push_constant) uniform P {
   uint db_off, cs_off;  // offsets inside the storage bindings of DB and C
 } p;
 
-const uint STORE = 0, BIAS = 1, BIAS_RELU = 2, BIAS_TANH = 3, MASK_RELU = 4, BIAS_GRAD = 5;
+const uint STORE = 0, BIAS = 1, BIAS_RELU = 2, BIAS_TANH = 3, MASK_RELU = 4, BIAS_GRAD = 5, BIAS_LEAKY = 6,
+           MASK_LEAKY = 7;
 
 vec4 acc[TM][TN / 4];  // acc[ii][t] = C(i0 + ii, j0 + 4t .. 4t + 3)
 float row_sum[TM];     // sum_r A(i, r): the bias gradient when A = dY^T
@@ -243,7 +245,7 @@ void main() {
 
   const uint layer = gl_WorkGroupID.z;  // the group, or (SPLITS > 1) the group's slice: C's layer
   const uint c_base = p.c_off + layer * p.c_gs;
-  const bool has_bias = MODE == BIAS || MODE == BIAS_RELU || MODE == BIAS_TANH;
+  const bool has_bias = MODE == BIAS || MODE == BIAS_RELU || MODE == BIAS_TANH || MODE == BIAS_LEAKY;
 #define STORE_QUAD(t)                                                                                  \
   {                                                                                                    \
     const uint j = j0 + 4 * t;                                                                         \
@@ -252,8 +254,10 @@ void main() {
       if (has_bias) v += texelFetch(Bias, int((p.bias_off + g * p.bias_gs + j) >> 2));                 \
       if (MODE == BIAS_RELU) v = max(v, vec4(0.0));                                                  \
       if (MODE == BIAS_TANH) v = tanh(v);                                                            \
-      if (MODE == MASK_RELU)                                                                         \
-        v = mix(vec4(0.0), v, greaterThan(texelFetch(Aux, int((p.aux_off + g * p.aux_gs + i * p.aux_ld + j) >> 2)), vec4(0.0))); \
+      if (MODE == BIAS_LEAKY) v = max(v, LEAKY_SLOPE * v);                                           \
+      if (MODE == MASK_RELU || MODE == MASK_LEAKY)                                                   \
+        v = mix(MODE == MASK_LEAKY ? LEAKY_SLOPE * v : vec4(0.0), v,                                 \
+                greaterThan(texelFetch(Aux, int((p.aux_off + g * p.aux_gs + i * p.aux_ld + j) >> 2)), vec4(0.0))); \
       if (j + 4u <= p.N)                                                                               \
         imageStore(C, int((c_base + i * p.ldc + j) >> 2), v);                                          \
       else                                                                                             \

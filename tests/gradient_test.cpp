@@ -330,5 +330,153 @@ TEST(GradientTest, TemporalModelFromFramesToItsChange) {
   check_gradient_past_kinks(x, grad, objective, unit_signs, 1e-3f, "temporal dx");
 }
 
+// The ops over time: each backward against central differences of a weighted sum of its op's
+// output (the copies and sums are linear, instance normalisation and the clip affine smooth).
+// Shapes: two clips, so that a clip's gradient staying inside it is checked too.
+// Records `record` as a plan, runs it once and returns it (the objective runs it again).
+nn::PlanId forward_plan(nn::Backend& b, const std::function<void()>& record) {
+  b.begin_plan();
+  record();
+  const nn::PlanId forward = b.end_plan();
+  b.run(forward);
+  return forward;
+}
+
+TEST(GradientTest, TimeWindowsIntoTheirFrames) {
+  auto& b = cpu();
+  const uint32_t clips = 2, frames = 9, cols = 3;
+  for (nn::TimeWindow window : {nn::TimeWindow{5, 1, 2}, nn::TimeWindow{4, 2, 1}, nn::TimeWindow{2, 3, 0}}) {
+    const uint32_t steps = window.steps(frames), width = window.size * cols;
+    Tensor x = tensor_with(b, 1, clips * frames, cols, uniform_values(clips * frames * cols, -1, 1, 31));
+    auto weights = uniform_values(clips * steps * width, -1, 1, 32);
+    Tensor windows = b.alloc(clips * steps, width), g = tensor_with(b, 1, clips * steps, width, weights);
+    Tensor dx = b.alloc(clips * frames, cols);
+    const nn::PlanId forward = forward_plan(b, [&] { b.time_windows(x, frames, window, windows); });
+    b.begin_plan();
+    b.time_windows_backward(g, frames, window, dx);
+    b.run(b.end_plan());
+    check_gradient(x, b.read(dx), [&] {
+      b.run(forward);
+      return weighted_sum(windows, weights);
+    }, "time_windows dx, window " + std::to_string(window.size) + "/" + std::to_string(window.stride));
+  }
+}
+
+TEST(GradientTest, UpsamplingAndTheMeanOverTimeIntoTheirRows) {
+  auto& b = cpu();
+  const uint32_t rows = 12, cols = 3, frames = 6;
+  Tensor x = tensor_with(b, 1, rows, cols, uniform_values(rows * cols, -1, 1, 33));
+  // repeat_rows by 2, whose backward is sum_rows by 2; sum_rows as a mean over each clip's
+  // frames, whose backward is repeat_rows spreading it back.
+  struct Case {
+    uint32_t out_rows, count;
+    float scale;
+    bool repeat;
+  };
+  for (const Case& c : {Case{rows * 2, 2, 1.0f, true}, Case{rows / frames, frames, 1.0f / frames, false}}) {
+    auto weights = uniform_values(c.out_rows * cols, -1, 1, 34 + c.count);
+    Tensor out = b.alloc(c.out_rows, cols), g = tensor_with(b, 1, c.out_rows, cols, weights), dx = b.alloc(rows, cols);
+    const nn::PlanId forward = forward_plan(b, [&] {
+      if (c.repeat) b.repeat_rows(x, c.count, c.scale, out);
+      else b.sum_rows(x, c.count, c.scale, out);
+    });
+    b.begin_plan();
+    if (c.repeat) b.sum_rows(g, c.count, c.scale, dx);
+    else b.repeat_rows(g, c.count, c.scale, dx);
+    b.run(b.end_plan());
+    check_gradient(x, b.read(dx), [&] {
+      b.run(forward);
+      return weighted_sum(out, weights);
+    }, c.repeat ? "upsampling dx" : "mean over time dx");
+  }
+}
+
+TEST(GradientTest, InstanceNormPerClipAndColumn) {
+  auto& b = cpu();
+  const uint32_t clips = 2, frames = 6, cols = 3, rows = clips * frames;
+  Tensor x = tensor_with(b, 1, rows, cols, uniform_values(rows * cols, -2, 3, 35));
+  auto weights = uniform_values(rows * cols, -1, 1, 36);
+  Tensor out = b.alloc(rows, cols), g = tensor_with(b, 1, rows, cols, weights), dx = b.alloc(rows, cols);
+  const nn::PlanId forward = forward_plan(b, [&] { b.instance_norm(x, frames, 1e-5f, out); });
+  b.begin_plan();
+  b.instance_norm_backward(x, g, frames, 1e-5f, dx);
+  b.run(b.end_plan());
+  check_gradient(x, b.read(dx), [&] {
+    b.run(forward);
+    return weighted_sum(out, weights);
+  }, "instance_norm dx");
+}
+
+TEST(GradientTest, ClipAffineIntoFramesAndCode) {
+  auto& b = cpu();
+  const uint32_t clips = 2, frames = 5, cols = 3, rows = clips * frames;
+  Tensor x = tensor_with(b, 1, rows, cols, uniform_values(rows * cols, -2, 2, 37));
+  Tensor ss = tensor_with(b, 1, clips, 2 * cols, uniform_values(clips * 2 * cols, -1, 1, 38));
+  auto weights = uniform_values(rows * cols, -1, 1, 39);
+  Tensor out = b.alloc(rows, cols), g = tensor_with(b, 1, rows, cols, weights), dx = b.alloc(rows, cols);
+  Tensor dss = b.alloc(clips, 2 * cols);
+  const nn::PlanId forward = forward_plan(b, [&] { b.clip_affine(x, ss, frames, out); });
+  b.begin_plan();
+  b.clip_affine_backward(x, ss, g, frames, dx, dss);
+  b.run(b.end_plan());
+  auto objective = [&] {
+    b.run(forward);
+    return weighted_sum(out, weights);
+  };
+  check_gradient(x, b.read(dx), objective, "clip_affine dx");
+  check_gradient(ss, b.read(dss), objective, "clip_affine d_scale_shift");
+}
+
+// Two convolutions over time with a leaky ReLU between them, backward as the temporal model
+// runs it: the second layer's windows hold copies of the first's leaky outputs, so its input
+// gradient is masked by them (linear_backward_input with the windows as activation output) and
+// then gathered back into frames. Elements whose perturbation moves a unit across the kink are
+// skipped, as for ReLU stacks.
+TEST(GradientTest, ConvolutionsWithALeakyReluBetweenThem) {
+  auto& b = cpu();
+  const uint32_t clips = 2, frames = 8, cols = 3, hidden = 4, outputs = 2;
+  const nn::TimeWindow first{5, 1, 2}, second{4, 2, 1};
+  const uint32_t steps = second.steps(frames);
+  Tensor x = tensor_with(b, 1, clips * frames, cols, uniform_values(clips * frames * cols, -1, 1, 40));
+  Tensor w1 = tensor_with(b, 1, hidden, 5 * cols, uniform_values(hidden * 5 * cols, -0.5f, 0.5f, 41));
+  Tensor b1 = tensor_with(b, 1, 1, hidden, uniform_values(hidden, -0.1f, 0.1f, 42));
+  Tensor w2 = tensor_with(b, 1, outputs, 4 * hidden, uniform_values(outputs * 4 * hidden, -0.5f, 0.5f, 43));
+  Tensor b2 = tensor_with(b, 1, 1, outputs, uniform_values(outputs, -0.1f, 0.1f, 44));
+  Tensor windows1 = b.alloc(clips * frames, 5 * cols), h = b.alloc(clips * frames, hidden);
+  Tensor windows2 = b.alloc(clips * steps, 4 * hidden), y = b.alloc(clips * steps, outputs);
+  auto weights = uniform_values(clips * steps * outputs, -1, 1, 45);
+  Tensor dy = tensor_with(b, 1, clips * steps, outputs, weights);
+  Tensor d_windows2 = b.alloc(clips * steps, 4 * hidden), dh = b.alloc(clips * frames, hidden);
+  Tensor d_windows1 = b.alloc(clips * frames, 5 * cols), dx = b.alloc(clips * frames, cols);
+  Tensor dw1 = b.alloc(hidden, 5 * cols), db1 = b.alloc(1, hidden), dw2 = b.alloc(outputs, 4 * hidden),
+         db2 = b.alloc(1, outputs);
+  const nn::PlanId forward = forward_plan(b, [&] {
+    b.time_windows(x, frames, first, windows1);
+    b.linear(windows1, w1, b1, h, nn::Activation::LeakyRelu);
+    b.time_windows(h, frames, second, windows2);
+    b.linear(windows2, w2, b2, y, nn::Activation::None);
+  });
+  b.begin_plan();
+  b.linear_backward_params(dy, windows2, dw2, db2);
+  b.linear_backward_input(dy, w2, d_windows2, &windows2, nn::Activation::LeakyRelu);
+  b.time_windows_backward(d_windows2, frames, second, dh);
+  b.linear_backward_params(dh, windows1, dw1, db1);
+  b.linear_backward_input(dh, w1, d_windows1, nullptr);
+  b.time_windows_backward(d_windows1, frames, first, dx);
+  b.run(b.end_plan());
+  auto objective = [&] {
+    b.run(forward);
+    return weighted_sum(y, weights);
+  };
+  auto unit_signs = [&] {
+    std::vector<bool> signs;
+    for (float v : b.read(h)) signs.push_back(v > 0);
+    return signs;
+  };
+  check_gradient_past_kinks(x, b.read(dx), objective, unit_signs, 1e-3f, "convolutions dx");
+  check_gradient_past_kinks(w1, b.read(dw1), objective, unit_signs, 1e-3f, "convolutions dw1");
+  check_gradient_past_kinks(w2, b.read(dw2), objective, unit_signs, 1e-3f, "convolutions dw2");
+}
+
 }  // namespace
 }  // namespace emovae

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 
 #include "support/backends.h"
 
@@ -80,6 +81,12 @@ void exact_linear(const GemmShape& s, const std::vector<float>& x, const std::ve
         size_t o = (size_t(g) * s.m + i) * s.n + j;
         double err = gamma(s.k + 1) * mag;
         if (act == Activation::Relu) sum = std::max(sum, 0.0);
+        if (act == Activation::LeakyRelu && sum < 0) {
+          // err stays: a computed sum on the other side of the kink is off by at most err, and
+          // the slope's product adds one rounding.
+          sum *= nn::kLeakyReluSlope;
+          err += kUnit * std::abs(sum);
+        }
         if (act == Activation::Tanh) {
           sum = std::tanh(sum);
           err += 8 * std::ldexp(1.0, -24);  // tanh's own error (see the top of this file); |tanh'| <= 1
@@ -91,7 +98,7 @@ void exact_linear(const GemmShape& s, const std::vector<float>& x, const std::ve
 
 TEST_F(OpsTest, LinearForwardMatchesExactProductsOnBothBackends) {
   for (const GemmShape& s : kShapes)
-    for (Activation act : {Activation::None, Activation::Relu, Activation::Tanh}) {
+    for (Activation act : {Activation::None, Activation::Relu, Activation::Tanh, Activation::LeakyRelu}) {
       auto x = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, s.m + 7 * s.k);
       auto w = uniform_values(size_t(s.groups) * s.n * s.k, -1, 1, s.n + 3 * s.k);
       auto b = uniform_values(size_t(s.groups) * s.n, -1, 1, s.n);
@@ -115,8 +122,9 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
     auto x = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, 11 + s.m);
     auto w = uniform_values(size_t(s.groups) * s.n * s.k, -1, 1, 13 + s.n);
     auto dy = uniform_values(size_t(s.groups) * s.m * s.n, -1, 1, 17 + s.k);
-    auto mask = uniform_values(size_t(s.groups) * s.m * s.k, -1, 1, 19);  // a ReLU output: zero where <= 0
-    for (auto& v : mask) v = std::max(v, 0.0f);
+    // An activation's output: where it is <= 0 (a third of the elements) the ReLU zeroes the
+    // gradient and the leaky ReLU scales it by its slope.
+    auto mask = uniform_values(size_t(s.groups) * s.m * s.k, -1, 2, 19);
     std::vector<double> dx(x.size()), dx_bound(x.size()), dw(w.size()), dw_bound(w.size()), db(size_t(s.groups) * s.n),
         db_bound(db.size());
     for (uint32_t g = 0; g < s.groups; ++g) {
@@ -129,7 +137,7 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
             mag += std::abs(p);
           }
           size_t o = (size_t(g) * s.m + i) * s.k + r;
-          dx[o] = mask[o] > 0 ? sum : 0.0;
+          dx[o] = sum;  // before the mask, applied below
           dx_bound[o] = gamma(s.n) * mag;
         }
       for (uint32_t j = 0; j < s.n; ++j) {
@@ -152,17 +160,27 @@ TEST_F(OpsTest, LinearBackwardProductsMatchExactProducts) {
         }
       }
     }
+    // The masked gradients: zero (ReLU), or the slope's product with one more rounding (leaky).
+    std::vector<double> dx_relu(dx), dx_leaky(dx), dx_leaky_bound(dx_bound);
+    for (size_t o = 0; o < dx.size(); ++o)
+      if (!(mask[o] > 0)) {
+        dx_relu[o] = 0;
+        dx_leaky[o] = nn::kLeakyReluSlope * dx[o];
+        dx_leaky_bound[o] = nn::kLeakyReluSlope * dx_bound[o] + kUnit * std::abs(dx_leaky[o]);
+      }
     for (nn::Backend* backend : gemm_backends()) {
       Tensor tx = tensor_with(*backend, s.groups, s.m, s.k, x), tw = tensor_with(*backend, s.groups, s.n, s.k, w);
       Tensor tdy = tensor_with(*backend, s.groups, s.m, s.n, dy), tmask = tensor_with(*backend, s.groups, s.m, s.k, mask);
-      Tensor tdx = backend->alloc(s.groups, s.m, s.k), tdw = backend->alloc(s.groups, s.n, s.k);
-      Tensor tdb = backend->alloc(s.groups, 1, s.n);
+      Tensor tdx = backend->alloc(s.groups, s.m, s.k), tdx_leaky = backend->alloc(s.groups, s.m, s.k);
+      Tensor tdw = backend->alloc(s.groups, s.n, s.k), tdb = backend->alloc(s.groups, 1, s.n);
       backend->begin_plan();
       backend->linear_backward_input(tdy, tw, tdx, &tmask);
+      backend->linear_backward_input(tdy, tw, tdx_leaky, &tmask, Activation::LeakyRelu);
       backend->linear_backward_params(tdy, tx, tdw, tdb);
       backend->run(backend->end_plan());
       std::string who = backend->describe() + " " + name(s);
-      expect_within(backend->read(tdx), dx, dx_bound, who + " dX");
+      expect_within(backend->read(tdx), dx_relu, dx_bound, who + " dX");
+      expect_within(backend->read(tdx_leaky), dx_leaky, dx_leaky_bound, who + " dX through a leaky ReLU");
       expect_within(backend->read(tdw), dw, dw_bound, who + " dW");
       expect_within(backend->read(tdb), db, db_bound, who + " db");
     }
@@ -433,6 +451,209 @@ TEST_F(OpsTest, OnehotWritesBesideFeaturesWithoutTouchingThem) {
       for (int c = 0; c < 3; ++c) EXPECT_EQ(out[r * 8 + c], features[r * 8 + c]);
       for (int c = 0; c < 5; ++c) EXPECT_EQ(out[r * 8 + 3 + c], float(c) == label_values[r] ? 1.0f : 0.0f);
     }
+  }
+}
+
+// The ops over time (backend.h) against plain loops in double, on both backends. The copies
+// (time_windows, repeat_rows by 1) are exact; a sum of n floats in any order is within
+// gamma_n sum |terms| (top of this file), one product or quotient within u of its result.
+struct TimeShape {
+  uint32_t clips, frames, cols;
+  nn::TimeWindow window;
+};
+const TimeShape kTimeShapes[] = {
+    {3, 64, 126, {5, 1, 2}},  // the pilot's layers: a frame's neighbourhood,
+    {2, 64, 128, {4, 2, 1}},  // time halved,
+    {2, 7, 3, {5, 2, 2}},     // a clip of odd length,
+    {1, 16, 5, {3, 1, 1}},    // the decoder's,
+    {1, 1, 6, {3, 1, 1}},     // one frame,
+    {2, 9, 130, {2, 3, 0}},   // a stride past the window (frames no window holds), columns not a multiple of 4
+    {1, 5, 3, {7, 1, 3}},     // a window longer than the clip
+};
+
+std::string name(const TimeShape& s) {
+  return std::to_string(s.clips) + " clips of " + std::to_string(s.frames) + "x" + std::to_string(s.cols) +
+         ", window " + std::to_string(s.window.size) + "/" + std::to_string(s.window.stride) + "/" +
+         std::to_string(s.window.padding);
+}
+
+template <class Record>
+std::vector<float> run_time_op(nn::Backend& b, const std::vector<std::tuple<uint32_t, uint32_t, std::vector<float>>>& inputs,
+                               uint32_t out_rows, uint32_t out_cols, Record record) {
+  std::vector<Tensor> in;
+  for (const auto& [rows, cols, values] : inputs) in.push_back(tensor_with(b, 1, rows, cols, values));
+  Tensor out = b.alloc(out_rows, out_cols);
+  b.write(out, uniform_values(size_t(out_rows) * out_cols, -1, 1, 99));  // nothing of it may stay
+  b.begin_plan();
+  record(b, in, out);
+  b.run(b.end_plan());
+  return b.read(out);
+}
+
+TEST_F(OpsTest, TimeWindowsAndTheirBackwardMatchPlainLoops) {
+  for (const TimeShape& s : kTimeShapes) {
+    const uint32_t steps = s.window.steps(s.frames), rows = s.clips * s.frames, width = s.window.size * s.cols;
+    ASSERT_GT(steps, 0u) << name(s);
+    auto x = uniform_values(size_t(rows) * s.cols, -1, 1, rows + s.cols);
+    auto g = uniform_values(size_t(s.clips) * steps * width, -1, 1, steps + width);
+    std::vector<double> windows(size_t(s.clips) * steps * width), zero(windows.size());
+    std::vector<double> dx(x.size()), dx_bound(x.size());
+    for (uint32_t k = 0; k < s.clips; ++k)
+      for (uint32_t o = 0; o < steps; ++o)
+        for (uint32_t j = 0; j < s.window.size; ++j) {
+          const int64_t t = int64_t(o) * s.window.stride + j - s.window.padding;
+          if (t < 0 || t >= s.frames) continue;
+          for (uint32_t c = 0; c < s.cols; ++c) {
+            const size_t w = (size_t(k) * steps + o) * width + j * s.cols + c, f = (size_t(k) * s.frames + t) * s.cols + c;
+            windows[w] = x[f];
+            dx[f] += g[w];
+            dx_bound[f] += std::abs(g[w]);
+          }
+        }
+    for (auto& b : dx_bound) b *= gamma(s.window.size);
+    for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+      const std::string who = b->describe() + " " + name(s);
+      auto got = run_time_op(*b, {{rows, s.cols, x}}, s.clips * steps, width, [&](nn::Backend& be, auto& in, Tensor& out) {
+        be.time_windows(in[0], s.frames, s.window, out);
+      });
+      expect_within(got, windows, zero, who + " time_windows");
+      got = run_time_op(*b, {{s.clips * steps, width, g}}, rows, s.cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+        be.time_windows_backward(in[0], s.frames, s.window, out);
+      });
+      expect_within(got, dx, dx_bound, who + " time_windows_backward");
+    }
+  }
+}
+
+TEST_F(OpsTest, RepeatAndSumRowsMatchPlainLoops) {
+  for (const TimeShape& s : kTimeShapes) {
+    const uint32_t rows = s.clips * s.frames;
+    auto x = uniform_values(size_t(rows) * s.cols, -1, 1, rows + 3 * s.cols);
+    // Upsampling by 2, and a clip's mean over time spread back over its frames.
+    for (auto [count, scale] : {std::pair{2u, 1.0f}, {s.frames, 1.0f / float(s.frames)}}) {
+      std::vector<double> repeated(size_t(rows) * count * s.cols), repeated_bound(repeated.size());
+      for (size_t r = 0; r < size_t(rows) * count; ++r)
+        for (uint32_t c = 0; c < s.cols; ++c) {
+          repeated[r * s.cols + c] = double(scale) * x[(r / count) * s.cols + c];
+          repeated_bound[r * s.cols + c] = kUnit * std::abs(repeated[r * s.cols + c]);
+        }
+      std::vector<double> sums(size_t(rows / count) * s.cols), sums_bound(sums.size());
+      if (rows % count == 0)
+        for (uint32_t r = 0; r < rows / count; ++r)
+          for (uint32_t c = 0; c < s.cols; ++c) {
+            double sum = 0, mag = 0;
+            for (uint32_t i = 0; i < count; ++i) {
+              sum += x[(size_t(r) * count + i) * s.cols + c];
+              mag += std::abs(x[(size_t(r) * count + i) * s.cols + c]);
+            }
+            sums[size_t(r) * s.cols + c] = double(scale) * sum;
+            sums_bound[size_t(r) * s.cols + c] = gamma(count + 1) * std::abs(double(scale)) * mag;
+          }
+      for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+        const std::string who = b->describe() + " " + name(s) + " count " + std::to_string(count);
+        auto got = run_time_op(*b, {{rows, s.cols, x}}, rows * count, s.cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+          be.repeat_rows(in[0], count, scale, out);
+        });
+        expect_within(got, repeated, repeated_bound, who + " repeat_rows");
+        if (rows % count) continue;
+        got = run_time_op(*b, {{rows, s.cols, x}}, rows / count, s.cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+          be.sum_rows(in[0], count, scale, out);
+        });
+        expect_within(got, sums, sums_bound, who + " sum_rows");
+      }
+    }
+  }
+}
+
+// Instance normalisation's bound: the mean's error (gamma_{T+1} max |x|) shifts n by that over
+// sigma; the centred squares' first-order errors from it sum to zero, so the variance is within
+// gamma_{T+3} relatively, sigma within half that plus its square root's own error and the
+// division's (GLSL allows 3 and 2.5 ulp): n within gamma_{T+8} |n| relatively. Twice the sum of
+// the two covers their second-order products.
+TEST_F(OpsTest, InstanceNormAndClipAffineMatchPlainLoops) {
+  const float eps = 1e-5f;
+  for (const TimeShape& s : kTimeShapes) {
+    const uint32_t rows = s.clips * s.frames, T = s.frames;
+    auto x = uniform_values(size_t(rows) * s.cols, -2, 3, rows + 5 * s.cols);
+    auto ss = uniform_values(size_t(s.clips) * 2 * s.cols, -1, 1, s.clips + s.cols);
+    std::vector<double> normed(x.size()), normed_bound(x.size()), affine(x.size()), affine_bound(x.size());
+    for (uint32_t k = 0; k < s.clips; ++k)
+      for (uint32_t c = 0; c < s.cols; ++c) {
+        auto at = [&](uint32_t t) { return (size_t(k) * T + t) * s.cols + c; };
+        double mean = 0, largest = 0, var = 0;
+        for (uint32_t t = 0; t < T; ++t) mean += x[at(t)] / double(T);
+        for (uint32_t t = 0; t < T; ++t) {
+          var += (x[at(t)] - mean) * (x[at(t)] - mean) / double(T);
+          largest = std::max(largest, double(std::abs(x[at(t)])));
+        }
+        const double sigma = std::sqrt(var + eps);
+        const double scale = ss[size_t(k) * 2 * s.cols + c], shift = ss[size_t(k) * 2 * s.cols + s.cols + c];
+        for (uint32_t t = 0; t < T; ++t) {
+          normed[at(t)] = (x[at(t)] - mean) / sigma;
+          normed_bound[at(t)] = 2 * (gamma(T + 1) * largest / sigma + gamma(T + 8) * std::abs(normed[at(t)]));
+          affine[at(t)] = x[at(t)] * (1 + scale) + shift;
+          affine_bound[at(t)] = gamma(3) * (std::abs(x[at(t)] * (1 + scale)) + std::abs(shift));
+        }
+      }
+    for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+      const std::string who = b->describe() + " " + name(s);
+      auto got = run_time_op(*b, {{rows, s.cols, x}}, rows, s.cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+        be.instance_norm(in[0], s.frames, eps, out);
+      });
+      expect_within(got, normed, normed_bound, who + " instance_norm");
+      got = run_time_op(*b, {{rows, s.cols, x}, {s.clips, 2 * s.cols, ss}}, rows, s.cols,
+                        [&](nn::Backend& be, auto& in, Tensor& out) { be.clip_affine(in[0], in[1], s.frames, out); });
+      expect_within(got, affine, affine_bound, who + " clip_affine");
+    }
+  }
+}
+
+// Both backends add in the order of the frames, so they differ only where a device fuses a
+// product into a sum or rounds a quotient or a square root otherwise (a few ulp of each term):
+// compare_backends' 1e-5 relative and 1e-6 absolute hold that with a margin.
+TEST_F(OpsTest, TimeOpsAndTheirBackwardsMatchOnBothBackends) {
+  for (const TimeShape& s : kTimeShapes) {
+    const uint32_t rows = s.clips * s.frames, steps = s.window.steps(s.frames), width = s.window.size * s.cols;
+    auto x = uniform_values(size_t(rows) * s.cols, -2, 3, rows);
+    auto g = uniform_values(size_t(rows) * s.cols, -1, 1, rows + 1);
+    auto gw = uniform_values(size_t(s.clips) * steps * width, -1, 1, rows + 2);
+    auto ss = uniform_values(size_t(s.clips) * 2 * s.cols, -1, 1, rows + 3);
+    compare_backends({{rows, s.cols, x}, {rows, s.cols, g}, {s.clips * steps, width, gw}, {s.clips, 2 * s.cols, ss}},
+                     {{s.clips * steps, width}, {rows, s.cols}, {rows * 2, s.cols}, {s.clips, s.cols}, {rows, s.cols},
+                      {rows, s.cols}, {rows, s.cols}, {rows, s.cols}, {s.clips, 2 * s.cols}},
+                     [&](nn::Backend& b, std::vector<Tensor>& in, std::vector<Tensor>& out) {
+                       b.time_windows(in[0], s.frames, s.window, out[0]);
+                       b.time_windows_backward(in[2], s.frames, s.window, out[1]);
+                       b.repeat_rows(in[0], 2, 1.0f, out[2]);
+                       b.sum_rows(in[0], s.frames, 1.0f / float(s.frames), out[3]);
+                       b.instance_norm(in[0], s.frames, 1e-5f, out[4]);
+                       b.instance_norm_backward(in[0], in[1], s.frames, 1e-5f, out[5]);
+                       b.clip_affine(in[0], in[3], s.frames, out[6]);
+                       b.clip_affine_backward(in[0], in[3], in[1], s.frames, out[7], out[8]);
+                     },
+                     name(s));
+  }
+}
+
+// The ops over time refuse partial clips and outputs of the wrong shape, naming what they expected.
+TEST_F(OpsTest, TimeOpsRefusePartialClipsAndWrongShapes) {
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    Tensor x = b->alloc(64, 126), windows = b->alloc(64, 126 * 4), codes = b->alloc(2, 252);
+    b->begin_plan();
+    auto expect_message = [](const std::function<void()>& call, const std::string& text) {
+      try {
+        call();
+        ADD_FAILURE() << "no error, expected one naming " << text;
+      } catch (const std::invalid_argument& e) {
+        EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+      }
+    };
+    expect_message([&] { b->time_windows(x, 64, {4, 2, 1}, windows); }, "dst must be 32x504");
+    expect_message([&] { b->instance_norm(x, 30, 1e-5f, x); }, "whole clips of 30 frames");
+    expect_message([&] { b->time_windows(x, 2, {5, 1, 0}, windows); }, "gives no step over a clip of 2 frames");
+    expect_message([&] { b->clip_affine(x, codes, 16, x); }, "scale_shift must be 4x252");
+    expect_message([&] { b->sum_rows(x, 0, 1.0f, codes); }, "whole clips of 0 frames");
+    b->end_plan();
   }
 }
 

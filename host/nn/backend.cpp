@@ -240,7 +240,8 @@ void Backend::linear(const Tensor& x, const Tensor& w, const Tensor& b, const Te
   record_linear(x, w, b, y, act);
 }
 
-void Backend::linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx, const Tensor* relu_output) {
+void Backend::linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx, const Tensor* activation_output,
+                                    Activation activation) {
   const char* op = "linear_backward_input";
   EMOVAE_NEEDS_PLAN(op);
   for (auto [name, t] : {std::pair{"dy", &dy}, {"w", &w}, {"dx", &dx}}) {
@@ -251,13 +252,15 @@ void Backend::linear_backward_input(const Tensor& dy, const Tensor& w, const Ten
   if (dy.cols != w.rows) fail(op, "dy columns must equal w rows (outputs), got dy " + both(dy, w));
   if (dx.rows != dy.rows || dx.cols != w.cols)
     fail(op, "dx must be " + std::to_string(dy.rows) + "x" + std::to_string(w.cols) + ", got " + dx.shape());
-  if (relu_output) {
-    check_tensor(op, "relu_output", *relu_output);
-    needs_aligned(op, "relu_output", *relu_output);
-    same_shape(op, "relu_output", *relu_output, "dx", dx);
+  if (activation_output) {
+    check_tensor(op, "activation_output", *activation_output);
+    needs_aligned(op, "activation_output", *activation_output);
+    same_shape(op, "activation_output", *activation_output, "dx", dx);
+    if (activation != Activation::Relu && activation != Activation::LeakyRelu)
+      fail(op, "an activation's output masks the gradient of a ReLU or a leaky ReLU only");
   }
   begin_op(std::string(op) + " " + dx.shape());
-  record_linear_backward_input(dy, w, dx, relu_output);
+  record_linear_backward_input(dy, w, dx, activation_output, activation);
 }
 
 void Backend::linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) {
@@ -402,6 +405,136 @@ void Backend::segment_sums(const Tensor& values, uint32_t segment, float scale, 
     fail(op, "values must hold out.rows segments of " + std::to_string(segment) + ", got " + both(values, out));
   begin_op(std::string(op) + " " + out.shape());
   record_segment_sums(values, segment, scale, out);
+}
+
+namespace {
+
+// The ops over time take single matrices of whole clips.
+void needs_clips(const char* op, const char* name, const Tensor& t, uint32_t frames) {
+  if (t.groups != 1) fail(op, std::string(name) + " must be a single matrix (flatten groups first)");
+  if (frames == 0 || t.rows % frames)
+    fail(op, std::string(name) + " (" + t.shape() + ") must hold whole clips of " + std::to_string(frames) + " frames");
+}
+
+std::string dims(uint64_t rows, uint64_t cols) { return std::to_string(rows) + "x" + std::to_string(cols); }
+
+void needs_scale_shift(const char* op, const Tensor& scale_shift, const Tensor& x, uint32_t frames) {
+  if (scale_shift.groups != 1 || scale_shift.rows != x.rows / frames || scale_shift.cols != 2 * uint64_t(x.cols))
+    fail(op, "scale_shift must be " + dims(x.rows / frames, 2 * uint64_t(x.cols)) +
+                 " (a row of scales and shifts per clip), got " + scale_shift.shape());
+}
+
+}  // namespace
+
+void Backend::time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) {
+  const char* op = "time_windows";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "x", x);
+  check_tensor(op, "dst", dst);
+  needs_clips(op, "x", x, frames);
+  const uint32_t steps = window.steps(frames);
+  if (window.size == 0 || window.stride == 0 || steps == 0)
+    fail(op, "a window of " + std::to_string(window.size) + " frames, stride " + std::to_string(window.stride) +
+                 ", padding " + std::to_string(window.padding) + " gives no step over a clip of " +
+                 std::to_string(frames) + " frames");
+  const uint64_t rows = uint64_t(x.rows / frames) * steps, cols = uint64_t(window.size) * x.cols;
+  if (dst.groups != 1 || dst.rows != rows || dst.cols != cols)
+    fail(op, "dst must be " + dims(rows, cols) + " (clips x steps, window x columns), got " + dst.shape());
+  begin_op(std::string(op) + " " + dst.shape());
+  record_time_windows(x, frames, window, dst);
+}
+
+void Backend::time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window, const Tensor& dx) {
+  const char* op = "time_windows_backward";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "d_windows", d_windows);
+  check_tensor(op, "dx", dx);
+  needs_clips(op, "dx", dx, frames);
+  const uint32_t steps = window.steps(frames);
+  if (window.size == 0 || window.stride == 0 || steps == 0) fail(op, "the window gives no step over a clip");
+  const uint64_t rows = uint64_t(dx.rows / frames) * steps, cols = uint64_t(window.size) * dx.cols;
+  if (d_windows.groups != 1 || d_windows.rows != rows || d_windows.cols != cols)
+    fail(op, "d_windows must be " + dims(rows, cols) + " (clips x steps, window x columns), got " + d_windows.shape());
+  begin_op(std::string(op) + " " + dx.shape());
+  record_time_windows_backward(d_windows, frames, window, dx);
+}
+
+void Backend::repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  const char* op = "repeat_rows";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "x", x);
+  check_tensor(op, "dst", dst);
+  if (x.groups != 1 || dst.groups != 1) fail(op, "x and dst must be single matrices");
+  if (count == 0 || dst.rows != uint64_t(x.rows) * count || dst.cols != x.cols)
+    fail(op, "dst must be " + dims(uint64_t(x.rows) * count, x.cols) + " (x's rows each " + std::to_string(count) +
+                 " times), got " + dst.shape());
+  begin_op(std::string(op) + " " + dst.shape());
+  record_repeat_rows(x, count, scale, dst);
+}
+
+void Backend::sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  const char* op = "sum_rows";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "x", x);
+  check_tensor(op, "dst", dst);
+  needs_clips(op, "x", x, count);
+  if (dst.groups != 1 || dst.rows != x.rows / count || dst.cols != x.cols)
+    fail(op, "dst must be " + dims(x.rows / count, x.cols) + " (a row per " + std::to_string(count) +
+                 " rows of x), got " + dst.shape());
+  begin_op(std::string(op) + " " + dst.shape());
+  record_sum_rows(x, count, scale, dst);
+}
+
+void Backend::instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) {
+  const char* op = "instance_norm";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "x", x);
+  check_tensor(op, "dst", dst);
+  needs_clips(op, "x", x, frames);
+  same_shape(op, "dst", dst, "x", x);
+  if (!(eps > 0)) fail(op, "eps must be positive, got " + std::to_string(eps));
+  begin_op(std::string(op) + " " + dst.shape());
+  record_instance_norm(x, frames, eps, dst);
+}
+
+void Backend::instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                     const Tensor& dx) {
+  const char* op = "instance_norm_backward";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"x", &x}, {"d_out", &d_out}, {"dx", &dx}}) check_tensor(op, name, *t);
+  needs_clips(op, "x", x, frames);
+  same_shape(op, "d_out", d_out, "x", x);
+  same_shape(op, "dx", dx, "x", x);
+  if (!(eps > 0)) fail(op, "eps must be positive, got " + std::to_string(eps));
+  begin_op(std::string(op) + " " + dx.shape());
+  record_instance_norm_backward(x, d_out, frames, eps, dx);
+}
+
+void Backend::clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) {
+  const char* op = "clip_affine";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"x", &x}, {"scale_shift", &scale_shift}, {"dst", &dst}}) check_tensor(op, name, *t);
+  needs_clips(op, "x", x, frames);
+  same_shape(op, "dst", dst, "x", x);
+  needs_scale_shift(op, scale_shift, x, frames);
+  begin_op(std::string(op) + " " + dst.shape());
+  record_clip_affine(x, scale_shift, frames, dst);
+}
+
+void Backend::clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
+                                   const Tensor& dx, const Tensor& d_scale_shift) {
+  const char* op = "clip_affine_backward";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"x", &x}, {"scale_shift", &scale_shift}, {"d_out", &d_out}, {"dx", &dx},
+                         {"d_scale_shift", &d_scale_shift}})
+    check_tensor(op, name, *t);
+  needs_clips(op, "x", x, frames);
+  same_shape(op, "d_out", d_out, "x", x);
+  same_shape(op, "dx", dx, "x", x);
+  needs_scale_shift(op, scale_shift, x, frames);
+  same_shape(op, "d_scale_shift", d_scale_shift, "scale_shift", scale_shift);
+  begin_op(std::string(op) + " " + dx.shape());
+  record_clip_affine_backward(x, scale_shift, d_out, frames, dx, d_scale_shift);
 }
 
 void Backend::store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) {

@@ -21,7 +21,21 @@
 
 namespace emovae::nn {
 
-enum class Activation { None, Relu, Tanh };
+// LeakyRelu: max(x, kLeakyReluSlope x), the slope of the temporal model's convolutions (the
+// slope GenMoStyle and the pilot of docs/emotion-measurements use).
+enum class Activation { None, Relu, Tanh, LeakyRelu };
+constexpr float kLeakyReluSlope = 0.2f;
+
+// The reach of a 1-D convolution over time: output step o of a clip reads frames
+// o stride - padding + j, j < size, with zeros outside the clip.
+struct TimeWindow {
+  uint32_t size = 1, stride = 1, padding = 0;
+  // Output steps of a clip of `frames` frames; 0 where not even one window fits.
+  uint32_t steps(uint32_t frames) const {
+    const uint64_t reach = uint64_t(frames) + 2 * uint64_t(padding);
+    return reach < size || stride == 0 ? 0 : uint32_t((reach - size) / stride + 1);
+  }
+};
 
 enum class HostAccess {
   Setup,   // written and read at once (parameters, data tables, latents)
@@ -110,8 +124,12 @@ class Backend {
   void gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst);
   // y = act(x w^T + b) per group; x [G,M,K], w [G,N,K], b [G,1,N], y [G,M,N].
   void linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act);
-  // dx = dy w, then, with relu_output, zeroed where relu_output <= 0 (the ReLU that made x).
-  void linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx, const Tensor* relu_output);
+  // dx = dy w, then, with activation_output (what the ReLU or leaky ReLU `activation` wrote
+  // into x), times that activation's slope where activation_output <= 0: 0 for ReLU,
+  // kLeakyReluSlope for leaky ReLU. (A convolution's windows hold copies of the activation
+  // outputs below it, so masking the windows' gradient masks each copy before they are summed.)
+  void linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx, const Tensor* activation_output,
+                             Activation activation = Activation::Relu);
   // dw = dy^T x, db = column sums of dy.
   void linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db);
   // dst[r, c] = (c == labels[r]): the one-hot label block beside a feature block.
@@ -147,6 +165,38 @@ class Backend {
   void adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v, const Tensor& control,
             const AdamConfig& config);
 
+  // Ops over time. Their x holds clips of `frames` rows each, back to back (clip k: rows
+  // [k frames, (k + 1) frames)); sums over time are taken in order of the frames on both
+  // backends, and backward ops write their gradients (they do not add to them). T = frames,
+  // C = x.cols below.
+  //
+  // A 1-D convolution over time is time_windows, then linear over the windows:
+  // dst[k S + o, j C + c] = x[k T + o stride + j - padding, c] for j < size, 0 outside clip k,
+  // S = window.steps(T) steps per clip.
+  void time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst);
+  // Its backward: dx[k T + t, c] = the sum of the entries of d_windows that time_windows copied
+  // from x[k T + t, c], in order of j (a gather over the windows that hold each frame: no
+  // atomics, the same sum on every run and both backends).
+  void time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window, const Tensor& dx);
+  // dst[r, c] = scale x[r / count, c]: nearest upsampling over time by `count` (scale 1; the
+  // clips stay back to back), and the backward of a mean over `count` frames (scale 1 / count).
+  void repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst);
+  // dst[r, c] = scale (the sum of x[r count + i, c] over i < count, in order of i): the mean over
+  // each clip's time (count = its frames, scale 1 / count), and the backward of repeat_rows.
+  void sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst);
+  // Instance normalisation: each clip's columns to zero mean and unit deviation over its frames,
+  // dst = (x - mean) / sqrt(biased variance + eps), no affine.
+  void instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst);
+  // dx = the gradient through it of d_out.
+  void instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps, const Tensor& dx);
+  // AdaIN's modulation by a code: clip k scaled and shifted by row k of scale_shift [clips, 2C]
+  // (a linear layer of its style code), dst[k T + t, c] = x (1 + scale_shift[k, c]) +
+  // scale_shift[k, C + c]. With instance_norm before it, that is AdaIN.
+  void clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst);
+  // dx = d_out (1 + scale); d_scale_shift[k] = (sum over clip k's frames of d_out x | of d_out).
+  void clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
+                            const Tensor& dx, const Tensor& d_scale_shift);
+
  protected:
   // A buffer of `floats` floats (zeroed) for tensors of this access; returns its index.
   virtual uint32_t create_buffer(uint64_t floats, HostAccess access) = 0;
@@ -164,7 +214,7 @@ class Backend {
   virtual void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) = 0;
   virtual void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) = 0;
   virtual void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
-                                            const Tensor* relu_output) = 0;
+                                            const Tensor* activation_output, Activation activation) = 0;
   virtual void record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw,
                                              const Tensor& db) = 0;
   virtual void record_onehot(const Tensor& labels, const Tensor& dst) = 0;
@@ -182,6 +232,17 @@ class Backend {
   virtual void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) = 0;
   virtual void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                            const Tensor& control, const AdamConfig& config) = 0;
+  virtual void record_time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) = 0;
+  virtual void record_time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window,
+                                            const Tensor& dx) = 0;
+  virtual void record_repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) = 0;
+  virtual void record_sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) = 0;
+  virtual void record_instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) = 0;
+  virtual void record_instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                             const Tensor& dx) = 0;
+  virtual void record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) = 0;
+  virtual void record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out,
+                                           uint32_t frames, const Tensor& dx, const Tensor& d_scale_shift) = 0;
 
   // Tensors this backend allocated: their buffer's size, to check views against it.
   virtual uint64_t buffer_floats(uint32_t buffer) const = 0;

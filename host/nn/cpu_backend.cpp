@@ -267,16 +267,20 @@ void CpuBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b
         Row out(Y.row(r).data(), y.cols);
         if (act == Activation::Relu) out = (out + bias).max(0.0f);
         else if (act == Activation::Tanh) out = (out + bias).tanh();
-        else out += bias;
+        else if (act == Activation::LeakyRelu) {
+          out += bias;
+          out = out.max(kLeakyReluSlope * out);
+        } else out += bias;
       }
     }, product_rows(y.cols, x.cols));
   });
 }
 
 void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
-                                              const Tensor* relu_output) {
+                                              const Tensor* activation_output, Activation activation) {
   std::optional<Tensor> mask;
-  if (relu_output) mask = *relu_output;
+  if (activation_output) mask = *activation_output;
+  const float slope = activation == Activation::LeakyRelu ? kLeakyReluSlope : 0.0f;
   recording_.push_back([=, this] {
     parallel_blocks(*pool_, dy.groups, dy.rows, [&](uint32_t g, uint32_t first, uint32_t count) {
       auto DX = view(data(dx), dx, g).middleRows(first, count);
@@ -285,7 +289,7 @@ void CpuBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w,
       if (mask)
         for (uint32_t r = 0; r < count; ++r) {
           Row out(DX.row(r).data(), dx.cols);
-          out = (Row(&view(data(*mask), *mask, g)(first + r, 0), dx.cols) > 0.0f).select(out, 0.0f);
+          out = (Row(&view(data(*mask), *mask, g)(first + r, 0), dx.cols) > 0.0f).select(out, slope * out);
         }
     }, product_rows(dx.cols, dy.cols));
   });
@@ -472,6 +476,131 @@ void CpuBackend::record_adam(const Tensor& params, const Tensor& grads, const Te
         m2 = config.beta2 * m2 + (1.0f - config.beta2) * g.square();
         m2 = (m2.abs() < smallest_normal).select(0.0f, m2);
         theta -= ctl.lr * (m1 / ctl.correction1) / ((m2 / ctl.correction2).sqrt() + config.epsilon);
+      }
+    });
+  });
+}
+
+// The ops over time: rows of an output are independent of each other, so they go over the row
+// blocks (of frames, or of clips for the ops that reduce over a clip's frames); each sum is
+// taken in order of the frames, a column per lane of Eigen's vectors, as the kernels add.
+void CpuBackend::record_time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    const uint32_t steps = window.steps(frames);
+    parallel_rows(*pool_, dst.rows, [&](uint32_t r) {
+      const uint32_t clip = r / steps, step = r % steps;
+      for (uint32_t j = 0; j < window.size; ++j) {
+        const int64_t t = int64_t(step) * window.stride + j - window.padding;
+        auto out = row(dst, r, j * x.cols, x.cols);
+        if (t < 0 || t >= frames) out = 0.0f;
+        else out = row(x, uint64_t(clip) * frames + t);
+      }
+    });
+  });
+}
+
+void CpuBackend::record_time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window,
+                                              const Tensor& dx) {
+  recording_.push_back([=, this] {
+    const uint32_t steps = window.steps(frames);
+    parallel_rows(*pool_, dx.rows, [&](uint32_t r) {
+      const uint32_t clip = r / frames, t = r % frames;
+      auto sum = row(dx, r);
+      sum = 0.0f;
+      for (uint32_t j = 0; j < window.size; ++j) {
+        const int64_t reach = int64_t(t) + window.padding - j;  // step * stride, for the step whose window j holds t
+        if (reach < 0 || reach % window.stride || reach / window.stride >= steps) continue;
+        sum += row(d_windows, uint64_t(clip) * steps + reach / window.stride, j * dx.cols, dx.cols);
+      }
+    });
+  });
+}
+
+void CpuBackend::record_repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, dst.rows, [&](uint32_t r) { row(dst, r) = scale * row(x, r / count); });
+  });
+}
+
+void CpuBackend::record_sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, dst.rows, [&](uint32_t r) {
+      auto sum = row(dst, r);
+      sum = 0.0f;
+      for (uint32_t i = 0; i < count; ++i) sum += row(x, uint64_t(r) * count + i);
+      sum *= scale;
+    });
+  });
+}
+
+namespace {
+
+// Each column's mean and sqrt(biased variance + eps) over `frames` rows, in two passes in order
+// of the frames (instance_norm.glsl's clip_stats adds in this order).
+struct ClipStats {
+  Eigen::ArrayXf mean, sigma;
+};
+template <class RowOf>
+ClipStats clip_stats(RowOf row_of, uint32_t frames, uint32_t cols, float eps) {
+  ClipStats s{Eigen::ArrayXf::Zero(cols), Eigen::ArrayXf::Zero(cols)};
+  for (uint32_t t = 0; t < frames; ++t) s.mean += row_of(t);
+  s.mean /= float(frames);
+  for (uint32_t t = 0; t < frames; ++t) s.sigma += (row_of(t) - s.mean).square();
+  s.sigma = (s.sigma / float(frames) + eps).sqrt();
+  return s;
+}
+
+}  // namespace
+
+void CpuBackend::record_instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows / frames, [&](uint32_t clip) {
+      const uint64_t first = uint64_t(clip) * frames;
+      const ClipStats s = clip_stats([&](uint32_t t) { return row(x, first + t); }, frames, x.cols, eps);
+      for (uint32_t t = 0; t < frames; ++t) row(dst, first + t) = (row(x, first + t) - s.mean) / s.sigma;
+    });
+  });
+}
+
+void CpuBackend::record_instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                               const Tensor& dx) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows / frames, [&](uint32_t clip) {
+      const uint64_t first = uint64_t(clip) * frames;
+      const ClipStats s = clip_stats([&](uint32_t t) { return row(x, first + t); }, frames, x.cols, eps);
+      Eigen::ArrayXf sum_g = Eigen::ArrayXf::Zero(x.cols), sum_gn = Eigen::ArrayXf::Zero(x.cols);
+      for (uint32_t t = 0; t < frames; ++t) sum_g += row(d_out, first + t);
+      for (uint32_t t = 0; t < frames; ++t) sum_gn += row(d_out, first + t) * ((row(x, first + t) - s.mean) / s.sigma);
+      const Eigen::ArrayXf mean_g = sum_g / float(frames), mean_gn = sum_gn / float(frames);
+      for (uint32_t t = 0; t < frames; ++t)
+        row(dx, first + t) =
+            (row(d_out, first + t) - mean_g - ((row(x, first + t) - s.mean) / s.sigma) * mean_gn) / s.sigma;
+    });
+  });
+}
+
+void CpuBackend::record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows, [&](uint32_t r) {
+      const uint32_t clip = r / frames;
+      row(dst, r) = row(x, r) * (1.0f + row(scale_shift, clip, 0, x.cols)) + row(scale_shift, clip, x.cols, x.cols);
+    });
+  });
+}
+
+void CpuBackend::record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out,
+                                             uint32_t frames, const Tensor& dx, const Tensor& d_scale_shift) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows / frames, [&](uint32_t clip) {
+      const uint64_t first = uint64_t(clip) * frames;
+      const Eigen::ArrayXf gain = 1.0f + row(scale_shift, clip, 0, x.cols);
+      auto d_scale = row(d_scale_shift, clip, 0, x.cols), d_shift = row(d_scale_shift, clip, x.cols, x.cols);
+      d_scale = 0.0f;
+      d_shift = 0.0f;
+      for (uint32_t t = 0; t < frames; ++t) {
+        d_scale += row(d_out, first + t) * row(x, first + t);
+        d_shift += row(d_out, first + t);
+        row(dx, first + t) = row(d_out, first + t) * gain;  // last: dx may be d_out
       }
     });
   });

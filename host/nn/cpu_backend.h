@@ -2,6 +2,7 @@
 // The reference backend: every op in plain Eigen on the host. A plan is the list of recorded
 // closures, run in order.
 #include <Eigen/Core>
+#include <algorithm>
 #include <functional>
 #include <memory>
 
@@ -21,6 +22,10 @@ class CpuBackend final : public Backend {
   std::string describe() const override;
 
   float* data(const Tensor& t) { return buffers_.at(t.buffer).data() + t.offset; }
+  // Columns [first, first + count) of row r (all of them by default), as an Eigen array.
+  Eigen::Map<Eigen::ArrayXf> row(const Tensor& t, uint64_t r, uint32_t first = 0, uint32_t count = UINT32_MAX) {
+    return {data(t) + r * t.ld + first, std::min(count, t.cols - first)};
+  }
 
  protected:
   uint32_t create_buffer(uint64_t floats, HostAccess access) override;
@@ -38,7 +43,7 @@ class CpuBackend final : public Backend {
   void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) override;
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
-                                    const Tensor* relu_output) override;
+                                    const Tensor* activation_output, Activation activation) override;
   void record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) override;
   void record_onehot(const Tensor& labels, const Tensor& dst) override;
   void record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream, const Tensor& eps,
@@ -55,6 +60,17 @@ class CpuBackend final : public Backend {
   void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) override;
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
+  void record_time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) override;
+  void record_time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window,
+                                    const Tensor& dx) override;
+  void record_repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) override;
+  void record_sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) override;
+  void record_instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) override;
+  void record_instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                     const Tensor& dx) override;
+  void record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) override;
+  void record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
+                                   const Tensor& dx, const Tensor& d_scale_shift) override;
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }
   std::vector<double> op_milliseconds(PlanId plan) const override { return op_ms_.at(plan); }
 

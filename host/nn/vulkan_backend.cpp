@@ -18,6 +18,12 @@ uint32_t block_for(uint32_t extent, uint32_t largest) {
 }
 
 constexpr uint32_t kElementwiseGroup = 64;
+
+// Workgroups for a grid-stride loop over `invocations` items: at most the 65,535 that every
+// device allows in x, each invocation looping over the items past the grid.
+uint32_t grid_for(uint64_t invocations) {
+  return uint32_t(std::clamp<uint64_t>((invocations + kElementwiseGroup - 1) / kElementwiseGroup, 1, 65535));
+}
 constexpr uint32_t kReduceGroup = 64;  // shaders/reduce.glsl's tree width
 
 using compute::Binding;
@@ -219,7 +225,7 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
                          {Binding::Texel, Binding::Texel, Binding::Image, Binding::Texel, Binding::Texel,
                           Binding::Storage, Binding::Storage},
                          19 * 4,
-                         {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode)},
+                         {lx, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode), 0u, 0u, bits(kLeakyReluSlope)},
                          lx});
     const uint32_t a_off = d.texel(a.t, false), b_off = d.texel(b.t, false), c_off = d.texel(c, true);
     const uint32_t bias_off = d.texel(bias ? *bias : a.t, false), aux_off = d.texel(aux ? *aux : a.t, false);
@@ -241,7 +247,8 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
                            {Binding::Texel, Binding::Texel, Binding::Image, Binding::Texel, Binding::Texel,
                             Binding::Storage, Binding::Storage},
                            19 * 4,
-                           {bq, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode), bq, splits},
+                           {bq, a.along_r ? 1u : 0u, b.along_r ? 1u : 0u, uint32_t(mode), bq, splits,
+                            bits(kLeakyReluSlope)},
                            bq * bq};
   // With splits, the slices' partial C and bias gradients go to this plan's scratch layers.
   const compute::Buffer* out = &buffer(c);
@@ -279,14 +286,19 @@ void VulkanBackend::gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t
 }
 
 void VulkanBackend::record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) {
-  const Epilogue mode = act == Activation::Relu ? Epilogue::BiasRelu : act == Activation::Tanh ? Epilogue::BiasTanh : Epilogue::Bias;
+  const Epilogue mode = act == Activation::Relu        ? Epilogue::BiasRelu
+                        : act == Activation::Tanh      ? Epilogue::BiasTanh
+                        : act == Activation::LeakyRelu ? Epilogue::BiasLeaky
+                                                       : Epilogue::Bias;
   gemm({x, true}, {w, true}, y, x.rows, w.rows, x.cols, mode, &b, nullptr, nullptr);
 }
 
 void VulkanBackend::record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
-                                                 const Tensor* relu_output) {
-  gemm({dy, true}, {w, false}, dx, dy.rows, w.cols, w.rows, relu_output ? Epilogue::MaskRelu : Epilogue::Store, nullptr,
-       relu_output, nullptr);
+                                                 const Tensor* activation_output, Activation activation) {
+  const Epilogue mode = !activation_output                   ? Epilogue::Store
+                        : activation == Activation::LeakyRelu ? Epilogue::MaskLeaky
+                                                              : Epilogue::MaskRelu;
+  gemm({dy, true}, {w, false}, dx, dy.rows, w.cols, w.rows, mode, nullptr, activation_output, nullptr);
 }
 
 void VulkanBackend::record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw,
@@ -387,6 +399,82 @@ void VulkanBackend::record_adam(const Tensor& params, const Tensor& grads, const
   const uint32_t c_off = d.storage(control, false);
   d.record({p_off, g_off, m_off, v_off, c_off, params.cols, bits(config.beta1), bits(config.beta2), bits(config.epsilon)},
            ceil_div(ceil_div(params.cols, 4), kElementwiseGroup));
+}
+
+// The ops over time: one invocation per output element, or per clip and column for those that
+// sum over a clip's frames, in grid-stride loops (shaders/time_windows.comp).
+void VulkanBackend::record_time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) {
+  Dispatcher d(*this, {"time_windows", std::vector<Binding>(2, Binding::Storage), 11 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, d_off, dst.ld, x.cols, frames, window.steps(frames), window.size, window.stride, window.padding,
+            uint32_t(total)},
+           grid_for(total));
+}
+
+void VulkanBackend::record_time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window,
+                                                 const Tensor& dx) {
+  Dispatcher d(*this, {"time_windows_backward", std::vector<Binding>(2, Binding::Storage), 11 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t g_off = d.storage(d_windows, false), dx_off = d.storage(dx, true);
+  const uint64_t total = dx.elements();
+  d.record({g_off, d_windows.ld, dx_off, dx.ld, dx.cols, frames, window.steps(frames), window.size, window.stride,
+            window.padding, uint32_t(total)},
+           grid_for(total));
+}
+
+void VulkanBackend::record_repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  Dispatcher d(*this, {"repeat_rows", std::vector<Binding>(2, Binding::Storage), 8 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, d_off, dst.ld, x.cols, count, uint32_t(total), bits(scale)}, grid_for(total));
+}
+
+void VulkanBackend::record_sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) {
+  Dispatcher d(*this, {"sum_rows", std::vector<Binding>(2, Binding::Storage), 8 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, d_off, dst.ld, x.cols, count, uint32_t(total), bits(scale)}, grid_for(total));
+}
+
+void VulkanBackend::record_instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) {
+  Dispatcher d(*this, {"instance_norm", std::vector<Binding>(2, Binding::Storage), 8 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), d_off = d.storage(dst, true);
+  const uint64_t total = uint64_t(x.rows / frames) * x.cols;
+  d.record({x_off, x.ld, d_off, dst.ld, x.cols, frames, uint32_t(total), bits(eps)}, grid_for(total));
+}
+
+void VulkanBackend::record_instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                                  const Tensor& dx) {
+  Dispatcher d(*this, {"instance_norm_backward", std::vector<Binding>(3, Binding::Storage), 10 * 4,
+                       {kElementwiseGroup}, kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), g_off = d.storage(d_out, false), dx_off = d.storage(dx, true);
+  const uint64_t total = uint64_t(x.rows / frames) * x.cols;
+  d.record({x_off, x.ld, g_off, d_out.ld, dx_off, dx.ld, x.cols, frames, uint32_t(total), bits(eps)}, grid_for(total));
+}
+
+void VulkanBackend::record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) {
+  Dispatcher d(*this, {"clip_affine", std::vector<Binding>(3, Binding::Storage), 9 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), s_off = d.storage(scale_shift, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, s_off, scale_shift.ld, d_off, dst.ld, x.cols, frames, uint32_t(total)}, grid_for(total));
+}
+
+void VulkanBackend::record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out,
+                                                uint32_t frames, const Tensor& dx, const Tensor& d_scale_shift) {
+  Dispatcher d(*this, {"clip_affine_backward", std::vector<Binding>(5, Binding::Storage), 13 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), s_off = d.storage(scale_shift, false), g_off = d.storage(d_out, false);
+  const uint32_t dx_off = d.storage(dx, true), ds_off = d.storage(d_scale_shift, true);
+  const uint64_t total = uint64_t(x.rows / frames) * x.cols;
+  d.record({x_off, x.ld, s_off, scale_shift.ld, g_off, d_out.ld, dx_off, dx.ld, ds_off, d_scale_shift.ld, x.cols, frames,
+            uint32_t(total)},
+           grid_for(total));
 }
 
 }  // namespace emovae::nn

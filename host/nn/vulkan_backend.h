@@ -45,7 +45,7 @@ class VulkanBackend final : public Backend {
   void record_gather_windows(const Tensor& table, const Tensor& index, uint32_t window, const Tensor& dst) override;
   void record_linear(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& y, Activation act) override;
   void record_linear_backward_input(const Tensor& dy, const Tensor& w, const Tensor& dx,
-                                    const Tensor* relu_output) override;
+                                    const Tensor* activation_output, Activation activation) override;
   void record_linear_backward_params(const Tensor& dy, const Tensor& x, const Tensor& dw, const Tensor& db) override;
   void record_onehot(const Tensor& labels, const Tensor& dst) override;
   void record_reparameterize(const Tensor& stats, const Tensor& control, uint32_t stream, const Tensor& eps,
@@ -62,6 +62,17 @@ class VulkanBackend final : public Backend {
   void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) override;
   void record_adam(const Tensor& params, const Tensor& grads, const Tensor& m, const Tensor& v,
                    const Tensor& control, const AdamConfig& config) override;
+  void record_time_windows(const Tensor& x, uint32_t frames, TimeWindow window, const Tensor& dst) override;
+  void record_time_windows_backward(const Tensor& d_windows, uint32_t frames, TimeWindow window,
+                                    const Tensor& dx) override;
+  void record_repeat_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) override;
+  void record_sum_rows(const Tensor& x, uint32_t count, float scale, const Tensor& dst) override;
+  void record_instance_norm(const Tensor& x, uint32_t frames, float eps, const Tensor& dst) override;
+  void record_instance_norm_backward(const Tensor& x, const Tensor& d_out, uint32_t frames, float eps,
+                                     const Tensor& dx) override;
+  void record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) override;
+  void record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
+                                   const Tensor& dx, const Tensor& d_scale_shift) override;
   uint64_t buffer_floats(uint32_t buffer) const override {
     return buffers_.at(buffer).device ? buffers_.at(buffer).device->bytes() / 4 : 0;
   }
@@ -84,7 +95,9 @@ class VulkanBackend final : public Backend {
     const Tensor& t;
     bool along_r;  // contiguous along the reduction index
   };
-  enum class Epilogue : uint32_t { Store = 0, Bias = 1, BiasRelu = 2, BiasTanh = 3, MaskRelu = 4, BiasGrad = 5 };
+  enum class Epilogue : uint32_t {
+    Store = 0, Bias = 1, BiasRelu = 2, BiasTanh = 3, MaskRelu = 4, BiasGrad = 5, BiasLeaky = 6, MaskLeaky = 7
+  };
   const compute::Kernel& kernel(const compute::KernelSpec& spec);
   const compute::Buffer& buffer(const Tensor& t) const { return *buffers_.at(t.buffer).device; }
   void gemm(GemmOperand a, GemmOperand b, const Tensor& c, uint32_t m, uint32_t n, uint32_t k, Epilogue mode,
