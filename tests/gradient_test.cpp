@@ -11,6 +11,7 @@
 #include <cmath>
 #include <functional>
 
+#include "host/model/conv_stack.h"
 #include "host/model/critic.h"
 #include "host/model/temporal.h"
 #include "support/backends.h"
@@ -476,6 +477,57 @@ TEST(GradientTest, ConvolutionsWithALeakyReluBetweenThem) {
   check_gradient_past_kinks(x, b.read(dx), objective, unit_signs, 1e-3f, "convolutions dx");
   check_gradient_past_kinks(w1, b.read(dw1), objective, unit_signs, 1e-3f, "convolutions dw1");
   check_gradient_past_kinks(w2, b.read(dw2), objective, unit_signs, 1e-3f, "convolutions dw2");
+}
+
+// A decoder-like stack (convolution, then two that each read their input upsampled by 2): the
+// gradients into its input and its weights against central differences of a weighted sum of
+// its output, past the leaky ReLUs' kinks.
+TEST(GradientTest, ConvStackWithUpsamplingIntoItsInputAndWeights) {
+  auto& b = cpu();
+  const model::ConvShape shape{"stack", 3, {{4, {3, 1, 1}}, {4, {3, 1, 1}, true}, {2, {5, 1, 2}, true}}};
+  const uint32_t clips = 2, frames = 4;
+  model::ParameterSet parameters(b, model::conv_parameters(shape));
+  parameters.initialize(7);
+  model::ConvStack stack(b, parameters, shape, clips, frames);
+  ASSERT_EQ(stack.output_frames(), 4 * frames);
+  ASSERT_EQ(shape.frames_after(frames), 4 * frames);
+  Tensor x = tensor_with(b, 1, clips * frames, 3, uniform_values(clips * frames * 3, -1, 1, 46));
+  auto weights = uniform_values(clips * 4 * frames * 2, -1, 1, 47);
+  Tensor dy = tensor_with(b, 1, clips * 4 * frames, 2, weights), dx = b.alloc(clips * frames, 3);
+  const nn::PlanId forward = forward_plan(b, [&] { stack.record_forward(x); });
+  b.begin_plan();
+  stack.record_backward(dy, &dx);
+  b.run(b.end_plan());
+  auto objective = [&] {
+    b.run(forward);
+    return weighted_sum(stack.output(), weights);
+  };
+  auto unit_signs = [&] {
+    std::vector<bool> signs;
+    for (size_t l = 0; l + 1 < shape.layers.size(); ++l)
+      for (float v : b.read(stack.activation(l))) signs.push_back(v > 0);
+    return signs;
+  };
+  check_gradient_past_kinks(x, b.read(dx), objective, unit_signs, 1e-3f, "conv stack dx");
+  for (const char* name : {"stack.conv0.weight", "stack.conv1.weight", "stack.conv2.weight", "stack.conv2.bias"})
+    check_gradient_past_kinks(parameters.value(name), b.read(parameters.gradient(name)), objective, unit_signs, 1e-3f,
+                              std::string("conv stack ") + name);
+}
+
+TEST(GradientTest, CrossEntropyIntoItsLogits) {
+  auto& b = cpu();
+  const uint32_t rows = 4, classes = 5;
+  Tensor logits = tensor_with(b, 1, rows, classes, uniform_values(rows * classes, -2, 2, 48));
+  Tensor labels = tensor_with(b, 1, rows, 1, {0, 3, 4, 3});
+  Tensor d = b.alloc(rows, classes), loss = b.alloc(rows, 1);
+  const float scale = 0.5f;
+  const nn::PlanId plan = forward_plan(b, [&] { b.cross_entropy(logits, labels, scale, d, loss); });
+  check_gradient(logits, b.read(d), [&] {
+    b.run(plan);
+    double sum = 0;
+    for (float v : b.read(loss)) sum += scale * double(v);
+    return sum;
+  }, "cross_entropy d_logits");
 }
 
 }  // namespace

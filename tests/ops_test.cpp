@@ -657,6 +657,39 @@ TEST_F(OpsTest, TimeOpsRefusePartialClipsAndWrongShapes) {
   }
 }
 
+// Cross-entropy against double. Its float errors: exp within (3 + 2|x|) ulp (GLSL; |x| <= 8
+// here: 19 ulp), the sum of at most 17 positive terms within gamma_17, log within 2^-21
+// absolutely near 1 and 3 ulp elsewhere: the loss within 4e-6 (1 + |loss|), a softmax entry
+// within 4e-6 of 1 — the bound below is 1e-5 of each, for both backends.
+TEST_F(OpsTest, CrossEntropyMatchesPlainLoops) {
+  for (uint32_t classes : {1u, 5u, 17u}) {
+    const uint32_t rows = 70;
+    auto logits = uniform_values(rows * classes, -4, 4, classes);
+    std::vector<float> labels(rows);
+    for (uint32_t r = 0; r < rows; ++r) labels[r] = float((r * 7) % classes);
+    const float scale = 0.25f;
+    std::vector<double> loss(rows), loss_bound(rows), grad(size_t(rows) * classes), grad_bound(grad.size(), 1e-5 * scale);
+    for (uint32_t r = 0; r < rows; ++r) {
+      double sum = 0;
+      for (uint32_t c = 0; c < classes; ++c) sum += std::exp(double(logits[r * classes + c]));
+      loss[r] = std::log(sum) - logits[r * classes + uint32_t(labels[r])];
+      loss_bound[r] = 1e-5 * (1 + std::abs(loss[r]));
+      for (uint32_t c = 0; c < classes; ++c)
+        grad[r * classes + c] = scale * (std::exp(double(logits[r * classes + c])) / sum - (c == labels[r] ? 1 : 0));
+    }
+    for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+      Tensor tl = tensor_with(*b, 1, rows, classes, logits), ty = tensor_with(*b, 1, rows, 1, labels);
+      Tensor td = b->alloc(rows, classes), ts = b->alloc(rows, 1);
+      b->begin_plan();
+      b->cross_entropy(tl, ty, scale, td, ts);
+      b->run(b->end_plan());
+      const std::string who = b->describe() + " cross_entropy of " + std::to_string(classes) + " classes";
+      expect_within(b->read(ts), loss, loss_bound, who + " loss");
+      expect_within(b->read(td), grad, grad_bound, who + " gradient");
+    }
+  }
+}
+
 TEST_F(OpsTest, ShapeMismatchNamesTheOpAndTheShapes) {
   for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
     Tensor x = b->alloc(4, 137), w = b->alloc(216, 136), bias = b->alloc(1, 216), y = b->alloc(4, 216);

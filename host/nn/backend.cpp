@@ -381,6 +381,25 @@ void Backend::mse(const Tensor& y, const Tensor& target, const Tensor* row_weigh
   record_mse(y, target, row_weights, grad_scale, through_tanh, dy, sq_rows);
 }
 
+void Backend::cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale, const Tensor& d_logits,
+                            const Tensor& loss_rows) {
+  const char* op = "cross_entropy";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"logits", &logits}, {"labels", &labels}, {"d_logits", &d_logits},
+                         {"loss_rows", &loss_rows}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix");
+  }
+  if (logits.cols == 0) fail(op, "logits must have at least one class");
+  if (labels.rows != logits.rows || labels.cols != 1)
+    fail(op, "labels must be " + std::to_string(logits.rows) + "x1, got " + labels.shape());
+  same_shape(op, "d_logits", d_logits, "logits", logits);
+  if (loss_rows.rows != logits.rows || loss_rows.cols != 1)
+    fail(op, "loss_rows must be " + std::to_string(logits.rows) + "x1, got " + loss_rows.shape());
+  begin_op(std::string(op) + " " + logits.shape());
+  record_cross_entropy(logits, labels, grad_scale, d_logits, loss_rows);
+}
+
 void Backend::add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
   const char* op = "add_scaled";
   EMOVAE_NEEDS_PLAN(op);

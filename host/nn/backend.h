@@ -153,6 +153,11 @@ class Backend {
   // order of reduce.glsl.
   void mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale, bool through_tanh,
            const Tensor& dy, const Tensor& sq_rows);
+  // Softmax cross-entropy of each row of logits against its label (labels as onehot reads them):
+  // loss_rows[r] = log sum_c exp(logits[r, c]) - logits[r, labels[r]] (max-shifted),
+  // d_logits = grad_scale (softmax(logits[r]) - onehot(labels[r])). Sums in order of the columns.
+  void cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale, const Tensor& d_logits,
+                     const Tensor& loss_rows);
   // out = a + scale * b, element by element: the residual decoder's targets (scale -1), its
   // generated frames (1), a second gradient added into a first. out may be a (in place).
   void add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out);
@@ -227,6 +232,8 @@ class Backend {
                                      const Tensor& dout, const Tensor& dx, const Tensor& dy) = 0;
   virtual void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
                           bool through_tanh, const Tensor& dy, const Tensor& sq_rows) = 0;
+  virtual void record_cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale,
+                                    const Tensor& d_logits, const Tensor& loss_rows) = 0;
   virtual void record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) = 0;
   virtual void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) = 0;
   virtual void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) = 0;

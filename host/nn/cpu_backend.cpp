@@ -417,6 +417,27 @@ void CpuBackend::record_mse(const Tensor& y, const Tensor& target, const Tensor*
   });
 }
 
+void CpuBackend::record_cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale,
+                                      const Tensor& d_logits, const Tensor& loss_rows) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, logits.rows, [&](uint32_t r) {
+      const float* l = data(logits) + uint64_t(r) * logits.ld;
+      float* d = data(d_logits) + uint64_t(r) * d_logits.ld;
+      const float label = data(labels)[uint64_t(r) * labels.ld];
+      float top = l[0];
+      for (uint32_t c = 1; c < logits.cols; ++c) top = std::max(top, l[c]);
+      float sum = 0.0f, picked = 0.0f;
+      for (uint32_t c = 0; c < logits.cols; ++c) {
+        sum += std::exp(l[c] - top);
+        if (float(c) == label) picked = l[c] - top;
+      }
+      for (uint32_t c = 0; c < logits.cols; ++c)
+        d[c] = grad_scale * (std::exp(l[c] - top) / sum - (float(c) == label ? 1.0f : 0.0f));
+      data(loss_rows)[uint64_t(r) * loss_rows.ld] = std::log(sum) - picked;
+    });
+  });
+}
+
 void CpuBackend::record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
   recording_.push_back([=, this] {
     const float *pa = data(a), *pb = data(b);

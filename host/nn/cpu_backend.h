@@ -55,6 +55,8 @@ class CpuBackend final : public Backend {
                              const Tensor& dx, const Tensor& dy) override;
   void record_mse(const Tensor& y, const Tensor& target, const Tensor* row_weights, float grad_scale,
                   bool through_tanh, const Tensor& dy, const Tensor& sq_rows) override;
+  void record_cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale, const Tensor& d_logits,
+                            const Tensor& loss_rows) override;
   void record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) override;
   void record_segment_sums(const Tensor& values, uint32_t segment, float scale, const Tensor& out) override;
   void record_store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) override;

@@ -361,6 +361,17 @@ void VulkanBackend::record_mse(const Tensor& y, const Tensor& target, const Tens
            ceil_div(y.rows, 4));  // 4 rows per workgroup
 }
 
+void VulkanBackend::record_cross_entropy(const Tensor& logits, const Tensor& labels, float grad_scale,
+                                         const Tensor& d_logits, const Tensor& loss_rows) {
+  Dispatcher d(*this, {"cross_entropy", std::vector<Binding>(4, Binding::Storage), 11 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t l_off = d.storage(logits, false), y_off = d.storage(labels, false), d_off = d.storage(d_logits, true),
+                 s_off = d.storage(loss_rows, true);
+  d.record({l_off, logits.ld, y_off, labels.ld, d_off, d_logits.ld, s_off, loss_rows.ld, logits.rows, logits.cols,
+            bits(grad_scale)},
+           ceil_div(logits.rows, kElementwiseGroup));
+}
+
 void VulkanBackend::record_add_scaled(const Tensor& a, const Tensor& b, float scale, const Tensor& out) {
   Dispatcher d(*this, {"add_scaled", std::vector<Binding>(3, Binding::Storage), 9 * 4, {kElementwiseGroup}, kElementwiseGroup});
   const uint32_t a_off = d.storage(a, false), b_off = d.storage(b, false), o_off = d.storage(out, true);
