@@ -22,7 +22,7 @@ target_include_directories(emovae_motion PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/.. $
 target_link_libraries(emovae_motion PUBLIC emovae_io emovae_data nlohmann_json::nlohmann_json Threads::Threads)
 
 add_library(emovae_model STATIC model/config.cpp model/parameters.cpp model/mlp.cpp model/critic.cpp model/critic_term.cpp model/vae.cpp
-            model/temporal.cpp model/conv_stack.cpp model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/critic_training.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp run/style_statistics.cpp run/emotion_track.cpp)
+            model/temporal.cpp model/conv_stack.cpp model/style_code.cpp model/generator.cpp run/safetensors.cpp run/checkpoint.cpp run/training_data.cpp run/weak_pairs.cpp run/critic_training.cpp run/trainer.cpp run/generation.cpp run/workloads.cpp run/batch_plan.cpp run/step_timing.cpp run/style_statistics.cpp run/emotion_track.cpp)
 target_link_libraries(emovae_model PUBLIC emovae_nn emovae_motion)
 
 add_library(emovae_render STATIC render/figure.cpp render/contact_sheet.cpp render/plot.cpp render/web_page.cpp render/report_page.cpp)

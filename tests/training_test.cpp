@@ -50,22 +50,23 @@ std::vector<float> random_frames(uint32_t count, uint32_t features, uint32_t see
   return frames;
 }
 
-// Frames of each style cut into clips of at most 40 frames (contents "c0", "c1", ...).
-void add_clips(run::TrainingData& data, const std::string& style, uint32_t count, uint32_t seed) {
+// Frames of each style cut into clips of at most `take` frames (contents "c0", "c1", ...).
+void add_clips(run::TrainingData& data, const std::string& style, uint32_t count, uint32_t seed, uint32_t take = 40) {
   const auto frames = random_frames(count, data.feature_count, seed);
-  for (uint32_t first = 0, k = 0; first < count; first += 40, ++k) {
-    const uint32_t n = std::min(40u, count - first);
+  for (uint32_t first = 0, k = 0; first < count; first += take, ++k) {
+    const uint32_t n = std::min(take, count - first);
     data.add_clip(std::vector<float>(frames.begin() + size_t(first) * data.feature_count,
                                      frames.begin() + size_t(first + n) * data.feature_count),
                   n, "c" + std::to_string(k), style);
   }
 }
 
-run::TrainingData synthetic_data(uint32_t per_emotion, uint32_t features = 132) {
+// Takes of 40 frames; the style-code model's windows are 64 frames: it trains on takes of 100.
+run::TrainingData synthetic_data(uint32_t per_emotion, uint32_t features = 132, uint32_t take = 40) {
   run::TrainingData data;
   data.feature_count = features;
-  add_clips(data, "normal", per_emotion + 13, 1);
-  for (uint32_t e = 1; e < 5; ++e) add_clips(data, data::paper_styles()[e], per_emotion + 7 * e, 10 + e);
+  add_clips(data, "normal", per_emotion + 13, 1, take);
+  for (uint32_t e = 1; e < 5; ++e) add_clips(data, data::paper_styles()[e], per_emotion + 7 * e, 10 + e, take);
   run::align_weak_pairs(data);  // clips of one content name pair up across styles
   return data;
 }
@@ -103,6 +104,10 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   temporal_adversary.critic_weight = 0.5f;
   temporal_adversary.critic_training = model::CriticTraining::Adversarial;
   temporal_adversary.critic_input = model::CriticInput::Velocities;
+  // The style-code model (model/style_code.h), with fewer channels than its default.
+  ModelConfig style_code = ModelConfig::style_code();
+  style_code.hidden = {32};
+  style_code.latent = 32;
   return {{"paper", paper},
           {"weak pairs", weak},
           {"window 5", window},
@@ -114,7 +119,8 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
           {"residual + adversarial critic of velocities", velocities},
           {"residual + adversarial critic of pairs", pairs},
           {"temporal", temporal},
-          {"temporal + adversarial critic of velocities", temporal_adversary}};
+          {"temporal + adversarial critic of velocities", temporal_adversary},
+          {"style-code", style_code}};
 }
 
 fs::path temp_path(const std::string& name) { return fs::temp_directory_path() / ("emovae_" + name + "_" + std::to_string(::getpid())); }
@@ -366,8 +372,15 @@ TEST(TrainingTest, TheAdversarialCriticLearnsToTellGeneratedWindowsFromReal) {
 // norm; 1e-5 leaves room. A wrong or missing gradient path differs by far more (its share of
 // the norm). Unlike the parameters after many steps, this does not depend on whether rounding
 // tips a ReLU unit or an Adam step the other way.
+// The data each variant trains on in the tests below: a critic learns styles that differ, the
+// style-code model reads windows of 64 frames.
+const run::TrainingData& data_for(const ModelConfig& config, const run::TrainingData& plain, const run::TrainingData& styled,
+                                  const run::TrainingData& long_takes) {
+  return config.kind == model::ModelKind::StyleCode ? long_takes : config.has_critic() ? styled : plain;
+}
+
 TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
-  const auto plain = synthetic_data(700), styled = styled_data();
+  const auto plain = synthetic_data(700), styled = styled_data(), long_takes = synthetic_data(700, 132, 100);
   for (const auto& [variant, config] : model_variants()) {
     run::TrainOptions options;
     options.batch = 64;
@@ -375,7 +388,7 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
     options.seed = 3;
     options.max_steps = 1;
     options.out = temp_path("gradients.safetensors");
-    const run::TrainingData& data = config.has_critic() ? styled : plain;
+    const run::TrainingData& data = data_for(config, plain, styled, long_takes);
     std::map<std::string, std::vector<float>> critic;
     if (config.has_critic()) {
       critic = shared_critic(data, config);
@@ -434,10 +447,10 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
 // A critic trains on the clips' styles: on the factor-model clips, where every style is drawn
 // from one distribution, it learns noise, so the critics' variants train on styles that differ.
 TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
-  const auto plain = synthetic_data(700), styled = styled_data();
+  const auto plain = synthetic_data(700), styled = styled_data(), long_takes = synthetic_data(700, 132, 100);
   nn::CpuBackend one_thread(1, false), three_threads(3, false);  // Eigen's products, other blockings
   for (const auto& [variant, config] : model_variants()) {
-    const run::TrainingData& data = config.has_critic() ? styled : plain;
+    const run::TrainingData& data = data_for(config, plain, styled, long_takes);
     run::TrainOptions options;
     options.batch = 64;
     options.epochs = 2;
@@ -498,14 +511,15 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
 }
 
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
-  auto data = synthetic_data(150);
+  const auto frames = synthetic_data(150), long_takes = synthetic_data(150, 132, 100);
   const auto variants = model_variants();
   // The paper's, weak pairs + window + residual, the critic (trained again when resuming), the
-  // adversarial critic (resumed from the checkpoint, with its Adam moments), and the temporal
-  // model alone and with an adversarial critic.
-  for (const auto* variant : {&variants[0], &variants[3], &variants[5], &variants[7], &variants[10], &variants[11]})
+  // adversarial critic (resumed from the checkpoint, with its Adam moments), the temporal model
+  // alone and with an adversarial critic, and the style-code model.
+  for (const auto* variant : {&variants[0], &variants[3], &variants[5], &variants[7], &variants[10], &variants[11], &variants[12]})
     for (nn::Backend* backend : {static_cast<nn::Backend*>(&testing::cpu()), static_cast<nn::Backend*>(&testing::vulkan())}) {
       const ModelConfig& config = variant->second;
+      const run::TrainingData& data = config.kind == model::ModelKind::StyleCode ? long_takes : frames;
       const std::string who = variant->first + " on " + backend->describe();
       run::TrainOptions options;
       options.batch = 48;

@@ -1,5 +1,6 @@
 #include "host/eval/sweep.h"
 
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 
 #include <algorithm>
@@ -16,6 +17,7 @@
 #include "host/eval/protocol.h"
 #include "host/eval/report.h"
 #include "host/io/atomic_file.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 #include "host/render/figure.h"
 #include "host/render/plot.h"
@@ -61,6 +63,7 @@ const std::vector<Variant>& builtin_variants() {
         with_gain(residual_01, 1.25f),
         make("residual-weak-0-w9", Objective::WeakPairs, 0.0f, 9, true),
         Variant{"temporal", model::ModelConfig::temporal()},
+        Variant{"style-code", model::ModelConfig::style_code(), "", true, 32 * model::kStyleCodeClip},
     };
   }();
   return variants;
@@ -68,8 +71,8 @@ const std::vector<Variant>& builtin_variants() {
 
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
 const std::string kVariantKeys =
-    "kind (first: style-vae or temporal), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
-    "critic_training, cycle, smooth, lr, feet, from";
+    "kind (first: style-vae, temporal or style-code), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
+    "critic_training, cycle, smooth, lr, batch, feet, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -99,7 +102,10 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         if (key == "kind") {
           const model::ModelKind kind = model::model_kind_from_string(value);
           if (kind == model::ModelKind::Evaluator) throw std::invalid_argument("the evaluator is not a style model");
-          v.config = kind == model::ModelKind::Temporal ? model::ModelConfig::temporal() : model::ModelConfig{};
+          v.config = kind == model::ModelKind::Temporal    ? model::ModelConfig::temporal()
+                     : kind == model::ModelKind::StyleCode ? model::ModelConfig::style_code()
+                                                           : model::ModelConfig{};
+          if (kind == model::ModelKind::StyleCode) v.batch = 32 * model::kStyleCodeClip;
         } else if (key == "objective") v.config.objective = model::objective_from_string(value);
         else if (key == "mixed_weight") v.config.mixed_weight = std::stof(value);
         else if (key == "window") v.config.window = uint32_t(std::stoul(value));
@@ -111,6 +117,7 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "smooth") v.config.smooth_weight = std::stof(value);
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
+        else if (key == "batch") v.batch = uint32_t(std::stoul(value));
         else if (key == "feet") {
           if (value != "on" && value != "off") throw std::invalid_argument("expected on or off");
           v.foot_contact = value == "on";
@@ -131,8 +138,9 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
     if (v.config.window % 2 == 0) throw std::invalid_argument("variant '" + spec + "': the window must be odd");
     if (v.config.gain != 1.0f && !v.config.residual)
       throw std::invalid_argument("variant '" + spec + "': a gain other than 1 needs a residual model");
-    const std::string problem =
-        v.config.kind == model::ModelKind::Temporal ? model::temporal_problem(v.config) : v.config.critic_problem();
+    const std::string problem = v.config.kind == model::ModelKind::Temporal    ? model::temporal_problem(v.config)
+                                : v.config.kind == model::ModelKind::StyleCode ? model::style_code_problem(v.config)
+                                                                               : v.config.critic_problem();
     if (!problem.empty()) throw std::invalid_argument("variant '" + spec + "': " + problem);
     out.push_back(v);
   }
@@ -301,8 +309,9 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
     if (fs::exists(j.scores)) continue;
     ++left;
     if (!pairs_per_second.count(j.variant))
-      pairs_per_second[j.variant] =
-          o.batch * 1e3 / run::time_training_step(backend, o.variants[j.variant].config, o.batch, 3).wall_ms;
+      pairs_per_second[j.variant] = o.variants[j.variant].batch_or(o.batch) * 1e3 /
+                                    run::time_training_step(backend, o.variants[j.variant].config,
+                                                            o.variants[j.variant].batch_or(o.batch), 3).wall_ms;
     // Variants that share trained models (another gain) train each one once.
     const uint32_t done = trained.insert(j.checkpoint).second ? std::min(o.epochs, epochs_done(j.checkpoint)) : o.epochs;
     seconds += double(o.epochs - done) * double(pairs_of_fold(j.fold)) / pairs_per_second[j.variant] + 15.0;
@@ -348,7 +357,7 @@ SweepResult run_sweep(nn::Backend& backend, const motion::DatasetIndex& index, c
       if (!data[j.fold])
         data[j.fold] = std::make_unique<run::TrainingData>(
             j.fold < 0 ? all() : run::load_training_data(index, {styles, folds[j.fold].contents}));
-      run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, o.batch, j.seed, j.checkpoint, j.log, say);
+      run::train_or_resume(backend, *data[j.fold], v.config, o.epochs, v.batch_or(o.batch), j.seed, j.checkpoint, j.log, say);
       auto [model, state] = run::load_model(backend, j.checkpoint);
       if (!recognizers[j.fold])
         recognizers[j.fold] = std::make_unique<Recognizers>(

@@ -20,6 +20,10 @@ struct Variant {
   model::ModelConfig config;  // config.gain: the gain its clips are generated with
   std::string trained_as;  // another variant whose trained models this one generates with (same config)
   bool foot_contact = true;  // its clips generated with the feet kept (run::GenerationSettings)
+  // Frames per training step, in place of the sweep's batch (the style-code model trains on 32
+  // windows of 64 frames a step, the pilot's).
+  std::optional<uint32_t> batch;
+  uint32_t batch_or(uint32_t sweep_batch) const { return batch.value_or(sweep_batch); }
   run::GenerationChoice generation() const { return {config.gain, foot_contact}; }
   // The variant whose folder holds the models this one generates with.
   const std::string& trained_under() const { return trained_as.empty() ? name : trained_as; }

@@ -57,15 +57,35 @@ ModelConfig ModelConfig::temporal() {
   return c;
 }
 
+ModelConfig ModelConfig::style_code() {
+  ModelConfig c;
+  c.kind = ModelKind::StyleCode;
+  c.hidden = {128};
+  c.latent = 128;  // the style code's size
+  c.residual = true;  // it always adds a change to the clip it is given
+  c.objective = Objective::Self;  // its terms are its own (model/style_code.h)
+  c.learning_rate = 3e-4f;
+  // As the temporal model's (its instance normalisation): a content channel that hardly moves
+  // over a window is damped, not blown up into rounding noise.
+  c.adain_epsilon = 1e-2f;
+  c.cycle_weight = 1.0f;
+  c.smooth_weight = 1000.0f;  // the pilot's 10 x 100 on the mean squared frame-to-frame change
+  return c;
+}
+
 std::string to_string(ModelKind kind) {
-  return kind == ModelKind::StyleVae ? "style-vae" : kind == ModelKind::Temporal ? "temporal" : "evaluator";
+  return kind == ModelKind::StyleVae    ? "style-vae"
+         : kind == ModelKind::Temporal  ? "temporal"
+         : kind == ModelKind::StyleCode ? "style-code"
+                                        : "evaluator";
 }
 
 ModelKind model_kind_from_string(const std::string& name) {
   if (name == "style-vae") return ModelKind::StyleVae;
   if (name == "evaluator") return ModelKind::Evaluator;
   if (name == "temporal") return ModelKind::Temporal;
-  throw std::invalid_argument("unknown model kind '" + name + "': expected style-vae, temporal or evaluator");
+  if (name == "style-code") return ModelKind::StyleCode;
+  throw std::invalid_argument("unknown model kind '" + name + "': expected style-vae, temporal, style-code or evaluator");
 }
 std::string to_string(Objective objective) {
   return objective == Objective::Paper ? "paper" : objective == Objective::Self ? "self" : "weak-pairs";
@@ -222,7 +242,7 @@ void ModelOverrides::check_ranges() const {
   check_range("the mixed term's weight (--mixed-weight, mixed_weight)", mixed_weight, 0.0f, 100.0f, false);
   check_range("the critic's weight (--critic-weight, critic_weight)", critic_weight, 0.0f, 100.0f, false);
   check_range("the cycle term's weight (--cycle-weight, cycle_weight)", cycle_weight, 0.0f, 100.0f, false);
-  check_range("the smoothness term's weight (--smooth-weight, smooth_weight)", smooth_weight, 0.0f, 100.0f, false);
+  check_range("the smoothness term's weight (--smooth-weight, smooth_weight)", smooth_weight, 0.0f, 10000.0f, false);
 }
 
 ModelConfig ModelOverrides::applied_to(ModelConfig config) const {

@@ -15,7 +15,10 @@ namespace emovae::model {
 // - Temporal: a style model of clips over time (model/temporal.h): a content code per few frames,
 //   normalised over each clip, decoded with a style label into a change of the clip; trained on
 //   every clip of every style and content.
-enum class ModelKind { StyleVae, Evaluator, Temporal };
+// - StyleCode: a style model of clips with a style code taken from a clip (model/style_code.h):
+//   content steps normalised over each clip, decoded with a code by AdaIN into a change of the
+//   clip; trained on unpaired windows of every take with the full cycle.
+enum class ModelKind { StyleVae, Evaluator, Temporal, StyleCode };
 // The style VAE's training objective (docs/method.md):
 // - Paper: the paper's reading. The mixed latent of a content and a style frame, decoded with
 //   the style's emotion, reconstructs the content frame (weight mixed_weight).
@@ -104,6 +107,9 @@ struct ModelConfig {
   // The temporal model's defaults (model/temporal.h): latent = content channels per step, hidden
   // = {channels of the encoder and the decoder}, window = the frames its first layer reads.
   static ModelConfig temporal();
+  // The style-code model's defaults (model/style_code.h): hidden = {channels of every network
+  // and of the code}; the pilot's learning rate and weights (docs/emotion-measurements.md).
+  static ModelConfig style_code();
   nlohmann::json to_json() const;
   static ModelConfig from_json(const nlohmann::json& json);  // throws naming the field
   // Empty when both describe the same network; else the first field that differs.
@@ -120,7 +126,7 @@ struct ModelOverrides {
   std::optional<std::string> critic_input;  // frames, change, velocities, pairs
   std::optional<std::string> critic_training;  // frozen, adversarial
   // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
-  // [0, 100], alpha in [0, 1].
+  // [0, 100] (the smoothness term's in [0, 10^4]), alpha in [0, 1].
   void check_ranges() const;
   // Throws as check_ranges, or naming a bad objective.
   ModelConfig applied_to(ModelConfig config) const;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 
 namespace emovae::model {
@@ -21,6 +22,23 @@ struct Generator::DecodePlan {
   std::unique_ptr<Mlp> decoder;
   nn::Allocations memory;
   nn::Tensor input, frames;
+  nn::PlanId plan;
+};
+
+struct Generator::CodePlan {
+  explicit CodePlan(nn::Backend& b) : memory(b) {}
+  std::unique_ptr<StylePass> style;
+  nn::Allocations memory;
+  nn::Tensor frames, clip_frames;
+  nn::PlanId plan;
+};
+
+struct Generator::CodedPlan {
+  explicit CodedPlan(nn::Backend& b) : memory(b) {}
+  std::unique_ptr<ContentPass> content;
+  std::unique_ptr<DecoderPass> decoder;
+  nn::Allocations memory;
+  nn::Tensor frames, codes, clip_frames;
   nn::PlanId plan;
 };
 
@@ -291,73 +309,211 @@ Generator::StylizePlan& Generator::stylize_plan(Plans<StylizePlan>& plans, const
   return *plan;
 }
 
-std::vector<float> Generator::stylize(const Clips& clips, const std::vector<float>& label_weights,
-                                     const std::vector<float>& gains) {
-  const ModelConfig& c = model_.config();
-  if (c.kind != ModelKind::Temporal) throw std::invalid_argument("stylize: a temporal model is needed");
-  const uint32_t F = c.features, hop = kTemporalClip / 2;
-  const size_t rows = clips.features.size() / F;
-  if (label_weights.size() != rows * c.labels) throw std::invalid_argument("stylize: one row of label weights per frame is needed");
-  if (gains.size() != rows) throw std::invalid_argument("stylize: one gain per frame is needed");
-  nn::Backend& b = model_.backend();
-  const auto table = upload(clips);
-  // The clips the model stylises: (first row of the clip in the table, its clip's first row,
-  // its last row).
-  struct Piece {
-    uint32_t start, first, last;
-  };
+namespace {
+
+// A piece the clip models stylise: `length` frames from table row `start`, inside its clip's
+// rows [first, last] (a clip shorter than a piece repeats its last frame).
+struct Piece {
+  uint32_t start, first, last, clip;  // clip: its index among the clips
+};
+
+// Every clip cut into pieces of `length` frames every half piece, the last one ending on its
+// last frame.
+std::vector<Piece> pieces_of(const Clips& clips, uint32_t length) {
   std::vector<Piece> pieces;
   for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++]) {
     const uint32_t n = clips.frames[k];
     if (n == 0) continue;
-    const uint32_t last_start = n > kTemporalClip ? n - kTemporalClip : 0;
-    for (uint32_t s = 0;; s = std::min(s + hop, last_start)) {
-      pieces.push_back({first + s, first, first + n - 1});
+    const uint32_t last_start = n > length ? n - length : 0;
+    for (uint32_t s = 0;; s = std::min(s + length / 2, last_start)) {
+      pieces.push_back({first + s, first, first + n - 1, k});
       if (s == last_start) break;
     }
   }
-  const uint32_t most = std::max(1u, max_chunk_ / kTemporalClip);
+  return pieces;
+}
+
+// The references (row, first, last) of each frame of pieces [done, done + count).
+std::vector<uint32_t> piece_references(const std::vector<Piece>& pieces, size_t done, uint32_t count, uint32_t length) {
+  std::vector<uint32_t> refs(size_t(count) * length * 3);
+  for (uint32_t p = 0; p < count; ++p)
+    for (uint32_t f = 0; f < length; ++f) {
+      const Piece& piece = pieces[done + p];
+      uint32_t* ref = refs.data() + (size_t(p) * length + f) * 3;
+      ref[0] = std::min(piece.start + f, piece.last), ref[1] = piece.first, ref[2] = piece.last;
+    }
+  return refs;
+}
+
+// The clips' frames plus gains[row] times each frame's change: the mean of its pieces' changes
+// weighted by a triangle that peaks at each one's middle, so that they join without a step.
+// run(first piece, pieces, references) runs that many pieces (references: (row, first, last)
+// of each of their frames) and returns their changes, `length` rows of features each.
+template <class Run>
+std::vector<float> stylize_pieces(const Clips& clips, uint32_t features, uint32_t length, uint32_t most,
+                                  const std::vector<float>& gains, Run run) {
+  const std::vector<Piece> pieces = pieces_of(clips, length);
+  const size_t rows = clips.features.size() / features;
   std::vector<double> change(clips.features.size(), 0.0), weight(rows, 0.0);
-  Plans<StylizePlan> plans;
   for (size_t done = 0; done < pieces.size();) {
     const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done));
-    const uint32_t size = std::min(most, (count + 7) / 8 * 8);  // few distinct plans
-    StylizePlan& plan = stylize_plan(plans, table->features, size);
-    std::vector<uint32_t> refs(size_t(size) * kTemporalClip * 3, 0);  // padding clips take row 0 (clip [0, 0])
-    std::vector<float> step_labels(size_t(size) * kTemporalSteps * c.labels, 0.0f);
+    std::vector<uint32_t> refs = piece_references(pieces, done, count, length);
+    const std::vector<float> out = run(done, count, refs);
     for (uint32_t p = 0; p < count; ++p) {
       const Piece& piece = pieces[done + p];
-      for (uint32_t f = 0; f < kTemporalClip; ++f) {
-        uint32_t* ref = refs.data() + (size_t(p) * kTemporalClip + f) * 3;
-        ref[0] = std::min(piece.start + f, piece.last), ref[1] = piece.first, ref[2] = piece.last;
-      }
-      for (uint32_t s = 0; s < kTemporalSteps; ++s) {
-        const uint32_t middle = std::min(piece.start + s * kTemporalStride + kTemporalStride / 2, piece.last);
-        std::copy_n(label_weights.data() + size_t(middle) * c.labels, c.labels,
-                    step_labels.data() + (size_t(p) * kTemporalSteps + s) * c.labels);
-      }
-    }
-    b.write_indices(plan.frames, refs);
-    b.write(plan.labels, step_labels);
-    b.run(plan.plan);
-    const std::vector<float> out =
-        b.read(plan.decoder->output().unfold_rows(kTemporalStride).row_range(0, count * kTemporalClip));
-    for (uint32_t p = 0; p < count; ++p) {
-      const Piece& piece = pieces[done + p];
-      for (uint32_t f = 0; f < kTemporalClip && piece.start + f <= piece.last; ++f) {
+      for (uint32_t f = 0; f < length && piece.start + f <= piece.last; ++f) {
         const uint32_t row = piece.start + f;
-        const double w = double(std::min(f + 1, kTemporalClip - f));
+        const double w = double(std::min(f + 1, length - f));
         weight[row] += w;
-        for (uint32_t k = 0; k < F; ++k) change[size_t(row) * F + k] += w * out[(size_t(p) * kTemporalClip + f) * F + k];
+        for (uint32_t k = 0; k < features; ++k)
+          change[size_t(row) * features + k] += w * out[(size_t(p) * length + f) * features + k];
       }
     }
     done += count;
   }
   std::vector<float> frames(clips.features.size());
   for (size_t row = 0; row < rows; ++row)
-    for (uint32_t k = 0; k < F; ++k)
-      frames[row * F + k] = clips.features[row * F + k] + gains[row] * float(change[row * F + k] / weight[row]);
+    for (uint32_t k = 0; k < features; ++k)
+      frames[row * features + k] =
+          clips.features[row * features + k] + gains[row] * float(change[row * features + k] / weight[row]);
   return frames;
+}
+
+// Plans of `size` pieces for `count` of them: the rest are padding (row 0, clip [0, 0]).
+uint32_t plan_size(uint32_t count, uint32_t most) { return std::min(most, (count + 7) / 8 * 8); }  // few distinct plans
+
+}  // namespace
+
+std::vector<float> Generator::stylize(const Clips& clips, const std::vector<float>& label_weights,
+                                     const std::vector<float>& gains) {
+  const ModelConfig& c = model_.config();
+  if (c.kind != ModelKind::Temporal) throw std::invalid_argument("stylize: a temporal model is needed");
+  const size_t rows = clips.features.size() / c.features;
+  if (label_weights.size() != rows * c.labels) throw std::invalid_argument("stylize: one row of label weights per frame is needed");
+  if (gains.size() != rows) throw std::invalid_argument("stylize: one gain per frame is needed");
+  nn::Backend& b = model_.backend();
+  const auto table = upload(clips);
+  const std::vector<Piece> pieces = pieces_of(clips, kTemporalClip);
+  const uint32_t most = std::max(1u, max_chunk_ / kTemporalClip);
+  Plans<StylizePlan> plans;
+  return stylize_pieces(clips, c.features, kTemporalClip, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
+    const uint32_t size = plan_size(count, most);
+    StylizePlan& plan = stylize_plan(plans, table->features, size);
+    refs.resize(size_t(size) * kTemporalClip * 3, 0);
+    std::vector<float> step_labels(size_t(size) * kTemporalSteps * c.labels, 0.0f);
+    for (uint32_t p = 0; p < count; ++p)
+      for (uint32_t s = 0; s < kTemporalSteps; ++s) {
+        const Piece& piece = pieces[done + p];
+        const uint32_t middle = std::min(piece.start + s * kTemporalStride + kTemporalStride / 2, piece.last);
+        std::copy_n(label_weights.data() + size_t(middle) * c.labels, c.labels,
+                    step_labels.data() + (size_t(p) * kTemporalSteps + s) * c.labels);
+      }
+    b.write_indices(plan.frames, refs);
+    b.write(plan.labels, step_labels);
+    b.run(plan.plan);
+    return b.read(plan.decoder->output().unfold_rows(kTemporalStride).row_range(0, count * kTemporalClip));
+  });
+}
+
+Generator::CodePlan& Generator::code_plan(Plans<CodePlan>& plans, const nn::Tensor& table, uint32_t clips) {
+  auto& plan = plans[clips];
+  if (plan) return *plan;
+  nn::Backend& b = model_.backend();
+  const StyleCodeShapes shapes = style_code_shapes(model_.config());
+  plan = std::make_unique<CodePlan>(b);
+  plan->style = std::make_unique<StylePass>(b, model_.parameters(), shapes, clips, kStyleCodeClip);
+  plan->frames = plan->memory.alloc(clips * kStyleCodeClip, 3, nn::HostAccess::Input);
+  plan->clip_frames = plan->memory.alloc(clips * kStyleCodeClip, model_.config().features);
+  b.begin_plan();
+  b.upload(plan->frames);
+  b.gather_windows(table, plan->frames, 1, plan->clip_frames);
+  plan->style->record_forward(plan->clip_frames);
+  plan->plan = plan->memory.end_plan();
+  return *plan;
+}
+
+Generator::CodedPlan& Generator::coded_plan(Plans<CodedPlan>& plans, const nn::Tensor& table, uint32_t clips) {
+  auto& plan = plans[clips];
+  if (plan) return *plan;
+  nn::Backend& b = model_.backend();
+  const ModelConfig& c = model_.config();
+  const StyleCodeShapes shapes = style_code_shapes(c);
+  plan = std::make_unique<CodedPlan>(b);
+  plan->content = std::make_unique<ContentPass>(b, model_.parameters(), shapes, clips, kStyleCodeClip, c.adain_epsilon);
+  plan->decoder = std::make_unique<DecoderPass>(b, model_.parameters(), shapes, clips, kStyleCodeClip);
+  plan->frames = plan->memory.alloc(clips * kStyleCodeClip, 3, nn::HostAccess::Input);
+  plan->codes = plan->memory.alloc(clips, shapes.code, nn::HostAccess::Input);
+  plan->clip_frames = plan->memory.alloc(clips * kStyleCodeClip, c.features);
+  b.begin_plan();
+  b.upload(plan->frames);
+  b.upload(plan->codes);
+  b.gather_windows(table, plan->frames, 1, plan->clip_frames);
+  plan->content->record_forward(plan->clip_frames);
+  plan->decoder->record_forward(plan->content->steps(), plan->codes, plan->clip_frames);
+  plan->plan = plan->memory.end_plan();
+  return *plan;
+}
+
+std::vector<float> Generator::style_codes(const Clips& clips) {
+  const ModelConfig& c = model_.config();
+  if (c.kind != ModelKind::StyleCode) throw std::invalid_argument("style_codes: a style-code model is needed");
+  const uint32_t C = style_code_shapes(c).code;
+  nn::Backend& b = model_.backend();
+  const auto table = upload(clips);
+  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip);
+  std::vector<double> sums(clips.frames.size() * C, 0.0);
+  std::vector<uint32_t> counts(clips.frames.size(), 0);
+  const uint32_t most = std::max(1u, max_chunk_ / kStyleCodeClip);
+  Plans<CodePlan> plans;
+  for (size_t done = 0; done < pieces.size();) {
+    const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done)), size = plan_size(count, most);
+    CodePlan& plan = code_plan(plans, table->features, size);
+    std::vector<uint32_t> refs = piece_references(pieces, done, count, kStyleCodeClip);
+    refs.resize(size_t(size) * kStyleCodeClip * 3, 0);
+    b.write_indices(plan.frames, refs);
+    b.run(plan.plan);
+    const std::vector<float> out = b.read(plan.style->code().row_range(0, count));
+    for (uint32_t p = 0; p < count; ++p) {
+      const uint32_t k = pieces[done + p].clip;
+      for (uint32_t i = 0; i < C; ++i) sums[size_t(k) * C + i] += out[size_t(p) * C + i];
+      ++counts[k];
+    }
+    done += count;
+  }
+  std::vector<float> codes(sums.size(), 0.0f);
+  for (size_t k = 0; k < clips.frames.size(); ++k)
+    for (uint32_t i = 0; i < C; ++i) codes[k * C + i] = counts[k] ? float(sums[k * C + i] / counts[k]) : 0.0f;
+  return codes;
+}
+
+std::vector<float> Generator::stylize_with_codes(const Clips& clips, const std::vector<float>& frame_codes,
+                                                const std::vector<float>& gains) {
+  const ModelConfig& c = model_.config();
+  if (c.kind != ModelKind::StyleCode) throw std::invalid_argument("stylize_with_codes: a style-code model is needed");
+  const uint32_t C = style_code_shapes(c).code;
+  const size_t rows = clips.features.size() / c.features;
+  if (frame_codes.size() != rows * C) throw std::invalid_argument("stylize_with_codes: one code per frame is needed");
+  if (gains.size() != rows) throw std::invalid_argument("stylize_with_codes: one gain per frame is needed");
+  nn::Backend& b = model_.backend();
+  const auto table = upload(clips);
+  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip);
+  const uint32_t most = std::max(1u, max_chunk_ / kStyleCodeClip);
+  Plans<CodedPlan> plans;
+  return stylize_pieces(clips, c.features, kStyleCodeClip, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
+    const uint32_t size = plan_size(count, most);
+    CodedPlan& plan = coded_plan(plans, table->features, size);
+    refs.resize(size_t(size) * kStyleCodeClip * 3, 0);
+    std::vector<float> codes(size_t(size) * C, 0.0f);
+    for (uint32_t p = 0; p < count; ++p) {  // each piece takes its middle frame's code
+      const Piece& piece = pieces[done + p];
+      const uint32_t middle = std::min(piece.start + kStyleCodeClip / 2, piece.last);
+      std::copy_n(frame_codes.data() + size_t(middle) * C, C, codes.data() + size_t(p) * C);
+    }
+    b.write_indices(plan.frames, refs);
+    b.write(plan.codes, codes);
+    b.run(plan.plan);
+    return b.read(plan.decoder->change().row_range(0, count * kStyleCodeClip));
+  });
 }
 
 }  // namespace emovae::model

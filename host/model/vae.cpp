@@ -2,6 +2,7 @@
 
 #include "host/model/critic.h"
 #include "host/model/critic_term.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 
 namespace emovae::model {
@@ -35,11 +36,26 @@ MlpShape style_vae_decoder_shape(const ModelConfig& c) {
 
 namespace {
 
-// A temporal model's sizes checked before its shapes are made from them.
+// A temporal or style-code model's sizes checked before its shapes are made from them.
 ModelConfig checked(ModelConfig c) {
-  if (c.kind == ModelKind::Temporal)
-    if (const std::string problem = temporal_problem(c); !problem.empty()) throw std::invalid_argument(problem);
+  const std::string problem = c.kind == ModelKind::Temporal    ? temporal_problem(c)
+                              : c.kind == ModelKind::StyleCode ? style_code_problem(c)
+                                                               : "";
+  if (!problem.empty()) throw std::invalid_argument(problem);
   return c;
+}
+
+// The stacks of fully connected layers of each kind (none in a style-code model: its networks
+// are convolutions, model/style_code.h).
+MlpShape encoder_of(const ModelConfig& c) {
+  return c.kind == ModelKind::Temporal    ? temporal_encoder_shape(c)
+         : c.kind == ModelKind::StyleCode ? MlpShape{}
+                                          : style_vae_encoder_shape(c);
+}
+MlpShape decoder_of(const ModelConfig& c) {
+  return c.kind == ModelKind::Temporal    ? temporal_decoder_shape(c)
+         : c.kind == ModelKind::StyleCode ? MlpShape{}
+                                          : style_vae_decoder_shape(c);
 }
 
 }  // namespace
@@ -47,9 +63,10 @@ ModelConfig checked(ModelConfig c) {
 Model::Model(nn::Backend& backend, ModelConfig config)
     : backend_(backend),
       config_(checked(std::move(config))),
-      encoder_(config_.kind == ModelKind::Temporal ? temporal_encoder_shape(config_) : style_vae_encoder_shape(config_)),
-      decoder_(config_.kind == ModelKind::Temporal ? temporal_decoder_shape(config_) : style_vae_decoder_shape(config_)),
-      parameters_(backend, all_parameters(encoder_, decoder_)) {
+      encoder_(encoder_of(config_)),
+      decoder_(decoder_of(config_)),
+      parameters_(backend, config_.kind == ModelKind::StyleCode ? style_code_parameters(config_)
+                                                                : all_parameters(encoder_, decoder_)) {
   if (config_.has_critic()) critic_ = std::make_unique<ParameterSet>(backend, mlp_parameters(critic_shape(config_)));
 }
 
@@ -184,11 +201,13 @@ void TrainingStep::record(int set) {
 
 std::unique_ptr<Step> make_training_step(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring) {
   if (model.config().kind == ModelKind::Temporal) return std::make_unique<TemporalStep>(model, batch, table, loss_ring);
+  if (model.config().kind == ModelKind::StyleCode) return std::make_unique<StyleCodeStep>(model, batch, table, loss_ring);
   return std::make_unique<TrainingStep>(model, batch, table, loss_ring);
 }
 
 std::vector<std::string> loss_names(const ModelConfig& c) {
   if (c.kind == ModelKind::Evaluator) return {"recon", "kl"};
+  if (c.kind == ModelKind::StyleCode) return {"recon", "classify", "style_code", "style_class", "content", "cycle", "smooth"};
   if (c.kind == ModelKind::Temporal) {
     std::vector<std::string> names{"recon", "transfer", "cycle", "smooth"};
     if (c.has_critic()) names.push_back("critic");

@@ -263,6 +263,48 @@ std::vector<float> temporal_frames(model::Generator& generator, const std::vecto
   return generator.stylize(content, conditioning.label_weights, conditioning.gains);
 }
 
+// The style-code model's: each job's content clip, each frame given the blend of its sources'
+// codes (a style clip's own, or its emotion's mean code among the stored statistics) and gains.
+std::vector<float> style_code_frames(model::Generator& generator, const std::vector<const motion::Motion*>& clips,
+                                     const std::vector<std::vector<float>>& features, const std::vector<ClipPair>& jobs,
+                                     const std::vector<Blend>& blends, const GenerationSettings& settings,
+                                     const model::ModelConfig& c, float gain) {
+  const uint32_t K = c.latent;
+  std::map<size_t, size_t> code_at;  // style clip -> its row in style_codes
+  model::Clips style_clips;
+  for (const Blend& blend : blends)
+    for (const auto& source : blend.sources) {
+      if (source.style == kNoStyleClip || code_at.count(source.style)) continue;
+      code_at[source.style] = code_at.size();
+      style_clips.features.insert(style_clips.features.end(), features[source.style].begin(), features[source.style].end());
+      style_clips.frames.push_back(uint32_t(clips[source.style]->frame_count));
+    }
+  const std::vector<float> style_codes = style_clips.frames.empty() ? std::vector<float>() : generator.style_codes(style_clips);
+  model::Clips content;
+  std::vector<float> frame_codes;
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    const auto& f = features[jobs[j].content];
+    content.features.insert(content.features.end(), f.begin(), f.end());
+    content.frames.push_back(uint32_t(clips[jobs[j].content]->frame_count));
+    const Blend& blend = blends[j];
+    const size_t n = blend.sources.size(), frames = blend.weights.size() / n;
+    for (size_t frame = 0; frame < frames; ++frame) {
+      frame_codes.resize(frame_codes.size() + K, 0.0f);
+      float* code = frame_codes.data() + frame_codes.size() - K;
+      for (size_t s = 0; s < n; ++s) {
+        const float w = blend.weights[frame * n + s];
+        if (w == 0.0f) continue;
+        const auto& source = blend.sources[s];
+        const float* from = source.style != kNoStyleClip ? style_codes.data() + code_at.at(source.style) * K
+                                                         : settings.style_statistics.data() + size_t(source.emotion) * 2 * K;
+        for (uint32_t k = 0; k < K; ++k) code[k] += w * from[k];
+      }
+    }
+  }
+  const FrameConditioning conditioning = frame_conditioning(blends, c, gain);
+  return generator.stylize_with_codes(content, frame_codes, conditioning.gains);
+}
+
 // The feet of each content clip of the jobs, on its own skeleton (the map it was retargeted by,
 // else its skeleton's own). A clip whose legs cannot be found (a skeleton that is no humanoid's)
 // keeps its content's root path, and `tell` says so.
@@ -346,7 +388,7 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
                                     std::to_string(*source.intensity));
       if (source_gain(source, c, gain) != 1.0f && !c.residual)
         throw std::invalid_argument("a gain other than 1 needs a residual model (it scales the change the decoder adds)");
-      if (source.style == kNoStyleClip && c.kind == model::ModelKind::StyleVae) {
+      if (source.style == kNoStyleClip && (c.kind == model::ModelKind::StyleVae || c.kind == model::ModelKind::StyleCode)) {
         if (settings.style_statistics.empty())
           throw std::runtime_error("the model stores no style statistics (its checkpoint was written before they were "
                                    "stored): train it again, or give a style clip (--style)");
@@ -367,9 +409,10 @@ std::vector<motion::Motion> generate(model::Model& model, const std::vector<moti
   const auto features = clip_features(clips, names, c);
 
   model::Generator generator(model);
-  const std::vector<float> decoded = c.kind == model::ModelKind::Temporal
-                                         ? temporal_frames(generator, clips, features, jobs, blends, c, gain)
-                                         : style_vae_frames(generator, clips, features, jobs, blends, settings, c, gain);
+  const std::vector<float> decoded =
+      c.kind == model::ModelKind::Temporal    ? temporal_frames(generator, clips, features, jobs, blends, c, gain)
+      : c.kind == model::ModelKind::StyleCode ? style_code_frames(generator, clips, features, jobs, blends, settings, c, gain)
+                                              : style_vae_frames(generator, clips, features, jobs, blends, settings, c, gain);
   for (size_t k = 0; k < decoded.size(); ++k)
     if (!std::isfinite(decoded[k]))
       throw std::runtime_error("generation gave a non-finite feature (frame row " + std::to_string(k / c.features) +

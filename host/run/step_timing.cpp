@@ -6,6 +6,7 @@
 #include <random>
 
 #include "host/model/critic.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 #include "host/nn/allocations.h"
 
@@ -98,8 +99,25 @@ double training_flops_per_pair(const model::ModelConfig& config) {
     }
     return flops * shape.groups;
   };
+  // A stack of convolutions per frame of its input clips of `frames` frames: each layer's window
+  // x inputs x outputs, over the output steps per input frame.
+  auto conv_per_frame = [](const model::ConvShape& shape, uint32_t frames) {
+    double flops = 0;
+    for (size_t l = 0; l < shape.layers.size(); ++l)
+      flops += 2.0 * double(shape.frames_after(frames, l)) / frames * shape.layers[l].window.size * shape.layer_inputs(l) *
+               shape.layers[l].channels;
+    return flops;
+  };
   double forward = 0;
-  if (config.kind == model::ModelKind::Temporal) {
+  if (config.kind == model::ModelKind::StyleCode) {
+    // Per frame of a window A: the content encoder over A and y, the style encoder over A, B and
+    // y, the decoder over two blocks (A with A's code and with B's) and the way back (its steps
+    // are a quarter of the frames).
+    const model::StyleCodeShapes s = model::style_code_shapes(config);
+    const uint32_t T = model::kStyleCodeClip;
+    forward = 2 * conv_per_frame(s.content, T) + 3 * conv_per_frame(s.style, T) +
+              3 * conv_per_frame(s.decoder, T / model::kStyleCodeStride) / model::kStyleCodeStride;
+  } else if (config.kind == model::ModelKind::Temporal) {
     // Per frame: the encoder twice (the clip and its stylised version), the decoder over two
     // blocks of steps and then one (the way back), each of its rows a step of kTemporalStride frames.
     forward = 2 * per_input_row(model::temporal_encoder_shape(config)) +

@@ -48,7 +48,21 @@ std::vector<float> style_statistics(model::Model& model, const TrainingData& dat
   }
   std::vector<double> sums(size_t(labels) * 2 * latent, 0.0);
   std::vector<uint32_t> takes(labels, 0);
-  if (!clip_labels.empty()) {
+  if (!clip_labels.empty() && c.kind == model::ModelKind::StyleCode) {
+    // A style-code model's: the mean and variance of its takes' codes.
+    model::Generator generator(model);
+    const std::vector<float> codes = generator.style_codes(clips);
+    std::vector<std::vector<float>> by_label(labels);
+    for (size_t k = 0; k < clip_labels.size(); ++k)
+      by_label[clip_labels[k]].insert(by_label[clip_labels[k]].end(), codes.begin() + k * latent,
+                                      codes.begin() + (k + 1) * latent);
+    for (uint32_t l = 0; l < labels; ++l) {
+      if (by_label[l].empty()) continue;
+      const auto stats = latent_statistics(by_label[l], latent);
+      for (size_t i = 0; i < stats.size(); ++i) sums[l * 2 * latent + i] = stats[i];
+      takes[l] = 1;  // the statistics are already over the takes
+    }
+  } else if (!clip_labels.empty()) {
     model::Generator generator(model);
     const std::vector<float> z = generator.encode(clips, 1, frame_labels);
     size_t row = 0;

@@ -15,7 +15,9 @@ struct TrainingData;
 
 // By label of the model (its styles, the neutral one first): the latent means, then the latent
 // variances, averaged over the data's takes in that style, each take encoded (means) with its
-// own label: labels x 2 x latent values. A label with no take in `data` gets NaN throughout.
+// own label: labels x 2 x latent values. A style-code model's: the mean of its takes' codes
+// (Generator::style_codes), then their variance over the takes. A label with no take in `data`
+// gets NaN throughout.
 std::vector<float> style_statistics(model::Model& model, const TrainingData& data);
 
 // One clip's statistics from its latent rows (rows x latent): the means, then the biased

@@ -147,6 +147,13 @@ void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch
   const bool style_vae = c.kind == model::ModelKind::StyleVae;
   if (c.kind == model::ModelKind::Temporal) {
     fill_temporal_inputs(in, batch);
+  } else if (c.kind == model::ModelKind::StyleCode) {
+    indices_.clear();
+    append_references(batch.style_rows);  // A's windows, then B's
+    append_references(batch.content_rows);
+    backend.write_indices(in.frames, indices_);
+    values_.assign(batch.clip_styles.begin(), batch.clip_styles.end());
+    backend.write(in.encoder_labels, values_);
   } else {
     indices_.clear();
     if (style_vae) append_references(batch.content_rows);
@@ -300,7 +307,8 @@ std::vector<EpochRecord> Trainer::run() {
 
 void Trainer::save() {
   // What generation takes for an emotion without a style clip, from the weights being saved.
-  if (model_.config().kind == model::ModelKind::StyleVae) state_.style_statistics = style_statistics(model_, data_);
+  if (model_.config().kind == model::ModelKind::StyleVae || model_.config().kind == model::ModelKind::StyleCode)
+    state_.style_statistics = style_statistics(model_, data_);
   save_checkpoint(options_.out, model_, state_);
 }
 

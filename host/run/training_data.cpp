@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "host/model/critic.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 #include "host/motion/body.h"
 #include "host/motion/features.h"
@@ -99,16 +100,18 @@ model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData&
 
 namespace {
 
-// The temporal model's clips of an epoch: (take, first frame) of every take in the model's
-// styles, every half clip from `offset`, and those that start on its first frame and end on its
-// last, so that every frame is in one; a take shorter than a clip gives one, from its start.
-std::vector<std::pair<uint32_t, uint32_t>> temporal_clips(const TrainingData& data, uint32_t offset) {
-  constexpr uint32_t hop = model::kTemporalClip / 2;
+// The windows of `length` frames of an epoch: (take, first frame) of every take in the model's
+// styles, every half window from `offset`, and those that start on its first frame and end on
+// its last, so that every frame is in one; a take shorter than a window gives one from its start
+// (its last frame repeated), or, without `short_takes`, none.
+std::vector<std::pair<uint32_t, uint32_t>> take_windows(const TrainingData& data, uint32_t length, uint32_t offset,
+                                                        bool short_takes) {
+  const uint32_t hop = length / 2;
   std::vector<std::pair<uint32_t, uint32_t>> out;
   for (uint32_t k = 0; k < data.clips.size(); ++k) {
     const Clip& clip = data.clips[k];
-    if (data::style_position(data.styles, clip.style) < 0) continue;
-    const uint32_t last_start = clip.count > model::kTemporalClip ? clip.count - model::kTemporalClip : 0;
+    if (data::style_position(data.styles, clip.style) < 0 || (!short_takes && clip.count < length)) continue;
+    const uint32_t last_start = clip.count > length ? clip.count - length : 0;
     if (offset > 0 && last_start > 0) out.push_back({k, 0});
     for (uint32_t start = offset; start < last_start; start += hop) out.push_back({k, start});
     out.push_back({k, last_start});
@@ -119,7 +122,7 @@ std::vector<std::pair<uint32_t, uint32_t>> temporal_clips(const TrainingData& da
 std::vector<Batch> temporal_batches(const TrainingData& data, uint32_t batch, std::mt19937_64& rng) {
   const uint32_t per_batch = std::max(1u, batch / model::kTemporalClip);
   if (data.styles.size() < 2) throw std::runtime_error("a temporal model needs a style besides " + data.styles[0]);
-  auto clips = temporal_clips(data, uint32_t(rng() % (model::kTemporalClip / 2)));
+  auto clips = take_windows(data, model::kTemporalClip, uint32_t(rng() % (model::kTemporalClip / 2)), true);
   std::shuffle(clips.begin(), clips.end(), rng);
   std::vector<Batch> batches;
   for (size_t first = 0; first < clips.size(); first += per_batch) {
@@ -153,6 +156,34 @@ std::vector<Batch> temporal_batches(const TrainingData& data, uint32_t batch, st
   return batches;
 }
 
+// The style-code model's: windows A of every take long enough (the pilot leaves shorter takes
+// out: a repeated last frame would be a stillness to learn), shuffled and cut; each batch's
+// windows B drawn uniformly from the same windows, unpaired.
+std::vector<Batch> style_code_batches(const TrainingData& data, uint32_t batch, std::mt19937_64& rng) {
+  constexpr uint32_t T = model::kStyleCodeClip;
+  const uint32_t per_batch = std::max(1u, batch / T);
+  if (data.styles.size() < 2) throw std::runtime_error("a style-code model needs a style besides " + data.styles[0]);
+  auto windows = take_windows(data, T, uint32_t(rng() % (T / 2)), false);
+  if (windows.empty())
+    throw std::runtime_error("a style-code model trains on takes of at least " + std::to_string(T) +
+                             " frames, and the data has none in its styles");
+  std::shuffle(windows.begin(), windows.end(), rng);
+  auto add = [&](Batch& b, std::vector<uint32_t>& rows, std::pair<uint32_t, uint32_t> window) {
+    const Clip& clip = data.clips[window.first];
+    b.clip_styles.push_back(uint32_t(data::style_position(data.styles, clip.style)));
+    for (uint32_t f = 0; f < T; ++f) rows.push_back(clip.first + window.second + f);
+  };
+  std::vector<Batch> batches;
+  for (size_t first = 0; first < windows.size(); first += per_batch) {
+    Batch b;
+    const size_t end = std::min(windows.size(), first + per_batch);
+    for (size_t i = first; i < end; ++i) add(b, b.style_rows, windows[i]);
+    for (size_t i = first; i < end; ++i) add(b, b.content_rows, windows[rng() % windows.size()]);
+    batches.push_back(std::move(b));
+  }
+  return batches;
+}
+
 }  // namespace
 
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
@@ -175,6 +206,7 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
     return batches;
   }
   if (config.kind == model::ModelKind::Temporal) return temporal_batches(data, batch, rng);
+  if (config.kind == model::ModelKind::StyleCode) return style_code_batches(data, batch, rng);
   if (data.content.empty())
     throw std::runtime_error("the data set has no " + (data.styles.empty() ? std::string("neutral") : data.styles[0]) +
                              " (content) frames");
@@ -216,7 +248,9 @@ std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelCon
 uint64_t pairs_per_epoch(const TrainingData& data, model::ModelKind kind) {
   if (kind == model::ModelKind::Evaluator) return data.all.size();
   if (kind == model::ModelKind::Temporal)  // at offset 0: an epoch's offset may give a clip more or less per take
-    return uint64_t(temporal_clips(data, 0).size()) * model::kTemporalClip;
+    return uint64_t(take_windows(data, model::kTemporalClip, 0, true).size()) * model::kTemporalClip;
+  if (kind == model::ModelKind::StyleCode)
+    return uint64_t(take_windows(data, model::kStyleCodeClip, 0, false).size()) * model::kStyleCodeClip;
   uint64_t n = 0;
   for (size_t e = 1; e < data.emotions.size(); ++e) n += data.emotions[e].size();
   return n;

@@ -61,6 +61,8 @@ model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData&
 // reconstruct, with `mixed_weights` (empty without a mixed term).
 // Temporal model: `style_rows` are the rows of clips of kTemporalClip frames (of every content
 // and style), `clip_styles` each clip's style index, `emotion` the style they are given.
+// Style-code model: `style_rows` are the rows of windows A, `content_rows` of as many windows B
+// (kStyleCodeClip frames each, unpaired), `clip_styles` the styles of A's windows, then B's.
 struct Batch {
   uint32_t emotion = 0;
   std::vector<uint32_t> clip_styles;
@@ -76,7 +78,9 @@ struct Batch {
 // normal frame (with a critic, the first frames in runs of consecutive frames: its windows);
 // all batches then shuffled. Evaluator: all frames shuffled and cut. Temporal: clips every half
 // clip from an offset drawn per epoch, of every take in the model's styles, shuffled and cut,
-// each batch given a style drawn uniformly among the non-neutral ones.
+// each batch given a style drawn uniformly among the non-neutral ones. Style code: windows every
+// half window of every take at least a window long, shuffled and cut, each batch's windows B
+// drawn uniformly from them.
 std::vector<Batch> epoch_batches(const TrainingData& data, const model::ModelConfig& config, uint32_t batch,
                                  uint64_t seed, uint32_t epoch);
 

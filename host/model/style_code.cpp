@@ -1,0 +1,282 @@
+#include "host/model/style_code.h"
+
+#include <stdexcept>
+
+namespace emovae::model {
+namespace {
+constexpr const char* kHeadWeight = "style.head.weight";
+constexpr const char* kHeadBias = "style.head.bias";
+constexpr const char* kAdainWeight = "decoder.adain.weight";
+constexpr const char* kAdainBias = "decoder.adain.bias";
+}  // namespace
+
+// The pilot's sizes: kernels 5 around a frame, 4 with stride 2 to halve time (padding 1 keeps
+// it exactly half), 3 in the decoder between its upsamplings.
+StyleCodeShapes style_code_shapes(const ModelConfig& c) {
+  const uint32_t C = c.hidden.at(0), F = c.features;
+  StyleCodeShapes s;
+  s.channels = C;
+  s.code = c.latent;
+  s.labels = c.labels;
+  s.content = {"content", F, {{C, {5, 1, 2}}, {C, {4, 2, 1}}, {C, {4, 2, 1}}}};
+  s.style = {"style", F, {{C, {5, 2, 2}}, {C, {5, 2, 2}}, {s.code, {5, 1, 2}}}};
+  s.decoder = {"decoder", C, {{C, {3, 1, 1}}, {C, {3, 1, 1}, true}, {F, {5, 1, 2}, true}}};
+  return s;
+}
+
+std::vector<ParameterSpec> style_code_parameters(const ModelConfig& c) {
+  const StyleCodeShapes s = style_code_shapes(c);
+  std::vector<ParameterSpec> specs;
+  for (const ConvShape* shape : {&s.content, &s.style, &s.decoder})
+    for (const ParameterSpec& spec : conv_parameters(*shape)) specs.push_back(spec);
+  specs.push_back({kHeadWeight, 1, s.labels, s.code, s.code});
+  specs.push_back({kHeadBias, 1, 1, s.labels, s.code});
+  specs.push_back({kAdainWeight, 1, 2 * s.channels, s.code, s.code});
+  specs.push_back({kAdainBias, 1, 1, 2 * s.channels, s.code});
+  return specs;
+}
+
+std::string style_code_problem(const ModelConfig& c) {
+  if (c.hidden.size() != 1 || c.hidden[0] == 0)
+    return "a style-code model has one hidden size (its channels), not " + std::to_string(c.hidden.size());
+  if (c.latent == 0) return "a style-code model's code (latent) needs at least one value";
+  if (c.labels < 2) return "a style-code model needs at least two styles, got " + std::to_string(c.labels);
+  if (!c.residual) return "a style-code model adds a change to the clip it is given (residual)";
+  if (!(c.adain_epsilon > 0)) return "a style-code model's instance normalisation needs a positive epsilon";
+  if (c.critic_weight != 0) return "a style-code model has no window critic (critic_weight 0)";
+  return "";
+}
+
+ContentPass::ContentPass(nn::Backend& backend, const ParameterSet& parameters, const StyleCodeShapes& shapes,
+                         uint32_t clips, uint32_t frames, float epsilon, const ParameterSet* gradients)
+    : backend_(backend), conv_(backend, parameters, shapes.content, clips, frames, gradients), epsilon_(epsilon),
+      memory_(backend) {
+  steps_ = memory_.alloc(conv_.output().rows, conv_.output().cols);
+  d_conv_ = memory_.alloc(conv_.output().rows, conv_.output().cols);
+}
+
+void ContentPass::record_forward(const nn::Tensor& frames) {
+  conv_.record_forward(frames);
+  backend_.instance_norm(conv_.output(), steps_per_clip(), epsilon_, steps_);
+}
+
+void ContentPass::record_backward(const nn::Tensor& d_steps, const nn::Tensor* d_frames) {
+  backend_.instance_norm_backward(conv_.output(), d_steps, steps_per_clip(), epsilon_, d_conv_);
+  conv_.record_backward(d_conv_, d_frames);
+}
+
+StylePass::StylePass(nn::Backend& backend, const ParameterSet& parameters, const StyleCodeShapes& shapes,
+                     uint32_t clips, uint32_t frames, const ParameterSet* gradients)
+    : backend_(backend),
+      parameters_(parameters),
+      gradients_(gradients ? *gradients : parameters),
+      conv_(backend, parameters, shapes.style, clips, frames, gradients),
+      memory_(backend) {
+  code_ = memory_.alloc(clips, shapes.code);
+  d_code_head_ = memory_.alloc(clips, shapes.code);
+  logits_ = memory_.alloc(clips, shapes.labels);
+  d_conv_ = memory_.alloc(conv_.output().rows, conv_.output().cols);
+}
+
+void StylePass::record_forward(const nn::Tensor& frames) {
+  conv_.record_forward(frames);
+  const uint32_t steps = conv_.output_frames();
+  backend_.sum_rows(conv_.output(), steps, 1.0f / float(steps), code_);  // the mean over each clip's time
+  backend_.linear(code_, parameters_.value(kHeadWeight), parameters_.value(kHeadBias), logits_, nn::Activation::None);
+}
+
+void StylePass::record_backward(const nn::Tensor& d_code, const nn::Tensor& d_logits, const nn::Tensor* d_frames) {
+  backend_.linear_backward_params(d_logits, code_, gradients_.gradient(kHeadWeight), gradients_.gradient(kHeadBias));
+  backend_.linear_backward_input(d_logits, parameters_.value(kHeadWeight), d_code_head_, nullptr);
+  backend_.add_scaled(d_code, d_code_head_, 1.0f, d_code);
+  const uint32_t steps = conv_.output_frames();
+  backend_.repeat_rows(d_code, steps, 1.0f / float(steps), d_conv_);
+  conv_.record_backward(d_conv_, d_frames);
+}
+
+DecoderPass::DecoderPass(nn::Backend& backend, const ParameterSet& parameters, const StyleCodeShapes& shapes,
+                         uint32_t clips, uint32_t frames, const ParameterSet* gradients)
+    : backend_(backend),
+      parameters_(parameters),
+      gradients_(gradients ? *gradients : parameters),
+      conv_(backend, parameters, shapes.decoder, clips, frames / kStyleCodeStride, gradients),
+      steps_per_clip_(frames / kStyleCodeStride),
+      memory_(backend) {
+  if (frames % kStyleCodeStride || conv_.output_frames() != frames)
+    throw std::invalid_argument("a style-code decoder writes clips of a multiple of " + std::to_string(kStyleCodeStride) +
+                                " frames, not " + std::to_string(frames));
+  const uint32_t C = shapes.channels, Q = clips * steps_per_clip_;
+  scale_shift_ = memory_.alloc(clips, 2 * C);
+  d_scale_shift_ = memory_.alloc(clips, 2 * C);
+  modulated_ = memory_.alloc(Q, C);
+  d_modulated_ = memory_.alloc(Q, C);
+  d_steps_scratch_ = memory_.alloc(Q, C);
+  output_ = memory_.alloc(clips * frames, shapes.decoder.outputs());
+}
+
+void DecoderPass::record_forward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& frames) {
+  backend_.linear(code, parameters_.value(kAdainWeight), parameters_.value(kAdainBias), scale_shift_,
+                  nn::Activation::None);
+  backend_.clip_affine(steps, scale_shift_, steps_per_clip_, modulated_);
+  conv_.record_forward(modulated_);
+  backend_.add_scaled(frames, conv_.output(), 1.0f, output_);
+}
+
+void DecoderPass::record_backward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& d_output,
+                                  const nn::Tensor* d_steps, const nn::Tensor* d_code) {
+  conv_.record_backward(d_output, &d_modulated_);
+  backend_.clip_affine_backward(steps, scale_shift_, d_modulated_, steps_per_clip_, d_steps ? *d_steps : d_steps_scratch_,
+                                d_scale_shift_);
+  backend_.linear_backward_params(d_scale_shift_, code, gradients_.gradient(kAdainWeight),
+                                  gradients_.gradient(kAdainBias));
+  if (d_code) backend_.linear_backward_input(d_scale_shift_, parameters_.value(kAdainWeight), *d_code, nullptr);
+}
+
+}  // namespace emovae::model
+
+namespace emovae::model {
+
+StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring)
+    : model_(model),
+      clips_(batch / kStyleCodeClip),
+      shapes_(style_code_shapes(model.config())),
+      table_(table),
+      ring_(loss_ring),
+      memory_(model.backend()) {
+  const ModelConfig& c = model.config();
+  nn::Backend& b = model.backend();
+  if (c.kind != ModelKind::StyleCode) throw std::invalid_argument("a style-code step needs a style-code model");
+  if (batch == 0 || batch % kStyleCodeClip != 0)
+    throw std::invalid_argument("a style-code step takes whole windows of " + std::to_string(kStyleCodeClip) +
+                                " frames, not " + std::to_string(batch) + " frames");
+  if (table.cols != c.features)
+    throw std::invalid_argument("the data table has " + std::to_string(table.cols) + " features per frame, the model takes " +
+                                std::to_string(c.features));
+  if (loss_ring.cols != loss_names(c).size()) throw std::invalid_argument("the loss ring must have one column per loss term");
+  const uint32_t N = clips_, T = kStyleCodeClip, R = N * T, F = c.features, C = shapes_.channels, L = c.labels;
+  for (auto& in : inputs_) {
+    in.frames = memory_.alloc(2 * R, 3, nn::HostAccess::Input);
+    in.encoder_labels = memory_.alloc(2 * N, 1, nn::HostAccess::Input);
+    in.control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+  }
+  const ParameterSet& p = model.parameters();
+  second_gradients_ = std::make_unique<ParameterSet>(b, p.specs());
+  content_ = std::make_unique<ContentPass>(b, p, shapes_, N, T, c.adain_epsilon);
+  style_ = std::make_unique<StylePass>(b, p, shapes_, 2 * N, T);
+  decoder_ = std::make_unique<DecoderPass>(b, p, shapes_, 2 * N, T);
+  content_y_ = std::make_unique<ContentPass>(b, p, shapes_, N, T, c.adain_epsilon, second_gradients_.get());
+  style_y_ = std::make_unique<StylePass>(b, p, shapes_, N, T, second_gradients_.get());
+  decoder_y_ = std::make_unique<DecoderPass>(b, p, shapes_, N, T, second_gradients_.get());
+  const uint32_t Q = content_->steps().rows;  // content steps of the A windows
+  frames_ = memory_.alloc(2 * R, F);
+  decoder_steps_ = memory_.alloc(2 * Q, C);
+  decoder_frames_ = memory_.alloc(2 * R, F);
+  d_decoder_steps_ = memory_.alloc(2 * Q, C);
+  d_content_steps_ = memory_.alloc(Q, C);
+  d_codes_ = memory_.alloc(2 * N, shapes_.code);
+  d_logits_ = memory_.alloc(2 * N, L);
+  ce_rows_ = memory_.alloc(2 * N, 1);
+  sq_recon_ = memory_.alloc(R, 1);
+  d_output_ = memory_.alloc(2 * R, F);
+  d_content_y_ = memory_.alloc(Q, C);
+  sq_content_ = memory_.alloc(Q, 1);
+  d_code_y_ = memory_.alloc(N, shapes_.code);
+  sq_code_y_ = memory_.alloc(N, 1);
+  d_logits_y_ = memory_.alloc(N, L);
+  ce_y_ = memory_.alloc(N, 1);
+  d_code_back_ = memory_.alloc(N, shapes_.code);
+  d_steps_back_ = memory_.alloc(Q, C);
+  d_output_back_ = memory_.alloc(R, F);
+  sq_cycle_ = memory_.alloc(R, 1);
+  const uint32_t D = N * (T - 1);  // frame-to-frame differences
+  pairs_ = memory_.alloc(D, 2 * F);
+  differences_ = memory_.alloc(D, F);
+  zeros_ = memory_.alloc(1, F);
+  d_differences_ = memory_.alloc(D, F);
+  d_pairs_ = memory_.alloc(D, 2 * F);
+  sq_smooth_ = memory_.alloc(D, 1);
+  d_from_passes_ = memory_.alloc(R, F);
+  losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
+  record(0);
+  record(1);
+}
+
+StyleCodeStep::~StyleCodeStep() = default;
+
+void StyleCodeStep::record(int set) {
+  const ModelConfig& c = model_.config();
+  nn::Backend& b = model_.backend();
+  const StepInputs& in = inputs_[set];
+  const uint32_t N = clips_, T = kStyleCodeClip, R = N * T, F = c.features, C = shapes_.channels;
+  const uint32_t Q = content_->steps().rows, D = N * (T - 1);
+  const nn::Tensor A = frames_.row_range(0, R);
+  const nn::Tensor codes = style_->code(), code_a = codes.row_range(0, N), code_b = codes.row_range(N, N);
+  const nn::Tensor labels_b = in.encoder_labels.row_range(N, N);
+  const nn::Tensor recon = decoder_->output().row_range(0, R), y = decoder_->output().row_range(R, R);
+  const nn::Tensor d_recon = d_output_.row_range(0, R), d_y = d_output_.row_range(R, R);
+  const nn::TimeWindow neighbours{2, 1, 0};  // each frame beside the next
+
+  b.begin_plan();
+  for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.control}) b.upload(*t);
+  b.gather_windows(table_, in.frames, 1, frames_);
+  // The first passes: A's content, A's and B's codes, A decoded with each of them.
+  content_->record_forward(A);
+  style_->record_forward(frames_);
+  for (uint32_t block = 0; block < 2; ++block) {
+    b.add_scaled(content_->steps(), content_->steps(), 0.0f, decoder_steps_.row_range(block * Q, Q));  // copies
+    b.add_scaled(A, A, 0.0f, decoder_frames_.row_range(block * R, R));
+  }
+  decoder_->record_forward(decoder_steps_, codes, decoder_frames_);
+  b.mse(recon, A, nullptr, 1.0f / float(R * F), false, d_recon, sq_recon_);
+  b.segment_sums(sq_recon_, R, 1.0f / float(R * F), losses_.row_range(0, 1));
+  b.cross_entropy(style_->logits(), in.encoder_labels, 0.1f / float(N), d_logits_, ce_rows_);
+  b.segment_sums(ce_rows_, 2 * N, 0.1f / float(N), losses_.row_range(1, 1));
+
+  // The second passes, through y: its code, its content, and the way back with A's code.
+  style_y_->record_forward(y);
+  const uint32_t K = shapes_.code;
+  b.mse(style_y_->code(), code_b, nullptr, 1.0f / float(N * K), false, d_code_y_, sq_code_y_);
+  b.segment_sums(sq_code_y_, N, 1.0f / float(N * K), losses_.row_range(2, 1));
+  b.cross_entropy(style_y_->logits(), labels_b, 1.0f / float(N), d_logits_y_, ce_y_);
+  b.segment_sums(ce_y_, N, 1.0f / float(N), losses_.row_range(3, 1));
+  content_y_->record_forward(y);
+  b.mse(content_y_->steps(), content_->steps(), nullptr, 1.0f / float(Q * C), false, d_content_y_, sq_content_);
+  b.segment_sums(sq_content_, Q, 1.0f / float(Q * C), losses_.row_range(4, 1));
+  decoder_y_->record_forward(content_y_->steps(), code_a, y);
+  b.mse(decoder_y_->output(), A, nullptr, c.cycle_weight / float(R * F), false, d_output_back_, sq_cycle_);
+  b.segment_sums(sq_cycle_, R, 1.0f / float(R * F), losses_.row_range(5, 1));
+
+  // Smoothness of y's change: each frame's change minus the one before, within its window.
+  const nn::Tensor change = decoder_->change().row_range(R, R);
+  b.time_windows(change, T, neighbours, pairs_);
+  b.add_scaled(pairs_.col_range(F, F), pairs_.col_range(0, F), -1.0f, differences_);
+  b.mse(differences_, zeros_, nullptr, c.smooth_weight / float(D * F), false, d_differences_, sq_smooth_);
+  b.segment_sums(sq_smooth_, D, 1.0f / float(D * F), losses_.row_range(6, 1));
+  b.store_in_slot(losses_, in.control, ring_);
+
+  // Backward. y's gradient gathers the way back's (its frames are added there: d_output_back_
+  // itself, and through its content steps), its code's and its change's smoothness.
+  b.add_scaled(d_differences_, d_differences_, 0.0f, d_pairs_.col_range(F, F));   // + the later frame
+  b.add_scaled(d_differences_, d_differences_, -2.0f, d_pairs_.col_range(0, F));  // - the earlier
+  b.time_windows_backward(d_pairs_, T, neighbours, d_y);
+  b.add_scaled(d_y, d_output_back_, 1.0f, d_y);
+  decoder_y_->record_backward(content_y_->steps(), code_a, d_output_back_, &d_steps_back_, &d_code_back_);
+  b.add_scaled(d_content_y_, d_steps_back_, 1.0f, d_content_y_);
+  content_y_->record_backward(d_content_y_, &d_from_passes_);
+  b.add_scaled(d_y, d_from_passes_, 1.0f, d_y);
+  style_y_->record_backward(d_code_y_, d_logits_y_, &d_from_passes_);
+  b.add_scaled(d_y, d_from_passes_, 1.0f, d_y);
+  // The first passes: the decoder's two blocks into A's content steps (both read them) and the
+  // codes; A's code also reached the way back.
+  decoder_->record_backward(decoder_steps_, codes, d_output_, &d_decoder_steps_, &d_codes_);
+  b.add_scaled(d_decoder_steps_.row_range(0, Q), d_decoder_steps_.row_range(Q, Q), 1.0f, d_content_steps_);
+  b.add_scaled(d_codes_.row_range(0, N), d_code_back_, 1.0f, d_codes_.row_range(0, N));
+  content_->record_backward(d_content_steps_, nullptr);
+  style_->record_backward(d_codes_, d_logits_, nullptr);
+  const ParameterSet& p = model_.parameters();
+  b.add_scaled(p.flat_gradients(), second_gradients_->flat_gradients(), 1.0f, p.flat_gradients());
+  b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
+  plans_[set] = memory_.end_plan();
+}
+
+}  // namespace emovae::model
