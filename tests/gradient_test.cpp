@@ -530,5 +530,41 @@ TEST(GradientTest, CrossEntropyIntoItsLogits) {
   }, "cross_entropy d_logits");
 }
 
+TEST(GradientTest, FrameDifferencesIntoTheirFrames) {
+  auto& b = cpu();
+  const uint32_t frames = 5, rows = 2 * frames, cols = 3;
+  Tensor x = tensor_with(b, 1, rows, cols, uniform_values(rows * cols, -1, 1, 56));
+  auto weights = uniform_values(rows * cols, -1, 1, 57);
+  Tensor out = b.alloc(rows, cols), g = tensor_with(b, 1, rows, cols, weights), dx = b.alloc(rows, cols);
+  const nn::PlanId forward = forward_plan(b, [&] { b.frame_differences(x, frames, 10.0f, out); });
+  b.begin_plan();
+  b.frame_differences_backward(g, frames, 10.0f, dx);
+  b.run(b.end_plan());
+  check_gradient(x, b.read(dx), [&] {
+    b.run(forward);
+    return weighted_sum(out, weights);
+  }, "frame_differences dx");
+}
+
+// The hinge losses are linear away from their kinks: scores at least the step from +-1.
+TEST(GradientTest, ScoreLossesIntoTheirScores) {
+  auto& b = cpu();
+  const uint32_t rows = 6, cols = 4;
+  auto values = uniform_values(rows * cols, -3, 3, 58);
+  for (auto& v : values)
+    if (std::abs(std::abs(v) - 1) < 0.1f) v += 0.3f;
+  Tensor scores = tensor_with(b, 1, rows, cols, values), labels = tensor_with(b, 1, rows, 1, {0, 1, 2, 3, 2, 1});
+  for (nn::ScoreLoss loss : {nn::ScoreLoss::HingeReal, nn::ScoreLoss::HingeFake, nn::ScoreLoss::Negated}) {
+    Tensor d = b.alloc(rows, cols), l = b.alloc(rows, 1);
+    const nn::PlanId plan = forward_plan(b, [&] { b.score_loss(scores, labels, loss, 0.25f, d, l); });
+    check_gradient(scores, b.read(d), [&] {
+      b.run(plan);
+      double sum = 0;
+      for (float v : b.read(l)) sum += 0.25 * double(v);
+      return sum;
+    }, "score_loss " + std::to_string(int(loss)));
+  }
+}
+
 }  // namespace
 }  // namespace emovae

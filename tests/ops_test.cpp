@@ -690,6 +690,74 @@ TEST_F(OpsTest, CrossEntropyMatchesPlainLoops) {
   }
 }
 
+// The critic's ops against plain loops: frame differences (a difference and a product, each
+// rounded once: 2 u of the result), a picked score through each loss (exact but for 1 +- s,
+// one rounding), the activations' slopes (exact for ReLU, one product for the leaky one).
+TEST_F(OpsTest, FrameDifferencesScoreLossesAndSlopesMatchPlainLoops) {
+  const uint32_t frames = 7, clips = 3, cols = 5, rows = clips * frames;
+  const float scale = 10.0f;
+  auto x = uniform_values(rows * cols, -1, 1, 51), d = uniform_values(rows * cols, -1, 1, 52);
+  std::vector<double> diff(x.size()), diff_bound(x.size()), back(x.size()), back_bound(x.size());
+  for (uint32_t r = 0; r < rows; ++r)
+    for (uint32_t c = 0; c < cols; ++c) {
+      const uint32_t t = r % frames, i = r * cols + c;
+      diff[i] = t == 0 ? 0.0 : double(scale) * (double(x[i]) - x[i - cols]);
+      diff_bound[i] = 2 * kUnit * std::abs(diff[i]);
+      back[i] = double(scale) * ((t > 0 ? double(d[i]) : 0.0) - (t + 1 < frames ? double(d[i + cols]) : 0.0));
+      back_bound[i] = 2 * kUnit * std::abs(back[i]);
+    }
+  auto scores = uniform_values(rows * cols, -2, 2, 53);
+  std::vector<float> labels(rows);
+  for (uint32_t r = 0; r < rows; ++r) labels[r] = float((r * 3) % cols);
+  auto mask = uniform_values(rows * cols, -1, 2, 54);
+  for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
+    const std::string who = b->describe();
+    auto got = run_time_op(*b, {{rows, cols, x}}, rows, cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+      be.frame_differences(in[0], frames, scale, out);
+    });
+    expect_within(got, diff, diff_bound, who + " frame_differences");
+    got = run_time_op(*b, {{rows, cols, d}}, rows, cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+      be.frame_differences_backward(in[0], frames, scale, out);
+    });
+    expect_within(got, back, back_bound, who + " frame_differences_backward");
+    for (nn::ScoreLoss loss : {nn::ScoreLoss::HingeReal, nn::ScoreLoss::HingeFake, nn::ScoreLoss::Negated}) {
+      std::vector<double> values(rows), value_bound(rows), grads(size_t(rows) * cols, 0.0), zero(grads.size(), 0.0);
+      for (uint32_t r = 0; r < rows; ++r) {
+        const uint32_t label = uint32_t(labels[r]);
+        const double s = scores[r * cols + label];
+        const double v = loss == nn::ScoreLoss::HingeReal ? std::max(1 - s, 0.0)
+                         : loss == nn::ScoreLoss::HingeFake ? std::max(1 + s, 0.0)
+                                                            : -s;
+        const double slope = loss == nn::ScoreLoss::HingeReal ? (s < 1 ? -1 : 0)
+                             : loss == nn::ScoreLoss::HingeFake ? (s > -1 ? 1 : 0)
+                                                                : -1;
+        values[r] = v;
+        value_bound[r] = kUnit * std::abs(v);
+        grads[r * cols + label] = 0.5 * slope;
+      }
+      Tensor ts = tensor_with(*b, 1, rows, cols, scores), ty = tensor_with(*b, 1, rows, 1, labels);
+      Tensor td = b->alloc(rows, cols), tl = b->alloc(rows, 1);
+      b->write(td, uniform_values(rows * cols, -1, 1, 55));  // every element is written
+      b->begin_plan();
+      b->score_loss(ts, ty, loss, 0.5f, td, tl);
+      b->run(b->end_plan());
+      expect_within(b->read(tl), values, value_bound, who + " score_loss " + std::to_string(int(loss)));
+      expect_within(b->read(td), grads, zero, who + " score_loss gradient " + std::to_string(int(loss)));
+    }
+    for (Activation act : {Activation::Relu, Activation::LeakyRelu}) {
+      std::vector<double> scaled(x.size()), scaled_bound(x.size());
+      for (size_t i = 0; i < x.size(); ++i) {
+        scaled[i] = mask[i] > 0 ? x[i] : (act == Activation::Relu ? 0.0 : double(nn::kLeakyReluSlope) * x[i]);
+        scaled_bound[i] = kUnit * std::abs(scaled[i]);
+      }
+      got = run_time_op(*b, {{rows, cols, x}, {rows, cols, mask}}, rows, cols, [&](nn::Backend& be, auto& in, Tensor& out) {
+        be.scale_by_activation(in[0], in[1], act, out);
+      });
+      expect_within(got, scaled, scaled_bound, who + " scale_by_activation " + std::to_string(int(act)));
+    }
+  }
+}
+
 TEST_F(OpsTest, ShapeMismatchNamesTheOpAndTheShapes) {
   for (nn::Backend* b : {static_cast<nn::Backend*>(&cpu()), static_cast<nn::Backend*>(&vulkan())}) {
     Tensor x = b->alloc(4, 137), w = b->alloc(216, 136), bias = b->alloc(1, 216), y = b->alloc(4, 216);

@@ -556,6 +556,62 @@ void Backend::clip_affine_backward(const Tensor& x, const Tensor& scale_shift, c
   record_clip_affine_backward(x, scale_shift, d_out, frames, dx, d_scale_shift);
 }
 
+void Backend::frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst) {
+  const char* op = "frame_differences";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "x", x);
+  check_tensor(op, "dst", dst);
+  needs_clips(op, "x", x, frames);
+  same_shape(op, "dst", dst, "x", x);
+  begin_op(std::string(op) + " " + dst.shape());
+  record_frame_differences(x, frames, scale, dst);
+}
+
+void Backend::frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale, const Tensor& dx) {
+  const char* op = "frame_differences_backward";
+  EMOVAE_NEEDS_PLAN(op);
+  check_tensor(op, "d_differences", d_differences);
+  check_tensor(op, "dx", dx);
+  needs_clips(op, "d_differences", d_differences, frames);
+  same_shape(op, "dx", dx, "d_differences", d_differences);
+  begin_op(std::string(op) + " " + dx.shape());
+  record_frame_differences_backward(d_differences, frames, scale, dx);
+}
+
+void Backend::score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale,
+                         const Tensor& d_scores, const Tensor& loss_rows) {
+  const char* op = "score_loss";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"scores", &scores}, {"labels", &labels}, {"d_scores", &d_scores},
+                         {"loss_rows", &loss_rows}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix");
+  }
+  if (labels.rows != scores.rows || labels.cols != 1)
+    fail(op, "labels must be " + std::to_string(scores.rows) + "x1, got " + labels.shape());
+  same_shape(op, "d_scores", d_scores, "scores", scores);
+  if (loss_rows.rows != scores.rows || loss_rows.cols != 1)
+    fail(op, "loss_rows must be " + std::to_string(scores.rows) + "x1, got " + loss_rows.shape());
+  begin_op(std::string(op) + " " + scores.shape());
+  record_score_loss(scores, labels, loss, grad_scale, d_scores, loss_rows);
+}
+
+void Backend::scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation,
+                                  const Tensor& dst) {
+  const char* op = "scale_by_activation";
+  EMOVAE_NEEDS_PLAN(op);
+  for (auto [name, t] : {std::pair{"x", &x}, {"activation_output", &activation_output}, {"dst", &dst}}) {
+    check_tensor(op, name, *t);
+    if (t->groups != 1) fail(op, std::string(name) + " must be a single matrix");
+  }
+  same_shape(op, "activation_output", activation_output, "x", x);
+  same_shape(op, "dst", dst, "x", x);
+  if (activation != Activation::Relu && activation != Activation::LeakyRelu)
+    fail(op, "the slopes of a ReLU or a leaky ReLU only");
+  begin_op(std::string(op) + " " + dst.shape());
+  record_scale_by_activation(x, activation_output, activation, dst);
+}
+
 void Backend::store_in_slot(const Tensor& values, const Tensor& control, const Tensor& ring) {
   const char* op = "store_in_slot";
   EMOVAE_NEEDS_PLAN(op);

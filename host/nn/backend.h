@@ -55,6 +55,10 @@ struct StepControl {
 };
 constexpr uint32_t kControlFloats = 8;
 
+// What score_loss makes of the score it picks (s): an adversarial critic's hinge on real clips,
+// relu(1 - s), and on generated ones, relu(1 + s); the generator's term, -s.
+enum class ScoreLoss { HingeReal, HingeFake, Negated };
+
 struct AdamConfig {
   float beta1 = 0.9f;
   float beta2 = 0.999f;
@@ -201,6 +205,19 @@ class Backend {
   // dx = d_out (1 + scale); d_scale_shift[k] = (sum over clip k's frames of d_out x | of d_out).
   void clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
                             const Tensor& dx, const Tensor& d_scale_shift);
+  // dst[k T + t] = scale (x[k T + t] - x[k T + t - 1]), 0 for each clip's first frame: how fast
+  // each feature changes, beside the features in a critic's input, and the smoothness term's.
+  void frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst);
+  // Its backward: dx[k T + t] = scale (d[k T + t] (t > 0) - d[k T + t + 1] (t + 1 < T)).
+  void frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale, const Tensor& dx);
+  // Row r's score of its label, s = scores[r, labels[r]] (labels as onehot reads them), through
+  // `loss`: loss_rows[r] = loss(s), d_scores[r] = grad_scale loss'(s) at that column, 0 elsewhere.
+  void score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale, const Tensor& d_scores,
+                  const Tensor& loss_rows);
+  // dst = x where activation_output > 0, else x times the slope of `activation` (ReLU 0, leaky
+  // ReLU kLeakyReluSlope): the activation's derivative, element by element (a gradient of a
+  // gradient goes forward through the masks the backward took).
+  void scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation, const Tensor& dst);
 
  protected:
   // A buffer of `floats` floats (zeroed) for tensors of this access; returns its index.
@@ -250,6 +267,13 @@ class Backend {
   virtual void record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) = 0;
   virtual void record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out,
                                            uint32_t frames, const Tensor& dx, const Tensor& d_scale_shift) = 0;
+  virtual void record_frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst) = 0;
+  virtual void record_frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale,
+                                                 const Tensor& dx) = 0;
+  virtual void record_score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale,
+                                 const Tensor& d_scores, const Tensor& loss_rows) = 0;
+  virtual void record_scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation,
+                                          const Tensor& dst) = 0;
 
   // Tensors this backend allocated: their buffer's size, to check views against it.
   virtual uint64_t buffer_floats(uint32_t buffer) const = 0;

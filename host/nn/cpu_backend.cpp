@@ -627,4 +627,55 @@ void CpuBackend::record_clip_affine_backward(const Tensor& x, const Tensor& scal
   });
 }
 
+void CpuBackend::record_frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows, [&](uint32_t r) {
+      if (r % frames == 0) row(dst, r) = 0.0f;
+      else row(dst, r) = scale * (row(x, r) - row(x, r - 1));
+    });
+  });
+}
+
+void CpuBackend::record_frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale,
+                                                   const Tensor& dx) {
+  recording_.push_back([=, this] {
+    const uint32_t cols = dx.cols;
+    parallel_rows(*pool_, dx.rows, [&](uint32_t r) {
+      const uint32_t t = r % frames;
+      const Eigen::ArrayXf zero = Eigen::ArrayXf::Zero(cols);
+      const Eigen::ArrayXf own = t > 0 ? Eigen::ArrayXf(row(d_differences, r)) : zero;
+      const Eigen::ArrayXf next = t + 1 < frames ? Eigen::ArrayXf(row(d_differences, r + 1)) : zero;
+      row(dx, r) = scale * (own - next);
+    });
+  });
+}
+
+void CpuBackend::record_score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale,
+                                   const Tensor& d_scores, const Tensor& loss_rows) {
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, scores.rows, [&](uint32_t r) {
+      const uint32_t label = uint32_t(data(labels)[uint64_t(r) * labels.ld]);
+      const float s = data(scores)[uint64_t(r) * scores.ld + label];
+      float value, slope;
+      if (loss == ScoreLoss::HingeReal) value = std::max(1.0f - s, 0.0f), slope = s < 1.0f ? -1.0f : 0.0f;
+      else if (loss == ScoreLoss::HingeFake) value = std::max(1.0f + s, 0.0f), slope = s > -1.0f ? 1.0f : 0.0f;
+      else value = -s, slope = -1.0f;
+      row(d_scores, r) = 0.0f;
+      data(d_scores)[uint64_t(r) * d_scores.ld + label] = grad_scale * slope;
+      data(loss_rows)[uint64_t(r) * loss_rows.ld] = value;
+    });
+  });
+}
+
+void CpuBackend::record_scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation,
+                                            const Tensor& dst) {
+  const float slope = activation == Activation::LeakyRelu ? kLeakyReluSlope : 0.0f;
+  recording_.push_back([=, this] {
+    parallel_rows(*pool_, x.rows, [&](uint32_t r) {
+      auto in = row(x, r);
+      row(dst, r) = (row(activation_output, r) > 0.0f).select(in, slope * in);
+    });
+  });
+}
+
 }  // namespace emovae::nn

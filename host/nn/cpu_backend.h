@@ -73,6 +73,13 @@ class CpuBackend final : public Backend {
   void record_clip_affine(const Tensor& x, const Tensor& scale_shift, uint32_t frames, const Tensor& dst) override;
   void record_clip_affine_backward(const Tensor& x, const Tensor& scale_shift, const Tensor& d_out, uint32_t frames,
                                    const Tensor& dx, const Tensor& d_scale_shift) override;
+  void record_frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst) override;
+  void record_frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale,
+                                         const Tensor& dx) override;
+  void record_score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale,
+                         const Tensor& d_scores, const Tensor& loss_rows) override;
+  void record_scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation,
+                                  const Tensor& dst) override;
   uint64_t buffer_floats(uint32_t buffer) const override { return buffers_.at(buffer).size(); }
   std::vector<double> op_milliseconds(PlanId plan) const override { return op_ms_.at(plan); }
 

@@ -488,4 +488,43 @@ void VulkanBackend::record_clip_affine_backward(const Tensor& x, const Tensor& s
            grid_for(total));
 }
 
+void VulkanBackend::record_frame_differences(const Tensor& x, uint32_t frames, float scale, const Tensor& dst) {
+  Dispatcher d(*this, {"frame_differences", std::vector<Binding>(2, Binding::Storage), 8 * 4, {kElementwiseGroup, 0u},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, d_off, dst.ld, x.cols, frames, uint32_t(total), bits(scale)}, grid_for(total));
+}
+
+void VulkanBackend::record_frame_differences_backward(const Tensor& d_differences, uint32_t frames, float scale,
+                                                      const Tensor& dx) {
+  Dispatcher d(*this, {"frame_differences", std::vector<Binding>(2, Binding::Storage), 8 * 4, {kElementwiseGroup, 1u},
+                       kElementwiseGroup});  // its backward: specialization constant 1
+  const uint32_t g_off = d.storage(d_differences, false), dx_off = d.storage(dx, true);
+  const uint64_t total = dx.elements();
+  d.record({g_off, d_differences.ld, dx_off, dx.ld, dx.cols, frames, uint32_t(total), bits(scale)}, grid_for(total));
+}
+
+void VulkanBackend::record_score_loss(const Tensor& scores, const Tensor& labels, ScoreLoss loss, float grad_scale,
+                                      const Tensor& d_scores, const Tensor& loss_rows) {
+  Dispatcher d(*this, {"score_loss", std::vector<Binding>(4, Binding::Storage), 12 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t s_off = d.storage(scores, false), y_off = d.storage(labels, false), d_off = d.storage(d_scores, true),
+                 l_off = d.storage(loss_rows, true);
+  d.record({s_off, scores.ld, y_off, labels.ld, d_off, d_scores.ld, l_off, loss_rows.ld, scores.rows, scores.cols,
+            uint32_t(loss), bits(grad_scale)},
+           ceil_div(scores.rows, kElementwiseGroup));
+}
+
+void VulkanBackend::record_scale_by_activation(const Tensor& x, const Tensor& activation_output, Activation activation,
+                                               const Tensor& dst) {
+  Dispatcher d(*this, {"scale_by_activation", std::vector<Binding>(3, Binding::Storage), 9 * 4, {kElementwiseGroup},
+                       kElementwiseGroup});
+  const uint32_t x_off = d.storage(x, false), a_off = d.storage(activation_output, false), d_off = d.storage(dst, true);
+  const uint64_t total = dst.elements();
+  d.record({x_off, x.ld, a_off, activation_output.ld, d_off, dst.ld, x.cols, uint32_t(total),
+            bits(activation == Activation::LeakyRelu ? kLeakyReluSlope : 0.0f)},
+           grid_for(total));
+}
+
 }  // namespace emovae::nn
