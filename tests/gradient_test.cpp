@@ -566,5 +566,44 @@ TEST(GradientTest, ScoreLossesIntoTheirScores) {
   }
 }
 
+// A penalty of a stack's input gradient (R1's kind: P = sum of u * (d sum(seed * output) / d
+// input)): its gradients of the weights by record_penalty_backward against central differences
+// of P, each P computed by a forward and a backward pass; past the leaky ReLUs' kinks.
+TEST(GradientTest, APenaltyOfTheInputGradientIntoTheWeights) {
+  auto& b = cpu();
+  const model::ConvShape shape{"critic", 3, {{4, {3, 1, 1}}, {4, {4, 2, 1}}, {2, {3, 1, 1}}}};
+  const uint32_t clips = 2, frames = 8;
+  model::ParameterSet parameters(b, model::conv_parameters(shape)), penalty(b, model::conv_parameters(shape));
+  parameters.initialize(9);
+  model::ConvStack stack(b, parameters, shape, clips, frames);
+  const uint32_t out_rows = clips * stack.output_frames();
+  Tensor x = tensor_with(b, 1, clips * frames, 3, uniform_values(clips * frames * 3, -1, 1, 60));
+  Tensor seed = tensor_with(b, 1, out_rows, 2, uniform_values(out_rows * 2, -1, 1, 61));
+  const auto u_values = uniform_values(clips * frames * 3, -1, 1, 62);
+  Tensor u = tensor_with(b, 1, clips * frames, 3, u_values), dx = b.alloc(clips * frames, 3);
+  const nn::PlanId input_gradient = forward_plan(b, [&] {
+    stack.record_forward(x);
+    stack.record_backward(seed, &dx, false);
+  });
+  b.begin_plan();
+  stack.record_forward(x);
+  stack.record_backward(seed, &dx, false);
+  stack.record_penalty_backward(seed, u, penalty);
+  b.run(b.end_plan());
+  auto objective = [&] {
+    b.run(input_gradient);
+    return weighted_sum(dx, u_values);
+  };
+  auto unit_signs = [&] {
+    std::vector<bool> signs;
+    for (size_t l = 0; l + 1 < shape.layers.size(); ++l)
+      for (float v : b.read(stack.activation(l))) signs.push_back(v > 0);
+    return signs;
+  };
+  for (const char* name : {"critic.conv0.weight", "critic.conv1.weight", "critic.conv2.weight"})
+    check_gradient_past_kinks(parameters.value(name), b.read(penalty.gradient(name)), objective, unit_signs, 1e-3f,
+                              std::string("penalty ") + name);
+}
+
 }  // namespace
 }  // namespace emovae

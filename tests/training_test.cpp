@@ -104,7 +104,7 @@ std::vector<std::pair<std::string, ModelConfig>> model_variants() {
   temporal_adversary.critic_weight = 0.5f;
   temporal_adversary.critic_training = model::CriticTraining::Adversarial;
   temporal_adversary.critic_input = model::CriticInput::Velocities;
-  // The style-code model (model/style_code.h), with fewer channels than its default.
+  // The style-code model (model/style_code.h) with its adversary, fewer channels than its default.
   ModelConfig style_code = ModelConfig::style_code();
   style_code.hidden = {32};
   style_code.latent = 32;
@@ -402,7 +402,7 @@ TEST(TrainingTest, VulkanAndEigenComputeTheSameFirstGradients) {
       run::Trainer trainer(model, data, options);
       trainer.run();
       gradients[which] = backend->read(model.parameters().flat_gradients());
-      if (config.has_adversary()) {  // and the critic's own step's
+      if (config.has_adversary() || config.has_style_adversary()) {  // and the critic's own step's
         const auto critic_gradients = backend->read(model.critic_parameters()->flat_gradients());
         gradients[which].insert(gradients[which].end(), critic_gradients.begin(), critic_gradients.end());
       }

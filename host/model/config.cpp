@@ -17,6 +17,10 @@ std::string ModelConfig::critic_problem() const {
     return "the critic's weight is " + std::to_string(critic_weight) + ", expected a value in [0, 100]";
   if (critic_weight == 0.0f) return "";
   if (!is_stylizer()) return "only a style model has a critic";
+  if (kind == ModelKind::StyleCode)
+    return critic_training == CriticTraining::Adversarial
+               ? ""
+               : "a style-code model's critic is an adversary trained beside it (critic_training adversarial)";
   // The temporal model's critic reads the clips it generates, 32 frames each (model/temporal.h).
   if (kind == ModelKind::Temporal)
     return critic_input == CriticInput::Frames || critic_input == CriticInput::Velocities
@@ -70,6 +74,9 @@ ModelConfig ModelConfig::style_code() {
   c.adain_epsilon = 1e-2f;
   c.cycle_weight = 1.0f;
   c.smooth_weight = 1000.0f;  // the pilot's 10 x 100 on the mean squared frame-to-frame change
+  c.critic_weight = 1.0f;     // its adversary's term
+  c.critic_training = CriticTraining::Adversarial;
+  c.critic_input = CriticInput::Velocities;  // features beside their frame-to-frame differences
   return c;
 }
 

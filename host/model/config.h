@@ -94,7 +94,10 @@ struct ModelConfig {
   // Style models (conditioned on style labels, generating emotional versions of motions).
   bool is_stylizer() const { return kind != ModelKind::Evaluator; }
   bool has_mixed_term() const { return kind == ModelKind::StyleVae && objective != Objective::Self; }
-  bool has_critic() const { return is_stylizer() && critic_weight > 0; }
+  // The window critic (model/critic.h) of the style VAE and the temporal model.
+  bool has_critic() const { return is_stylizer() && kind != ModelKind::StyleCode && critic_weight > 0; }
+  // The style-code model's adversary (model/style_code.h), critic_weight its term's weight.
+  bool has_style_adversary() const { return kind == ModelKind::StyleCode && critic_weight > 0; }
   bool has_adversary() const { return has_critic() && critic_training == CriticTraining::Adversarial; }
   bool critic_reads_frames() const { return critic_input != CriticInput::Change; }  // generated frames, real takes
   // Empty when the critic's weight fits the rest of the model; else what does not.

@@ -92,4 +92,30 @@ void ConvStack::record_backward(const nn::Tensor& d_output, const nn::Tensor* d_
   }
 }
 
+void ConvStack::record_penalty_backward(const nn::Tensor& seed, const nn::Tensor& u_input, const ParameterSet& into) {
+  const size_t layers = shape_.layers.size();
+  if (penalty_u_.empty())
+    for (size_t l = 0; l < layers; ++l) {
+      if (shape_.layers[l].upsample)
+        throw std::invalid_argument("ConvStack " + shape_.name + ": no penalty backward through an upsampling layer");
+      penalty_u_.push_back(memory_.alloc(outputs_[l].rows, outputs_[l].cols));
+      zero_biases_.push_back(memory_.alloc(1, shape_.layers[l].channels));
+      unused_bias_gradients_.push_back(memory_.alloc(1, shape_.layers[l].channels));
+    }
+  nn::Tensor u = u_input;  // P's gradient with respect to the gradient of layer l's input
+  for (size_t l = 0; l < layers; ++l) {
+    const ConvLayer& layer = shape_.layers[l];
+    // The backward masked each layer's input gradient by the slopes of the leaky ReLU below it.
+    if (l > 0) backend_.scale_by_activation(u, outputs_[l - 1], nn::Activation::LeakyRelu, u);
+    backend_.time_windows(u, u.rows / clips_, layer.window, d_windows_[l]);
+    const nn::Tensor& delta = l + 1 == layers ? seed : d_outputs_[l];
+    backend_.linear_backward_params(delta, d_windows_[l], into.gradient(weight(shape_, l)), unused_bias_gradients_[l]);
+    if (l + 1 < layers) {
+      backend_.linear(d_windows_[l], parameters_.value(weight(shape_, l)), zero_biases_[l], penalty_u_[l],
+                      nn::Activation::None);
+      u = penalty_u_[l];
+    }
+  }
+}
+
 }  // namespace emovae::model

@@ -49,6 +49,14 @@ class ConvStack {
   // inputs] (a stack that only passes gradients through, such as a critic judging the model's
   // clips, needs no parameter's).
   void record_backward(const nn::Tensor& d_output, const nn::Tensor* d_input, bool parameter_gradients = true);
+  // A penalty P of the input gradient that record_backward(seed, &d_input, ...) just wrote (its
+  // deltas still in place, later in the same plan): given u_input = dP/d(d_input), writes P's
+  // gradients of the weights into `into` (its biases' are left as they are: the input gradient
+  // does not depend on them). The backward is linear in the weights given the leaky ReLUs'
+  // slopes, so this is a forward pass of u through the slopes and the windows, each layer's
+  // weight gradient its delta against u's windows (R1's gradient, model/style_code.h).
+  // Refused for stacks that upsample.
+  void record_penalty_backward(const nn::Tensor& seed, const nn::Tensor& u_input, const ParameterSet& into);
   const nn::Tensor& output() const { return outputs_.back(); }
   uint32_t output_frames() const { return frames_.back(); }
   uint32_t clips() const { return clips_; }
@@ -66,6 +74,9 @@ class ConvStack {
   // By layer: its input upsampled (where it upsamples), its windows, its output, and their
   // gradients (the gradient of a layer's output is with respect to its pre-activation).
   std::vector<nn::Tensor> upsampled_, windows_, outputs_, d_upsampled_, d_windows_, d_outputs_;
+  // record_penalty_backward's, made on its first call: u after each layer, zero biases, the bias
+  // gradients it does not keep.
+  std::vector<nn::Tensor> penalty_u_, zero_biases_, unused_bias_gradients_;
 };
 
 }  // namespace emovae::model

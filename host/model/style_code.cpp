@@ -43,8 +43,47 @@ std::string style_code_problem(const ModelConfig& c) {
   if (c.labels < 2) return "a style-code model needs at least two styles, got " + std::to_string(c.labels);
   if (!c.residual) return "a style-code model adds a change to the clip it is given (residual)";
   if (!(c.adain_epsilon > 0)) return "a style-code model's instance normalisation needs a positive epsilon";
-  if (c.critic_weight != 0) return "a style-code model has no window critic (critic_weight 0)";
-  return "";
+  return c.critic_problem();
+}
+
+ConvShape style_critic_shape(const ModelConfig& c) {
+  const uint32_t C = c.hidden.at(0);
+  return {"critic", 2 * c.features, {{C, {5, 1, 2}}, {C, {4, 2, 1}}, {C, {4, 2, 1}}, {c.labels, {3, 1, 1}}}};
+}
+
+CriticPass::CriticPass(nn::Backend& backend, const ParameterSet& critic, const ModelConfig& config, uint32_t clips,
+                       uint32_t frames, const ParameterSet* gradients)
+    : backend_(backend),
+      conv_(backend, critic, style_critic_shape(config), clips, frames, gradients),
+      frames_(frames),
+      features_(config.features),
+      memory_(backend) {
+  input_ = memory_.alloc(clips * frames, 2 * features_);
+  d_input_ = memory_.alloc(clips * frames, 2 * features_);
+  u_input_ = memory_.alloc(clips * frames, 2 * features_);
+}
+
+void CriticPass::record_forward(const nn::Tensor& frames) {
+  const uint32_t F = features_;
+  backend_.add_scaled(frames, frames, 0.0f, input_.col_range(0, F));  // a copy
+  backend_.frame_differences(frames, frames_, kCriticDifferenceScale, input_.col_range(F, F));
+  conv_.record_forward(input_);
+}
+
+void CriticPass::record_backward(const nn::Tensor& d_scores, const nn::Tensor* d_frames, bool parameter_gradients) {
+  const uint32_t F = features_;
+  conv_.record_backward(d_scores, d_frames ? &d_input_ : nullptr, parameter_gradients);
+  if (!d_frames) return;
+  backend_.frame_differences_backward(d_input_.col_range(F, F), frames_, kCriticDifferenceScale, *d_frames);
+  backend_.add_scaled(*d_frames, d_input_.col_range(0, F), 1.0f, *d_frames);
+}
+
+void CriticPass::record_penalty_backward(const nn::Tensor& seed, const nn::Tensor& u_frames, const ParameterSet& into) {
+  const uint32_t F = features_;
+  // The adjoint of d_frames = d_input's features + the differences' backward of the rest.
+  backend_.add_scaled(u_frames, u_frames, 0.0f, u_input_.col_range(0, F));
+  backend_.frame_differences(u_frames, frames_, kCriticDifferenceScale, u_input_.col_range(F, F));
+  conv_.record_penalty_backward(seed, u_input_, into);
 }
 
 ContentPass::ContentPass(nn::Backend& backend, const ParameterSet& parameters, const StyleCodeShapes& shapes,
@@ -154,10 +193,15 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
                                 std::to_string(c.features));
   if (loss_ring.cols != loss_names(c).size()) throw std::invalid_argument("the loss ring must have one column per loss term");
   const uint32_t N = clips_, T = kStyleCodeClip, R = N * T, F = c.features, C = shapes_.channels, L = c.labels;
+  const bool adversary = c.has_style_adversary();
+  const uint32_t P = N * (T / kStyleCodeStride);  // the critic's patches of the B windows (as many of y's)
   for (auto& in : inputs_) {
     in.frames = memory_.alloc(2 * R, 3, nn::HostAccess::Input);
     in.encoder_labels = memory_.alloc(2 * N, 1, nn::HostAccess::Input);
     in.control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
+    if (!adversary) continue;
+    in.critic_labels = memory_.alloc(2 * P, 1, nn::HostAccess::Input);  // B's style for every patch of B and y
+    in.critic_control = memory_.alloc(1, nn::kControlFloats, nn::HostAccess::Input);
   }
   const ParameterSet& p = model.parameters();
   second_gradients_ = std::make_unique<ParameterSet>(b, p.specs());
@@ -167,6 +211,19 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
   content_y_ = std::make_unique<ContentPass>(b, p, shapes_, N, T, c.adain_epsilon, second_gradients_.get());
   style_y_ = std::make_unique<StylePass>(b, p, shapes_, N, T, second_gradients_.get());
   decoder_y_ = std::make_unique<DecoderPass>(b, p, shapes_, N, T, second_gradients_.get());
+  if (adversary) {
+    critic_ = std::make_unique<CriticPass>(b, *model.critic_parameters(), c, 2 * N, T);
+    penalty_gradients_ = std::make_unique<ParameterSet>(b, model.critic_parameters()->specs());
+    critic_frames_ = memory_.alloc(2 * R, F);
+    d_scores_ = memory_.alloc(2 * P, L);
+    score_rows_ = memory_.alloc(2 * P, 1);
+    d_critic_frames_ = memory_.alloc(2 * R, F);
+    zero_features_ = memory_.alloc(R, F);
+    u_frames_ = memory_.alloc(2 * R, F);
+    penalty_sq_ = memory_.alloc(R, 1);
+    critic_labels_ = memory_.alloc(P, L);  // zeros: the rows of d_scores a pass leaves out
+    zero_loss_ = memory_.alloc(1, 1);
+  }
   const uint32_t Q = content_->steps().rows;  // content steps of the A windows
   frames_ = memory_.alloc(2 * R, F);
   decoder_steps_ = memory_.alloc(2 * Q, C);
@@ -197,13 +254,57 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
   sq_smooth_ = memory_.alloc(D, 1);
   d_from_passes_ = memory_.alloc(R, F);
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
-  record(0);
-  record(1);
+  for (int set = 0; set < 2; ++set) {
+    plans_[set] = record(set, false);
+    if (adversary) penalty_plans_[set] = record(set, true);
+  }
 }
 
 StyleCodeStep::~StyleCodeStep() = default;
 
-void StyleCodeStep::record(int set) {
+// The critic over [B; y]: the model's term (its gradient joins y's), then the critic's own step.
+void StyleCodeStep::record_adversary(const StepInputs& in, bool penalty) {
+  const ModelConfig& c = model_.config();
+  nn::Backend& b = model_.backend();
+  const uint32_t N = clips_, R = N * kStyleCodeClip, P = in.critic_labels.rows / 2;
+  const nn::Tensor y = decoder_->output().row_range(R, R), d_y = d_output_.row_range(R, R);
+  const nn::Tensor real_scores = critic_->scores().row_range(0, P), fake_scores = critic_->scores().row_range(P, P);
+  const nn::Tensor d_real = d_scores_.row_range(0, P), d_fake = d_scores_.row_range(P, P);
+  const nn::Tensor real_labels = in.critic_labels.row_range(0, P), fake_labels = in.critic_labels.row_range(P, P);
+  const nn::Tensor real_rows = score_rows_.row_range(0, P), fake_rows = score_rows_.row_range(P, P);
+  const uint32_t adversary = 7, critic = 8, penalty_term = 9;  // loss rows (loss_names)
+  b.add_scaled(frames_.row_range(R, R), frames_.row_range(R, R), 0.0f, critic_frames_.row_range(0, R));  // B, copied
+  b.add_scaled(y, y, 0.0f, critic_frames_.row_range(R, R));
+  critic_->record_forward(critic_frames_);
+  // The model's term: minus the mean score of y in B's style, through the critic into y.
+  b.add_scaled(critic_labels_, critic_labels_, 0.0f, d_real);  // zeros: B is data here
+  b.score_loss(fake_scores, fake_labels, nn::ScoreLoss::Negated, c.critic_weight / float(P), d_fake, fake_rows);
+  b.segment_sums(fake_rows, P, 1.0f / float(P), losses_.row_range(adversary, 1));
+  critic_->record_backward(d_scores_, &d_critic_frames_, false);
+  b.add_scaled(d_y, d_critic_frames_.row_range(R, R), 1.0f, d_y);
+  // The critic's hinge: B real, y generated (as data), both in B's style.
+  b.score_loss(real_scores, real_labels, nn::ScoreLoss::HingeReal, 1.0f / float(P), d_real, real_rows);
+  b.score_loss(fake_scores, fake_labels, nn::ScoreLoss::HingeFake, 1.0f / float(P), d_fake, fake_rows);
+  b.segment_sums(score_rows_, 2 * P, 1.0f / float(P), losses_.row_range(critic, 1));
+  critic_->record_backward(d_scores_, nullptr, true);
+  const ParameterSet& q = *model_.critic_parameters();
+  if (penalty) {
+    // R1 on B: kPenaltySteps (gamma / 2) times the mean over B's windows of |d sum(D(B)) / dB|^2.
+    const float weight = float(kPenaltySteps) * kPenaltyGamma / 2.0f / float(N);
+    b.score_loss(real_scores, real_labels, nn::ScoreLoss::Negated, -1.0f, d_real, real_rows);  // seed 1 at each label
+    b.add_scaled(critic_labels_, critic_labels_, 0.0f, d_fake);
+    critic_->record_backward(d_scores_, &d_critic_frames_, false);
+    b.mse(d_critic_frames_.row_range(0, R), zero_features_, nullptr, weight, false, u_frames_.row_range(0, R), penalty_sq_);
+    b.segment_sums(penalty_sq_, R, weight, losses_.row_range(penalty_term, 1));
+    b.add_scaled(zero_features_, zero_features_, 0.0f, u_frames_.row_range(R, R));
+    critic_->record_penalty_backward(d_scores_, u_frames_, *penalty_gradients_);
+    b.add_scaled(q.flat_gradients(), penalty_gradients_->flat_gradients(), 1.0f, q.flat_gradients());
+  } else {
+    b.add_scaled(zero_loss_, zero_loss_, 0.0f, losses_.row_range(penalty_term, 1));
+  }
+}
+
+nn::PlanId StyleCodeStep::record(int set, bool penalty) {
   const ModelConfig& c = model_.config();
   nn::Backend& b = model_.backend();
   const StepInputs& in = inputs_[set];
@@ -217,7 +318,8 @@ void StyleCodeStep::record(int set) {
   const nn::TimeWindow neighbours{2, 1, 0};  // each frame beside the next
 
   b.begin_plan();
-  for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.control}) b.upload(*t);
+  for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.control, &in.critic_labels, &in.critic_control})
+    if (t->valid()) b.upload(*t);
   b.gather_windows(table_, in.frames, 1, frames_);
   // The first passes: A's content, A's and B's codes, A decoded with each of them.
   content_->record_forward(A);
@@ -252,7 +354,6 @@ void StyleCodeStep::record(int set) {
   b.add_scaled(pairs_.col_range(F, F), pairs_.col_range(0, F), -1.0f, differences_);
   b.mse(differences_, zeros_, nullptr, c.smooth_weight / float(D * F), false, d_differences_, sq_smooth_);
   b.segment_sums(sq_smooth_, D, 1.0f / float(D * F), losses_.row_range(6, 1));
-  b.store_in_slot(losses_, in.control, ring_);
 
   // Backward. y's gradient gathers the way back's (its frames are added there: d_output_back_
   // itself, and through its content steps), its code's and its change's smoothness.
@@ -260,6 +361,8 @@ void StyleCodeStep::record(int set) {
   b.add_scaled(d_differences_, d_differences_, -2.0f, d_pairs_.col_range(0, F));  // - the earlier
   b.time_windows_backward(d_pairs_, T, neighbours, d_y);
   b.add_scaled(d_y, d_output_back_, 1.0f, d_y);
+  if (critic_) record_adversary(in, penalty);
+  b.store_in_slot(losses_, in.control, ring_);
   decoder_y_->record_backward(content_y_->steps(), code_a, d_output_back_, &d_steps_back_, &d_code_back_);
   b.add_scaled(d_content_y_, d_steps_back_, 1.0f, d_content_y_);
   content_y_->record_backward(d_content_y_, &d_from_passes_);
@@ -276,7 +379,11 @@ void StyleCodeStep::record(int set) {
   const ParameterSet& p = model_.parameters();
   b.add_scaled(p.flat_gradients(), second_gradients_->flat_gradients(), 1.0f, p.flat_gradients());
   b.adam(p.flat_values(), p.flat_gradients(), p.flat_m(), p.flat_v(), in.control, {});
-  plans_[set] = memory_.end_plan();
+  if (critic_) {
+    const ParameterSet& q = *model_.critic_parameters();
+    b.adam(q.flat_values(), q.flat_gradients(), q.flat_m(), q.flat_v(), in.critic_control, kCriticAdam);
+  }
+  return memory_.end_plan();
 }
 
 }  // namespace emovae::model

@@ -25,6 +25,17 @@ namespace emovae::model {
 
 constexpr uint32_t kStyleCodeClip = 64;   // frames of a training window
 constexpr uint32_t kStyleCodeStride = 4;  // frames per content step
+// The adversary (ModelConfig::has_style_adversary, the pilot's): a critic of short patches that
+// reads a window's features beside kCriticDifferenceScale times their frame-to-frame
+// differences and gives one score per style per patch of kStyleCodeStride frames; only the
+// target style's score is used. Hinge loss; R1 on real windows every kPenaltySteps steps (lazy:
+// weighted by that many), gamma kPenaltyGamma; its own Adam.
+constexpr float kCriticDifferenceScale = 10.0f;
+constexpr uint32_t kPenaltySteps = 4;
+constexpr float kPenaltyGamma = 10.0f;
+constexpr float kCriticLearningRate = 1e-4f;
+constexpr nn::AdamConfig kCriticAdam{0.5f, 0.99f, 1e-8f};
+ConvShape style_critic_shape(const ModelConfig& config);
 
 struct StyleCodeShapes {
   ConvShape content, style, decoder;
@@ -101,6 +112,28 @@ class DecoderPass {
   nn::Tensor scale_shift_, modulated_, d_modulated_, d_scale_shift_, d_steps_scratch_, output_;
 };
 
+// Frames of `clips` clips -> the critic's scores [clips x frames / kStyleCodeStride, labels].
+class CriticPass {
+ public:
+  CriticPass(nn::Backend& backend, const ParameterSet& critic, const ModelConfig& config, uint32_t clips,
+             uint32_t frames, const ParameterSet* gradients = nullptr);
+  void record_forward(const nn::Tensor& frames);
+  // d_scores -> the critic's parameter gradients (with parameter_gradients) and, where given,
+  // the frames' gradient.
+  void record_backward(const nn::Tensor& d_scores, const nn::Tensor* d_frames, bool parameter_gradients);
+  // After record_backward(seed, &d_frames, false): given u_frames = dP/d(d_frames) for a penalty
+  // P of that gradient, P's gradients of the critic's weights into `into` (ConvStack's).
+  void record_penalty_backward(const nn::Tensor& seed, const nn::Tensor& u_frames, const ParameterSet& into);
+  const nn::Tensor& scores() const { return conv_.output(); }
+
+ private:
+  nn::Backend& backend_;
+  ConvStack conv_;
+  uint32_t frames_, features_;
+  nn::Allocations memory_;
+  nn::Tensor input_, d_input_, u_input_;  // the features beside their scaled differences, and gradients of it
+};
+
 // One training step over `clips` windows A and as many windows B of unpaired takes, each with
 // its take's style (the pilot's terms, docs/emotion-measurements.md): y = A made in B's style,
 // the decoder given A's content steps, B's code and A's frames.
@@ -110,7 +143,10 @@ class DecoderPass {
 // - content: y's content steps equal A's (held fixed);
 // - cycle: y decoded with A's code gives A back, the gradient flowing through y into the first
 //   pass (the full cycle);
-// - smooth: the squared frame-to-frame differences of y's change.
+// - smooth: the squared frame-to-frame differences of y's change;
+// - adversary (with one): minus the critic's mean score of y in B's style.
+// The critic then learns from B (real) and y (generated) in B's style, hinge loss, and on the
+// penalty steps R1 on B; loss terms "critic" and "penalty" (0 between penalty steps) are its own.
 // Inputs: frames [2 x clips x kStyleCodeClip, 3] (A's rows, then B's, as references into the
 // table), encoder_labels [2 x clips, 1] (their styles), control.
 class StyleCodeStep : public Step {
@@ -121,26 +157,34 @@ class StyleCodeStep : public Step {
   ~StyleCodeStep() override;
   StepInputs& inputs(int set) override { return inputs_[set]; }
   nn::PlanId plan(int set) const override { return plans_[set]; }
+  // With an adversary, every kPenaltySteps-th step (from step 0) runs the plan with R1.
+  nn::PlanId plan_for(int set, uint64_t step) const override {
+    return critic_ && step % kPenaltySteps == 0 ? penalty_plans_[set] : plans_[set];
+  }
   uint32_t clips() const { return clips_; }
 
  private:
-  void record(int set);
+  nn::PlanId record(int set, bool penalty);
+  void record_adversary(const StepInputs& in, bool penalty);
   Model& model_;
   uint32_t clips_;
   StyleCodeShapes shapes_;
   nn::Tensor table_, ring_;
   std::array<StepInputs, 2> inputs_;
-  std::array<nn::PlanId, 2> plans_{};
+  std::array<nn::PlanId, 2> plans_{}, penalty_plans_{};
   // The second passes (through y) write their gradients here; the step adds them to the first's.
   std::unique_ptr<ParameterSet> second_gradients_;
   std::unique_ptr<ContentPass> content_, content_y_;
   std::unique_ptr<StylePass> style_, style_y_;
   std::unique_ptr<DecoderPass> decoder_, decoder_y_;
+  std::unique_ptr<ParameterSet> penalty_gradients_;  // R1's of the critic, added into its own
+  std::unique_ptr<CriticPass> critic_;               // over [B; y]
   nn::Allocations memory_;  // after the passes: its plans go before their tensors
   nn::Tensor frames_, decoder_steps_, decoder_frames_, d_decoder_steps_, d_content_steps_, d_codes_, d_logits_, ce_rows_,
       sq_recon_, d_output_, d_content_y_, sq_content_, d_code_y_, sq_code_y_, d_logits_y_, ce_y_, d_code_back_,
       d_steps_back_, d_output_back_, sq_cycle_, pairs_, differences_, zeros_, d_differences_, d_pairs_, sq_smooth_,
-      d_from_passes_, losses_;
+      d_from_passes_, losses_, critic_frames_, critic_labels_, d_scores_, score_rows_, d_critic_frames_, d_frames_b_,
+      zero_features_, u_frames_, penalty_sq_, zero_loss_;
 };
 
 }  // namespace emovae::model

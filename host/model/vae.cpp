@@ -68,6 +68,8 @@ Model::Model(nn::Backend& backend, ModelConfig config)
       parameters_(backend, config_.kind == ModelKind::StyleCode ? style_code_parameters(config_)
                                                                 : all_parameters(encoder_, decoder_)) {
   if (config_.has_critic()) critic_ = std::make_unique<ParameterSet>(backend, mlp_parameters(critic_shape(config_)));
+  if (config_.has_style_adversary())
+    critic_ = std::make_unique<ParameterSet>(backend, conv_parameters(style_critic_shape(config_)));
 }
 
 TrainingStep::TrainingStep(Model& model, uint32_t batch, const nn::Tensor& table, const nn::Tensor& loss_ring)
@@ -207,7 +209,11 @@ std::unique_ptr<Step> make_training_step(Model& model, uint32_t batch, const nn:
 
 std::vector<std::string> loss_names(const ModelConfig& c) {
   if (c.kind == ModelKind::Evaluator) return {"recon", "kl"};
-  if (c.kind == ModelKind::StyleCode) return {"recon", "classify", "style_code", "style_class", "content", "cycle", "smooth"};
+  if (c.kind == ModelKind::StyleCode) {
+    std::vector<std::string> names{"recon", "classify", "style_code", "style_class", "content", "cycle", "smooth"};
+    if (c.has_style_adversary()) names.insert(names.end(), {"adversary", "critic", "penalty"});
+    return names;
+  }
   if (c.kind == ModelKind::Temporal) {
     std::vector<std::string> names{"recon", "transfer", "cycle", "smooth"};
     if (c.has_critic()) names.push_back("critic");
@@ -227,10 +233,11 @@ float total_loss(const ModelConfig& config, const std::vector<float>& terms) {
   for (size_t i = 0; i < terms.size() && i < names.size(); ++i) {
     // The adversary's error is the critic's loss, not the model's.
     const float weight = names[i].rfind("kl", 0) == 0 ? config.beta
-                         : names[i] == "critic"       ? config.critic_weight
+                         : names[i] == "critic"       ? (config.has_style_adversary() ? 0.0f : config.critic_weight)
                          : names[i] == "cycle"        ? config.cycle_weight
                          : names[i] == "smooth"       ? config.smooth_weight
-                         : names[i] == "adversary"    ? 0.0f
+                         : names[i] == "adversary"    ? (config.has_style_adversary() ? config.critic_weight : 0.0f)
+                         : names[i] == "penalty"      ? 0.0f
                                                       : 1.0f;
     total += weight * terms[i];
   }

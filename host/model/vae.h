@@ -74,6 +74,9 @@ class Step {
   virtual ~Step() = default;
   virtual StepInputs& inputs(int set) = 0;
   virtual nn::PlanId plan(int set) const = 0;
+  // The plan the trainer's step number `step` runs on input set `set` (a step kind may run
+  // another plan on some steps).
+  virtual nn::PlanId plan_for(int set, uint64_t /*step*/) const { return plan(set); }
 };
 
 class TrainingStep : public Step {

@@ -43,7 +43,7 @@ void save_checkpoint(const std::filesystem::path& path, const model::Model& mode
                                     .dump()}};
   // An adversarial critic trains beside the model: its weights and moments are training state.
   std::vector<const model::ParameterSet*> sets{&model.parameters()};
-  if (model.config().has_adversary()) sets.push_back(model.critic_parameters());
+  if (model.config().has_adversary() || model.config().has_style_adversary()) sets.push_back(model.critic_parameters());
   for (const model::ParameterSet* params : sets) {
     auto values = params->read(model::ParameterSet::Slot::Value);
     auto m = params->read(model::ParameterSet::Slot::AdamM);
@@ -126,7 +126,8 @@ TrainingState load_into(SafetensorsFile& file, const std::filesystem::path& path
     throw SafetensorsError(path.string() + ": the checkpoint's model differs in " + difference +
                            " (this model vs the checkpoint)");
   bool has_adam = load_parameters(file, path, model.parameters());
-  if (model.config().has_adversary()) has_adam = load_parameters(file, path, *model.critic_parameters()) && has_adam;
+  if (model.config().has_adversary() || model.config().has_style_adversary())
+    has_adam = load_parameters(file, path, *model.critic_parameters()) && has_adam;
   TrainingState state;
   state.has_adam = has_adam;
   if (auto it = file.metadata.find("skeleton"); it != file.metadata.end()) state.skeleton = it->second;

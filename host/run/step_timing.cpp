@@ -39,6 +39,7 @@ void add_profile(const std::vector<nn::OpTime>& replay, int replays, std::vector
 StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& config, uint32_t batch, int repeats) {
   model::Model model(backend, config);
   model.parameters().initialize(1);
+  if (config.has_style_adversary()) model.critic_parameters()->initialize(2);
   nn::Allocations memory(backend);
   const uint32_t frames = 4096;
   std::mt19937 rng(1);
@@ -117,6 +118,9 @@ double training_flops_per_pair(const model::ModelConfig& config) {
     const uint32_t T = model::kStyleCodeClip;
     forward = 2 * conv_per_frame(s.content, T) + 3 * conv_per_frame(s.style, T) +
               3 * conv_per_frame(s.decoder, T / model::kStyleCodeStride) / model::kStyleCodeStride;
+    // Its adversary reads B and y; its passes back (the model's term, its own step, R1 every
+    // kPenaltySteps steps) are counted as the 2 of the 3 below, R1's double pass left out.
+    if (config.has_style_adversary()) forward += 2 * conv_per_frame(model::style_critic_shape(config), T);
   } else if (config.kind == model::ModelKind::Temporal) {
     // Per frame: the encoder twice (the clip and its stylised version), the decoder over two
     // blocks of steps and then one (the way back), each of its rows a step of kTemporalStride frames.

@@ -11,6 +11,7 @@
 
 #include "host/io/atomic_file.h"
 #include "host/model/critic.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 #include "host/run/safetensors.h"
 #include "host/run/seed_mix.h"
@@ -81,6 +82,8 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
     options_.batch = state_.batch;
   } else {
     model.parameters().initialize(options_.seed);
+    // A style-code model's adversary starts with the model (the window critic is trained first).
+    if (c.has_style_adversary()) model.critic_parameters()->initialize(mix(options_.seed ^ 0xC417C0DEull));
     state_.seed = options_.seed;
     state_.batch = options_.batch;
   }
@@ -154,6 +157,14 @@ void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch
     backend.write_indices(in.frames, indices_);
     values_.assign(batch.clip_styles.begin(), batch.clip_styles.end());
     backend.write(in.encoder_labels, values_);
+    if (c.has_style_adversary()) {
+      // Every patch of B and of y scored in B's style.
+      const size_t clips = batch.clip_styles.size() / 2, patches = in.critic_labels.rows / (2 * clips);
+      values_.clear();
+      for (int block = 0; block < 2; ++block)
+        for (size_t k = 0; k < clips; ++k) values_.insert(values_.end(), patches, float(batch.clip_styles[clips + k]));
+      backend.write(in.critic_labels, values_);
+    }
   } else {
     indices_.clear();
     if (style_vae) append_references(batch.content_rows);
@@ -183,6 +194,12 @@ void Trainer::fill_inputs(model::Step& generic_step, int set, const Batch& batch
                           float(1.0 - std::pow(double(adam.beta2), t)), slot};
   backend.write_control(in.control, control);
   if (c.has_adversary() && in.real_frames.valid()) fill_adversary_inputs(in, global_step, control);
+  if (c.has_style_adversary()) {
+    const nn::AdamConfig& critic = model::kCriticAdam;
+    backend.write_control(in.critic_control, {options_.seed, global_step, model::kCriticLearningRate,
+                                              float(1.0 - std::pow(double(critic.beta1), t)),
+                                              float(1.0 - std::pow(double(critic.beta2), t)), slot});
+  }
 }
 
 void Trainer::fill_adversary_inputs(model::StepInputs& in, uint64_t global_step, nn::StepControl control) {
@@ -272,11 +289,14 @@ std::vector<EpochRecord> Trainer::run() {
       model::Step& step = step_for(rows);
       const int set = next_set_[rows];
       next_set_[rows] = 1 - set;
-      backend.wait(step.plan(set));  // the step that last used this input set is done with it
+      // The step that last used this input set (whichever of its plans it ran) is done with it.
+      if (auto last = last_plan_.find({rows, set}); last != last_plan_.end()) backend.wait(last->second);
       const uint32_t slot = uint32_t(next_step % kRingSlots);
       fill_inputs(step, set, batches[index], next_step, slot);
-      backend.submit(step.plan(set));
-      pending.push_back({next_step, slot, rows, index, step.plan(set)});
+      const nn::PlanId plan = step.plan_for(set, next_step);
+      backend.submit(plan);
+      last_plan_[{rows, set}] = plan;
+      pending.push_back({next_step, slot, rows, index, plan});
       ++next_step;
       // Read all but the step just submitted, which keeps the device busy meanwhile.
       if (pending.size() > kReadEvery) read_losses(pending, pending.size() - 1);

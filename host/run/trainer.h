@@ -108,6 +108,7 @@ class Trainer {
   nn::Tensor table_, ring_;
   std::map<uint32_t, std::unique_ptr<model::Step>> steps_;
   std::map<uint32_t, int> next_set_;  // by batch size: the input set of its step to fill next
+  std::map<std::pair<uint32_t, int>, nn::PlanId> last_plan_;  // by (batch size, input set): the plan it last ran
   std::string log_csv_;  // the loss log so far (header and one row per epoch), when logging
   std::vector<StepRecord> step_records_;
   bool record_steps_ = false;
