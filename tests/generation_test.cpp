@@ -292,6 +292,64 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
   testing::expect_no_validation_messages();
 }
 
+// The style-code model (model/style_code.h): a content clip with a style clip's code, or a
+// style's stored mean code in its place. Both backends give the same motion (features within
+// 1e-4 as above); a clip shorter than its 64-frame pieces is generated; the stored code of the
+// style clip gives what the clip gives; at gain 0 the content comes back; a clip's frames are
+// its own beside another clip. (The pieces are blended by the temporal model's code, tested above.)
+TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBothBackends) {
+  const std::string skeleton = chain_clip(1, 0).skeleton.signature();
+  motion::write_bvh(chain_clip(20, 8), dir_ / "short_coded.bvh");
+  model::ModelConfig config = model::ModelConfig::style_code();
+  config.hidden = {32};
+  config.latent = 16;
+  auto make = [&](nn::Backend& backend) {
+    auto m = std::make_unique<model::Model>(backend, config);
+    m->parameters().initialize(6);
+    return m;
+  };
+  auto cpu_model = make(testing::cpu()), gpu_model = make(testing::vulkan());
+  std::vector<run::GenerationJob> jobs = {job(0.3f, 2), {dir_ / "short_coded.bvh", dir_ / "style.bvh", 3, 0.3f, {}}};
+  auto a = run::generate(*cpu_model, jobs, {false, 1, skeleton});
+  auto b = run::generate(*gpu_model, jobs, {false, 1, skeleton});
+  ASSERT_EQ(a[0].frame_count, 70u);
+  ASSERT_EQ(a[1].frame_count, 20u);
+  expect_same_motions(a, b);
+  // The style clip's code stored as style 3's mean code stands for the clip.
+  model::Generator g(*cpu_model);
+  const auto code = g.style_codes({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}});
+  ASSERT_EQ(code.size(), config.latent);
+  run::GenerationSettings settings{false, 1, skeleton};
+  settings.style_statistics.assign(config.styles.size() * 2 * config.latent, 0.25f);
+  std::copy(code.begin(), code.end(), settings.style_statistics.begin() + 3 * 2 * config.latent);
+  auto without_clip = job(0.3f, 3);
+  without_clip.style.clear();
+  const auto stored = run::generate(*cpu_model, {without_clip}, settings);
+  expect_same_motions(stored, run::generate(*cpu_model, {job(0.3f, 3)}, settings));
+  without_clip.emotion = 2;  // another style's code, another motion
+  EXPECT_NE(run::generate(*cpu_model, {without_clip}, settings)[0].values, stored[0].values);
+  // Gain 0, and a clip beside another.
+  const auto content = features_of(motion::read_bvh(dir_ / "content.bvh")), short_clip = features_of(motion::read_bvh(dir_ / "short_coded.bvh"));
+  auto codes_for = [&](size_t rows) {
+    std::vector<float> codes;
+    for (size_t r = 0; r < rows; ++r) codes.insert(codes.end(), code.begin(), code.end());
+    return codes;
+  };
+  EXPECT_EQ(g.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 0.0f)), content);
+  const auto alone = g.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
+  model::Clips both{short_clip, {20, 70}};
+  both.features.insert(both.features.end(), content.begin(), content.end());
+  const auto together = g.stylize_with_codes(both, codes_for(90), std::vector<float>(90, 1.0f));
+  double largest_change = 0;
+  for (size_t i = 0; i < alone.size(); ++i) {  // one rounding of each sum, whatever the chunk: 1e-6
+    ASSERT_NEAR(together[short_clip.size() + i], alone[i], 1e-6) << "feature " << i;
+    largest_change = std::max(largest_change, double(std::abs(alone[i] - content[i])));
+  }
+  EXPECT_GT(largest_change, 1e-3);  // an initialised model changes the clip
+  EXPECT_THROW(g.stylize_with_codes({content, {70}}, codes_for(69), std::vector<float>(70, 1.0f)), std::invalid_argument);
+  testing::expect_no_validation_messages();
+}
+
 // A long clip (200,000 frames, about 1.9 hours at 30 fps) goes through the chunked encoder and
 // decoder and one AdaIN over all its frames, and matches Eigen frame for frame. In the pass that
 // imitates a discrete GPU only (it takes a while; the other pass shares its code paths).

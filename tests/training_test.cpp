@@ -510,6 +510,48 @@ TEST(TrainingTest, VulkanAndEigenTrainTheSameFor50Steps) {
   testing::expect_no_validation_messages();
 }
 
+// A style-code model's settings that do not fit it are refused at once, naming what.
+TEST(TrainingTest, StyleCodeConfigsThatDoNotFitAreRefusedNamingWhat) {
+  auto refused = [](ModelConfig c, const std::string& text) {
+    try {
+      model::Model model(testing::cpu(), c);
+      ADD_FAILURE() << "no error, expected one naming " << text;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(text), std::string::npos) << e.what();
+    }
+  };
+  ModelConfig c = ModelConfig::style_code();
+  c.hidden = {64, 64};
+  refused(c, "one hidden size");
+  c = ModelConfig::style_code();
+  c.residual = false;
+  refused(c, "adds a change");
+  c = ModelConfig::style_code();
+  c.set_styles({"normal"});
+  refused(c, "at least two styles");
+  c = ModelConfig::style_code();
+  c.critic_training = model::CriticTraining::Frozen;
+  refused(c, "adversary trained beside it");
+  c = ModelConfig::style_code();
+  c.latent = 0;
+  refused(c, "code (latent)");
+  // Training data without a take of a window's length.
+  c = ModelConfig::style_code();
+  c.hidden = {16};
+  c.latent = 8;
+  model::Model model(testing::cpu(), c);
+  run::TrainOptions options;
+  options.out = temp_path("short.safetensors");
+  try {
+    run::Trainer trainer(model, synthetic_data(100), options);
+    trainer.run();
+    ADD_FAILURE() << "no error for takes shorter than a window";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 64 frames"), std::string::npos) << e.what();
+  }
+  fs::remove(options.out);
+}
+
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   const auto frames = synthetic_data(150), long_takes = synthetic_data(150, 132, 100);
   const auto variants = model_variants();

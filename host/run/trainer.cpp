@@ -73,8 +73,12 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   // A style-transfer model pairs neutral frames with takes in its styles: data without any
   // would train on nothing, silently.
   if (pairs_per_epoch(data, c.kind) == 0)
-    throw TrainingError("nothing to train: the data has no pairs of a " + data.styles[0] + " take and a take in " +
-                        data::styled_list(data.styles) + " (the styles the model is conditioned on)");
+    throw TrainingError(c.kind == model::ModelKind::StyleCode
+                            ? "nothing to train: a style-code model trains on takes of at least " +
+                                  std::to_string(model::kStyleCodeClip) + " frames, and the data has none in its styles (" +
+                                  data.styles[0] + ", " + data::styled_list(data.styles) + ")"
+                            : "nothing to train: the data has no pairs of a " + data.styles[0] + " take and a take in " +
+                                  data::styled_list(data.styles) + " (the styles the model is conditioned on)");
   if (options_.resume) {
     state_ = load_checkpoint(*options_.resume, model);
     if (!state_.has_adam) throw TrainingError(options_.resume->string() + ": has no Adam state to resume from");
