@@ -144,7 +144,7 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
     command->add_option("--mixed-weight", a->overrides.mixed_weight, "instead of the variant's: weight of the mixed term's content targets");
     command->add_option("--critic-weight", a->overrides.critic_weight,
                         "instead of the variant's: weight of the window critic's term (0: none; residual decoder, "
-                        "docs/method.md)");
+                        "docs/method.md; a style-code model: its adversary's term)");
     command->add_option("--critic-input", a->overrides.critic_input,
                         "instead of the variant's: what the critic reads, frames (generated frames), change (the "
                         "decoder's change, against the weak pairs' changes), velocities (frames beside their "
@@ -155,11 +155,11 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
                         "beside it, every step, against the generated windows; frames, velocities or pairs)")
         ->check(CLI::IsMember({"frozen", "adversarial"}));
     command->add_option("--cycle-weight", a->overrides.cycle_weight,
-                        "instead of the variant's (a temporal model): weight of the cycle term, the stylised clip "
-                        "back in its own style");
+                        "instead of the variant's (a temporal or style-code model): weight of the cycle term, the "
+                        "stylised clip back in its own style");
     command->add_option("--smooth-weight", a->overrides.smooth_weight,
-                        "instead of the variant's (a temporal model): weight of the smoothness term, the "
-                        "frame-to-frame change of the change it adds");
+                        "instead of the variant's (a temporal or style-code model): weight of the smoothness term, "
+                        "the frame-to-frame change of the change it adds");
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },

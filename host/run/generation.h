@@ -27,8 +27,8 @@ struct StyleKey {
 };
 
 struct GenerationJob {
-  // style empty: no style clip, the model's stored statistics of `emotion` (a temporal model
-  // reads no style clip in any case).
+  // style empty: no style clip, the model's stored statistics of `emotion` (a style-code model:
+  // that style's mean code; a temporal model reads no style clip in any case).
   std::filesystem::path content, style;
   uint32_t emotion = 0;  // the style clip's label: an index of the model's styles (ModelConfig::styles)
   float alpha = 0.3f;

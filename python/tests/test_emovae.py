@@ -227,6 +227,23 @@ def test_a_temporal_model_trains_and_generates_from_a_label(tmp_path):
 
 
 @needs_data
+def test_a_style_code_model_trains_and_generates_from_a_clip_or_an_emotion(tmp_path):
+    out = tmp_path / "style_code.safetensors"
+    records = emovae.train(out, variant="style-code", epochs=1, batch=2048, backend="cpu")
+    # recon, classify, style_code, style_class, content, cycle, smooth, adversary, critic, penalty
+    assert len(records[0]["terms"]) == 10
+    m = emovae.load_model(out, backend="cpu")
+    assert m.config["kind"] == "style-code"
+    kick = emovae.read_bvh(clip("kick_normal_001"))
+    from_clip = m.generate(kick, clip("walk_sad_001"))  # the style clip's code
+    assert from_clip.channels.shape == kick.channels.shape
+    assert not np.array_equal(from_clip.channels, kick.channels)
+    from_emotion = m.generate(kick, emotion="sad")  # sad's mean code, stored in the checkpoint
+    assert not np.array_equal(from_emotion.channels, kick.channels)
+    assert not np.array_equal(from_emotion.channels, from_clip.channels)
+
+
+@needs_data
 def test_a_model_of_another_data_sets_styles(model_path, tmp_path):
     assert emovae.load_model(model_path, backend="cpu").styles == emovae.emotion_names()  # Bandai-Namco-1's default
     subset = Path(DATA).parent / "bandai-namco-2-subset"
