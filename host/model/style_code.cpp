@@ -245,13 +245,10 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
   d_steps_back_ = memory_.alloc(Q, C);
   d_output_back_ = memory_.alloc(R, F);
   sq_cycle_ = memory_.alloc(R, 1);
-  const uint32_t D = N * (T - 1);  // frame-to-frame differences
-  pairs_ = memory_.alloc(D, 2 * F);
-  differences_ = memory_.alloc(D, F);
+  differences_ = memory_.alloc(R, F);
   zeros_ = memory_.alloc(1, F);
-  d_differences_ = memory_.alloc(D, F);
-  d_pairs_ = memory_.alloc(D, 2 * F);
-  sq_smooth_ = memory_.alloc(D, 1);
+  d_differences_ = memory_.alloc(R, F);
+  sq_smooth_ = memory_.alloc(R, 1);
   d_from_passes_ = memory_.alloc(R, F);
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
   for (int set = 0; set < 2; ++set) {
@@ -315,7 +312,6 @@ nn::PlanId StyleCodeStep::record(int set, bool penalty) {
   const nn::Tensor labels_b = in.encoder_labels.row_range(N, N);
   const nn::Tensor recon = decoder_->output().row_range(0, R), y = decoder_->output().row_range(R, R);
   const nn::Tensor d_recon = d_output_.row_range(0, R), d_y = d_output_.row_range(R, R);
-  const nn::TimeWindow neighbours{2, 1, 0};  // each frame beside the next
 
   b.begin_plan();
   for (const nn::Tensor* t : {&in.frames, &in.encoder_labels, &in.control, &in.critic_labels, &in.critic_control})
@@ -348,18 +344,15 @@ nn::PlanId StyleCodeStep::record(int set, bool penalty) {
   b.mse(decoder_y_->output(), A, nullptr, c.cycle_weight / float(R * F), false, d_output_back_, sq_cycle_);
   b.segment_sums(sq_cycle_, R, 1.0f / float(R * F), losses_.row_range(5, 1));
 
-  // Smoothness of y's change: each frame's change minus the one before, within its window.
-  const nn::Tensor change = decoder_->change().row_range(R, R);
-  b.time_windows(change, T, neighbours, pairs_);
-  b.add_scaled(pairs_.col_range(F, F), pairs_.col_range(0, F), -1.0f, differences_);
+  // Smoothness of y's change: each frame's change minus the one before, within its window (each
+  // window's first row 0).
+  b.frame_differences(decoder_->change().row_range(R, R), T, 1.0f, differences_);
   b.mse(differences_, zeros_, nullptr, c.smooth_weight / float(D * F), false, d_differences_, sq_smooth_);
-  b.segment_sums(sq_smooth_, D, 1.0f / float(D * F), losses_.row_range(6, 1));
+  b.segment_sums(sq_smooth_, R, 1.0f / float(D * F), losses_.row_range(6, 1));
 
   // Backward. y's gradient gathers the way back's (its frames are added there: d_output_back_
   // itself, and through its content steps), its code's and its change's smoothness.
-  b.add_scaled(d_differences_, d_differences_, 0.0f, d_pairs_.col_range(F, F));   // + the later frame
-  b.add_scaled(d_differences_, d_differences_, -2.0f, d_pairs_.col_range(0, F));  // - the earlier
-  b.time_windows_backward(d_pairs_, T, neighbours, d_y);
+  b.frame_differences_backward(d_differences_, T, 1.0f, d_y);
   b.add_scaled(d_y, d_output_back_, 1.0f, d_y);
   if (critic_) record_adversary(in, penalty);
   b.store_in_slot(losses_, in.control, ring_);

@@ -182,7 +182,7 @@ class StyleCodeStep : public Step {
   nn::Allocations memory_;  // after the passes: its plans go before their tensors
   nn::Tensor frames_, decoder_steps_, decoder_frames_, d_decoder_steps_, d_content_steps_, d_codes_, d_logits_, ce_rows_,
       sq_recon_, d_output_, d_content_y_, sq_content_, d_code_y_, sq_code_y_, d_logits_y_, ce_y_, d_code_back_,
-      d_steps_back_, d_output_back_, sq_cycle_, pairs_, differences_, zeros_, d_differences_, d_pairs_, sq_smooth_,
+      d_steps_back_, d_output_back_, sq_cycle_, differences_, zeros_, d_differences_, sq_smooth_,
       d_from_passes_, losses_, critic_frames_, critic_labels_, d_scores_, score_rows_, d_critic_frames_, d_frames_b_,
       zero_features_, u_frames_, penalty_sq_, zero_loss_;
 };

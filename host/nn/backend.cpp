@@ -437,6 +437,20 @@ void needs_clips(const char* op, const char* name, const Tensor& t, uint32_t fra
 
 std::string dims(uint64_t rows, uint64_t cols) { return std::to_string(rows) + "x" + std::to_string(cols); }
 
+// `windows` as time_windows writes them from the clips of `frames` frames in `clips`.
+void needs_windows(const char* op, const char* name, const Tensor& windows, const Tensor& clips, uint32_t frames,
+                   TimeWindow window) {
+  const uint32_t steps = window.steps(frames);
+  if (window.size == 0 || window.stride == 0 || steps == 0)
+    fail(op, "a window of " + std::to_string(window.size) + " frames, stride " + std::to_string(window.stride) +
+                 ", padding " + std::to_string(window.padding) + " gives no step over a clip of " +
+                 std::to_string(frames) + " frames");
+  const uint64_t rows = uint64_t(clips.rows / frames) * steps, cols = uint64_t(window.size) * clips.cols;
+  if (windows.groups != 1 || windows.rows != rows || windows.cols != cols)
+    fail(op, std::string(name) + " must be " + dims(rows, cols) + " (clips x steps, window x columns), got " +
+                 windows.shape());
+}
+
 void needs_scale_shift(const char* op, const Tensor& scale_shift, const Tensor& x, uint32_t frames) {
   if (scale_shift.groups != 1 || scale_shift.rows != x.rows / frames || scale_shift.cols != 2 * uint64_t(x.cols))
     fail(op, "scale_shift must be " + dims(x.rows / frames, 2 * uint64_t(x.cols)) +
@@ -451,14 +465,7 @@ void Backend::time_windows(const Tensor& x, uint32_t frames, TimeWindow window, 
   check_tensor(op, "x", x);
   check_tensor(op, "dst", dst);
   needs_clips(op, "x", x, frames);
-  const uint32_t steps = window.steps(frames);
-  if (window.size == 0 || window.stride == 0 || steps == 0)
-    fail(op, "a window of " + std::to_string(window.size) + " frames, stride " + std::to_string(window.stride) +
-                 ", padding " + std::to_string(window.padding) + " gives no step over a clip of " +
-                 std::to_string(frames) + " frames");
-  const uint64_t rows = uint64_t(x.rows / frames) * steps, cols = uint64_t(window.size) * x.cols;
-  if (dst.groups != 1 || dst.rows != rows || dst.cols != cols)
-    fail(op, "dst must be " + dims(rows, cols) + " (clips x steps, window x columns), got " + dst.shape());
+  needs_windows(op, "dst", dst, x, frames, window);
   begin_op(std::string(op) + " " + dst.shape());
   record_time_windows(x, frames, window, dst);
 }
@@ -469,11 +476,7 @@ void Backend::time_windows_backward(const Tensor& d_windows, uint32_t frames, Ti
   check_tensor(op, "d_windows", d_windows);
   check_tensor(op, "dx", dx);
   needs_clips(op, "dx", dx, frames);
-  const uint32_t steps = window.steps(frames);
-  if (window.size == 0 || window.stride == 0 || steps == 0) fail(op, "the window gives no step over a clip");
-  const uint64_t rows = uint64_t(dx.rows / frames) * steps, cols = uint64_t(window.size) * dx.cols;
-  if (d_windows.groups != 1 || d_windows.rows != rows || d_windows.cols != cols)
-    fail(op, "d_windows must be " + dims(rows, cols) + " (clips x steps, window x columns), got " + d_windows.shape());
+  needs_windows(op, "d_windows", d_windows, dx, frames, window);
   begin_op(std::string(op) + " " + dx.shape());
   record_time_windows_backward(d_windows, frames, window, dx);
 }
