@@ -294,9 +294,9 @@ TEST_F(GenerationTest, TemporalModelsStylizeClipsOfAnyLengthAlikeOnBothBackends)
 
 // The style-code model (model/style_code.h): a content clip with a style clip's code, or a
 // style's stored mean code in its place. Both backends give the same motion (features within
-// 1e-4 as above); a clip shorter than its 64-frame pieces is generated; the stored code of the
-// style clip gives what the clip gives; at gain 0 the content comes back; a clip's frames are
-// its own beside another clip. (The pieces are blended by the temporal model's code, tested above.)
+// 1e-4 as above); a clip shorter than its 64-frame pieces is generated (one piece of its own 20
+// frames); the stored code of the style clip gives what the clip gives; at gain 0 the content
+// comes back; a clip's frames are its own beside another clip. (The pieces are blended by the temporal model's code, tested above.)
 TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBothBackends) {
   const std::string skeleton = chain_clip(1, 0).skeleton.signature();
   motion::write_bvh(chain_clip(20, 8), dir_ / "short_coded.bvh");

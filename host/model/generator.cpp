@@ -314,27 +314,41 @@ namespace {
 // A piece the clip models stylise: `length` frames from table row `start`, inside its clip's
 // rows [first, last] (a clip shorter than a piece repeats its last frame).
 struct Piece {
-  uint32_t start, first, last, clip;  // clip: its index among the clips
+  uint32_t start, first, last, clip, length;  // clip: its index among the clips
 };
 
 // Every clip cut into pieces of `length` frames every half piece, the last one ending on its
-// last frame.
-std::vector<Piece> pieces_of(const Clips& clips, uint32_t length) {
+// last frame. A shorter clip is one piece: of `length` frames, or, with `short_multiple`, of its
+// own frames rounded up to that multiple (the style-code model runs any multiple of its steps'
+// 4 frames: a 24-frame clip is not read as 64 frames of which 40 stand still).
+std::vector<Piece> pieces_of(const Clips& clips, uint32_t length, uint32_t short_multiple = 0) {
   std::vector<Piece> pieces;
   for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++]) {
     const uint32_t n = clips.frames[k];
     if (n == 0) continue;
+    if (n < length && short_multiple) {
+      pieces.push_back({first, first, first + n - 1, k, (n + short_multiple - 1) / short_multiple * short_multiple});
+      continue;
+    }
     const uint32_t last_start = n > length ? n - length : 0;
     for (uint32_t s = 0;; s = std::min(s + length / 2, last_start)) {
-      pieces.push_back({first + s, first, first + n - 1, k});
+      pieces.push_back({first + s, first, first + n - 1, k, length});
       if (s == last_start) break;
     }
   }
   return pieces;
 }
 
-// The references (row, first, last) of each frame of pieces [done, done + count).
-std::vector<uint32_t> piece_references(const std::vector<Piece>& pieces, size_t done, uint32_t count, uint32_t length) {
+// Pieces [done, done + count) of one length, at most `most` of them.
+uint32_t run_of_pieces(const std::vector<Piece>& pieces, size_t done, uint32_t most) {
+  uint32_t count = 0;
+  while (done + count < pieces.size() && count < most && pieces[done + count].length == pieces[done].length) ++count;
+  return count;
+}
+
+// The references (row, first, last) of each frame of pieces [done, done + count), of one length.
+std::vector<uint32_t> piece_references(const std::vector<Piece>& pieces, size_t done, uint32_t count) {
+  const uint32_t length = pieces[done].length;
   std::vector<uint32_t> refs(size_t(count) * length * 3);
   for (uint32_t p = 0; p < count; ++p)
     for (uint32_t f = 0; f < length; ++f) {
@@ -347,17 +361,17 @@ std::vector<uint32_t> piece_references(const std::vector<Piece>& pieces, size_t 
 
 // The clips' frames plus gains[row] times each frame's change: the mean of its pieces' changes
 // weighted by a triangle that peaks at each one's middle, so that they join without a step.
-// run(first piece, pieces, references) runs that many pieces (references: (row, first, last)
-// of each of their frames) and returns their changes, `length` rows of features each.
+// run(first piece, pieces, references) runs that many pieces of one length (references: (row,
+// first, last) of each of their frames) and returns their changes, a piece's length of rows of
+// features each.
 template <class Run>
-std::vector<float> stylize_pieces(const Clips& clips, uint32_t features, uint32_t length, uint32_t most,
+std::vector<float> stylize_pieces(const Clips& clips, const std::vector<Piece>& pieces, uint32_t features, uint32_t most,
                                   const std::vector<float>& gains, Run run) {
-  const std::vector<Piece> pieces = pieces_of(clips, length);
   const size_t rows = clips.features.size() / features;
   std::vector<double> change(clips.features.size(), 0.0), weight(rows, 0.0);
   for (size_t done = 0; done < pieces.size();) {
-    const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done));
-    std::vector<uint32_t> refs = piece_references(pieces, done, count, length);
+    const uint32_t count = run_of_pieces(pieces, done, most), length = pieces[done].length;
+    std::vector<uint32_t> refs = piece_references(pieces, done, count);
     const std::vector<float> out = run(done, count, refs);
     for (uint32_t p = 0; p < count; ++p) {
       const Piece& piece = pieces[done + p];
@@ -396,7 +410,7 @@ std::vector<float> Generator::stylize(const Clips& clips, const std::vector<floa
   const std::vector<Piece> pieces = pieces_of(clips, kTemporalClip);
   const uint32_t most = std::max(1u, max_chunk_ / kTemporalClip);
   Plans<StylizePlan> plans;
-  return stylize_pieces(clips, c.features, kTemporalClip, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
+  return stylize_pieces(clips, pieces, c.features, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
     const uint32_t size = plan_size(count, most);
     StylizePlan& plan = stylize_plan(plans, table->features, size);
     refs.resize(size_t(size) * kTemporalClip * 3, 0);
@@ -415,15 +429,16 @@ std::vector<float> Generator::stylize(const Clips& clips, const std::vector<floa
   });
 }
 
-Generator::CodePlan& Generator::code_plan(Plans<CodePlan>& plans, const nn::Tensor& table, uint32_t clips) {
-  auto& plan = plans[clips];
+Generator::CodePlan& Generator::code_plan(Plans<CodePlan>& plans, const nn::Tensor& table, uint32_t clips,
+                                          uint32_t frames) {
+  auto& plan = plans[uint64_t(frames) << 32 | clips];
   if (plan) return *plan;
   nn::Backend& b = model_.backend();
   const StyleCodeShapes shapes = style_code_shapes(model_.config());
   plan = std::make_unique<CodePlan>(b);
-  plan->style = std::make_unique<StylePass>(b, model_.parameters(), shapes, clips, kStyleCodeClip);
-  plan->frames = plan->memory.alloc(clips * kStyleCodeClip, 3, nn::HostAccess::Input);
-  plan->clip_frames = plan->memory.alloc(clips * kStyleCodeClip, model_.config().features);
+  plan->style = std::make_unique<StylePass>(b, model_.parameters(), shapes, clips, frames);
+  plan->frames = plan->memory.alloc(clips * frames, 3, nn::HostAccess::Input);
+  plan->clip_frames = plan->memory.alloc(clips * frames, model_.config().features);
   b.begin_plan();
   b.upload(plan->frames);
   b.gather_windows(table, plan->frames, 1, plan->clip_frames);
@@ -432,18 +447,19 @@ Generator::CodePlan& Generator::code_plan(Plans<CodePlan>& plans, const nn::Tens
   return *plan;
 }
 
-Generator::CodedPlan& Generator::coded_plan(Plans<CodedPlan>& plans, const nn::Tensor& table, uint32_t clips) {
-  auto& plan = plans[clips];
+Generator::CodedPlan& Generator::coded_plan(Plans<CodedPlan>& plans, const nn::Tensor& table, uint32_t clips,
+                                            uint32_t frames) {
+  auto& plan = plans[uint64_t(frames) << 32 | clips];
   if (plan) return *plan;
   nn::Backend& b = model_.backend();
   const ModelConfig& c = model_.config();
   const StyleCodeShapes shapes = style_code_shapes(c);
   plan = std::make_unique<CodedPlan>(b);
-  plan->content = std::make_unique<ContentPass>(b, model_.parameters(), shapes, clips, kStyleCodeClip, c.adain_epsilon);
-  plan->decoder = std::make_unique<DecoderPass>(b, model_.parameters(), shapes, clips, kStyleCodeClip);
-  plan->frames = plan->memory.alloc(clips * kStyleCodeClip, 3, nn::HostAccess::Input);
+  plan->content = std::make_unique<ContentPass>(b, model_.parameters(), shapes, clips, frames, c.adain_epsilon);
+  plan->decoder = std::make_unique<DecoderPass>(b, model_.parameters(), shapes, clips, frames);
+  plan->frames = plan->memory.alloc(clips * frames, 3, nn::HostAccess::Input);
   plan->codes = plan->memory.alloc(clips, shapes.code, nn::HostAccess::Input);
-  plan->clip_frames = plan->memory.alloc(clips * kStyleCodeClip, c.features);
+  plan->clip_frames = plan->memory.alloc(clips * frames, c.features);
   b.begin_plan();
   b.upload(plan->frames);
   b.upload(plan->codes);
@@ -460,16 +476,16 @@ std::vector<float> Generator::style_codes(const Clips& clips) {
   const uint32_t C = style_code_shapes(c).code;
   nn::Backend& b = model_.backend();
   const auto table = upload(clips);
-  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip);
+  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip, kStyleCodeStride);
   std::vector<double> sums(clips.frames.size() * C, 0.0);
   std::vector<uint32_t> counts(clips.frames.size(), 0);
   const uint32_t most = std::max(1u, max_chunk_ / kStyleCodeClip);
   Plans<CodePlan> plans;
   for (size_t done = 0; done < pieces.size();) {
-    const uint32_t count = uint32_t(std::min<size_t>(most, pieces.size() - done)), size = plan_size(count, most);
-    CodePlan& plan = code_plan(plans, table->features, size);
-    std::vector<uint32_t> refs = piece_references(pieces, done, count, kStyleCodeClip);
-    refs.resize(size_t(size) * kStyleCodeClip * 3, 0);
+    const uint32_t count = run_of_pieces(pieces, done, most), size = plan_size(count, most), length = pieces[done].length;
+    CodePlan& plan = code_plan(plans, table->features, size, length);
+    std::vector<uint32_t> refs = piece_references(pieces, done, count);
+    refs.resize(size_t(size) * length * 3, 0);
     b.write_indices(plan.frames, refs);
     b.run(plan.plan);
     const std::vector<float> out = b.read(plan.style->code().row_range(0, count));
@@ -496,23 +512,23 @@ std::vector<float> Generator::stylize_with_codes(const Clips& clips, const std::
   if (gains.size() != rows) throw std::invalid_argument("stylize_with_codes: one gain per frame is needed");
   nn::Backend& b = model_.backend();
   const auto table = upload(clips);
-  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip);
+  const std::vector<Piece> pieces = pieces_of(clips, kStyleCodeClip, kStyleCodeStride);
   const uint32_t most = std::max(1u, max_chunk_ / kStyleCodeClip);
   Plans<CodedPlan> plans;
-  return stylize_pieces(clips, c.features, kStyleCodeClip, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
-    const uint32_t size = plan_size(count, most);
-    CodedPlan& plan = coded_plan(plans, table->features, size);
-    refs.resize(size_t(size) * kStyleCodeClip * 3, 0);
+  return stylize_pieces(clips, pieces, c.features, most, gains, [&](size_t done, uint32_t count, std::vector<uint32_t>& refs) {
+    const uint32_t size = plan_size(count, most), length = pieces[done].length;
+    CodedPlan& plan = coded_plan(plans, table->features, size, length);
+    refs.resize(size_t(size) * length * 3, 0);
     std::vector<float> codes(size_t(size) * C, 0.0f);
     for (uint32_t p = 0; p < count; ++p) {  // each piece takes its middle frame's code
       const Piece& piece = pieces[done + p];
-      const uint32_t middle = std::min(piece.start + kStyleCodeClip / 2, piece.last);
+      const uint32_t middle = std::min(piece.start + length / 2, piece.last);
       std::copy_n(frame_codes.data() + size_t(middle) * C, C, codes.data() + size_t(p) * C);
     }
     b.write_indices(plan.frames, refs);
     b.write(plan.codes, codes);
     b.run(plan.plan);
-    return b.read(plan.decoder->change().row_range(0, count * kStyleCodeClip));
+    return b.read(plan.decoder->change().row_range(0, count * length));
   });
 }
 

@@ -62,11 +62,13 @@ class Generator {
   // join without a step.
   std::vector<float> stylize(const Clips& clips, const std::vector<float>& label_weights, const std::vector<float>& gains);
   // Style-code model (model/style_code.h): the code of each clip (clips x code), the mean of
-  // its pieces' codes (kStyleCodeClip frames every half piece, as stylize cuts them).
+  // its pieces' codes (kStyleCodeClip frames every half piece, as stylize cuts them; a shorter
+  // clip is one piece of its own frames rounded up to a multiple of kStyleCodeStride).
   std::vector<float> style_codes(const Clips& clips);
   // Every clip's frames plus gains[row] times the change the model writes with frame_codes
   // (rows x code: a style clip's code, a style's mean code, or a blend of them along the
-  // clip; a piece takes its middle frame's), in pieces blended as stylize's.
+  // clip; a piece takes its middle frame's), in pieces blended as stylize's (a clip shorter than
+  // a piece: one piece of its own frames rounded up to a multiple of kStyleCodeStride).
   std::vector<float> stylize_with_codes(const Clips& clips, const std::vector<float>& frame_codes,
                                         const std::vector<float>& gains);
 
@@ -85,13 +87,13 @@ class Generator {
   };
   // A call's plans, by chunk size. Declared after the call's table, they are freed first.
   template <class Plan>
-  using Plans = std::map<uint32_t, std::unique_ptr<Plan>>;
+  using Plans = std::map<uint64_t, std::unique_ptr<Plan>>;  // by chunk size (and piece length)
   std::unique_ptr<Table> upload(const Clips& clips) const;
   EncodePlan& encode_plan(Plans<EncodePlan>& plans, const nn::Tensor& table, uint32_t group, uint32_t rows);
   DecodePlan& decode_plan(Plans<DecodePlan>& plans, const nn::Tensor* table, uint32_t rows);
   StylizePlan& stylize_plan(Plans<StylizePlan>& plans, const nn::Tensor& table, uint32_t clips);
-  CodePlan& code_plan(Plans<CodePlan>& plans, const nn::Tensor& table, uint32_t clips);
-  CodedPlan& coded_plan(Plans<CodedPlan>& plans, const nn::Tensor& table, uint32_t clips);
+  CodePlan& code_plan(Plans<CodePlan>& plans, const nn::Tensor& table, uint32_t clips, uint32_t frames);
+  CodedPlan& coded_plan(Plans<CodedPlan>& plans, const nn::Tensor& table, uint32_t clips, uint32_t frames);
   uint32_t chunk_rows(uint32_t remaining) const;
   // Indices rows [first, first + count) of `references` into an index tensor of `rows` rows.
   void write_references(const nn::Tensor& index, const std::vector<uint32_t>& references, uint32_t first,
