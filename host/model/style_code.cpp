@@ -295,6 +295,8 @@ void StyleCodeStep::record_adversary(const StepInputs& in, bool penalty) {
     b.segment_sums(penalty_sq_, R, weight, losses_.row_range(penalty_term, 1));
     b.add_scaled(zero_features_, zero_features_, 0.0f, u_frames_.row_range(R, R));
     critic_->record_penalty_backward(d_scores_, u_frames_, *penalty_gradients_);
+    // The whole set is added: its bias gradients are never written (R1 does not depend on the
+    // biases) and stay the zeros it was allocated with.
     b.add_scaled(q.flat_gradients(), penalty_gradients_->flat_gradients(), 1.0f, q.flat_gradients());
   } else {
     b.add_scaled(zero_loss_, zero_loss_, 0.0f, losses_.row_range(penalty_term, 1));

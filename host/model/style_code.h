@@ -138,7 +138,8 @@ class CriticPass {
 // its take's style (the pilot's terms, docs/emotion-measurements.md): y = A made in B's style,
 // the decoder given A's content steps, B's code and A's frames.
 // - recon: A decoded with its own code gives A;
-// - classify: 0.1 x the classifier's cross-entropy on A's and B's codes against their styles;
+// - classify: 0.1 x (the classifier's mean cross-entropy on A's codes + on B's), against their
+//   styles (the pilot's);
 // - style_code and style_class: y's code equals B's (held fixed) and is classified as B's style;
 // - content: y's content steps equal A's (held fixed);
 // - cycle: y decoded with A's code gives A back, the gradient flowing through y into the first

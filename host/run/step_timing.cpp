@@ -67,6 +67,7 @@ StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& co
       backend.write(in.mixed_weights, std::vector<float>(in.mixed_weights.rows, 1.0f));
     }
     backend.write_control(in.control, {1, 0, 1e-4f, 0.1f, 0.001f});
+    if (in.critic_control.valid()) backend.write_control(in.critic_control, {1, 0, 1e-4f, 0.5f, 0.01f});
   }
   for (int i = 0; i < 4; ++i) backend.run(step.plan(i % 2));  // warm-up: first touch of memory
   std::vector<double> per_step, device;
@@ -74,13 +75,17 @@ StepTiming time_training_step(nn::Backend& backend, const model::ModelConfig& co
   const int in_round = 8;
   for (int i = 0; i < repeats; ++i) {
     auto start = Clock::now();
+    // Each step the plan the trainer would run (a style-code step's R1 on one in kPenaltySteps).
+    std::vector<nn::PlanId> last(2, step.plan(0));
+    last[1] = step.plan(1);
     for (int k = 0; k < in_round; ++k) {
-      backend.wait(step.plan(k % 2));
+      backend.wait(last[k % 2]);
       backend.write_control(step.inputs(k % 2).control, {1, uint64_t(k), 1e-4f, 0.1f, 0.001f, uint32_t(k)});
-      backend.submit(step.plan(k % 2));
+      last[k % 2] = step.plan_for(k % 2, uint64_t(k));
+      backend.submit(last[k % 2]);
     }
-    backend.wait(step.plan(0));
-    backend.wait(step.plan(1));
+    backend.wait(last[0]);
+    backend.wait(last[1]);
     per_step.push_back(std::chrono::duration<double, std::milli>(Clock::now() - start).count() / in_round);
     device.push_back(backend.stats(step.plan(1)).device_ms);
     add_profile(backend.profile(step.plan(1)), repeats, ops);
