@@ -901,11 +901,16 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   EXPECT_EQ(back.cycle_weight, 0.25f);
   EXPECT_EQ(back.smooth_weight, 3.0f);
   EXPECT_NE(temporal.difference(ModelConfig{}).find("kind"), std::string::npos);
+  // The style-code model's, with its adversary, comes back too.
+  const ModelConfig style_code = ModelConfig::style_code(), coded = ModelConfig::from_json(style_code.to_json());
+  EXPECT_EQ(coded.to_json(), style_code.to_json());
+  EXPECT_EQ(coded.kind, model::ModelKind::StyleCode);
+  EXPECT_TRUE(coded.has_style_adversary());
   for (const auto& [field, value, message] :
        {std::tuple<std::string, nlohmann::json, std::string>{"hidden", nlohmann::json::array({250}), "multiples of 4"},
         {"residual", false, "adds a change"},
         {"critic_input", "pairs", "reads its generated clips"},
-        {"kind", "spectral", "expected style-vae, temporal or evaluator"}}) {
+        {"kind", "spectral", "expected style-vae, temporal, style-code or evaluator"}}) {
     nlohmann::json bad = temporal.to_json();
     bad[field] = value;
     try {
