@@ -347,6 +347,23 @@ TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBo
   }
   EXPECT_GT(largest_change, 1e-3);  // an initialised model changes the clip
   EXPECT_THROW(g.stylize_with_codes({content, {70}}, codes_for(69), std::vector<float>(70, 1.0f)), std::invalid_argument);
+  // Features the data never moves stay exactly as they are; the others still change.
+  model::ModelConfig still = config;
+  still.still_features = {0, 1, 7};
+  for (nn::Backend* backend : std::initializer_list<nn::Backend*>{&testing::cpu(), &testing::vulkan()}) {
+    model::Model held(*backend, still);
+    held.parameters().initialize(6);
+    model::Generator gh(held);
+    const auto out = gh.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
+    double moved = 0;
+    for (size_t r = 0; r < 70; ++r)
+      for (uint32_t f = 0; f < 132; ++f) {
+        const size_t i = r * 132 + f;
+        if (f == 0 || f == 1 || f == 7) ASSERT_EQ(out[i], content[i]) << backend->describe() << " frame " << r << " feature " << f;
+        else moved = std::max(moved, double(std::abs(out[i] - content[i])));
+      }
+    EXPECT_GT(moved, 1e-3) << backend->describe();
+  }
   testing::expect_no_validation_messages();
 }
 

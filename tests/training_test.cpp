@@ -535,6 +535,11 @@ TEST(TrainingTest, StyleCodeConfigsThatDoNotFitAreRefusedNamingWhat) {
   c = ModelConfig::style_code();
   c.latent = 0;
   refused(c, "code (latent)");
+  // The features that never move in the data are the style-code model's still ones.
+  run::TrainingData data = synthetic_data(100, 132, 100);
+  for (size_t r = 0; r < data.frame_count(); ++r) data.frames[r * 132 + 5] = 0.25f;
+  EXPECT_EQ(run::conditioned_on(ModelConfig::style_code(), data).still_features, std::vector<uint32_t>{5});
+  EXPECT_TRUE(run::conditioned_on(ModelConfig{}, data).still_features.empty());
   // Training data without a take of a window's length.
   c = ModelConfig::style_code();
   c.hidden = {16};

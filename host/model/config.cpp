@@ -141,7 +141,7 @@ nlohmann::json ModelConfig::to_json() const {
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
           {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
           {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)},
-          {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}};
+          {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}, {"still_features", still_features}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -177,6 +177,11 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("critic_weight")) c.critic_weight = j.at("critic_weight").get<float>();
     if (j.contains("cycle_weight")) c.cycle_weight = j.at("cycle_weight").get<float>();
     if (j.contains("smooth_weight")) c.smooth_weight = j.at("smooth_weight").get<float>();
+    if (j.contains("still_features")) c.still_features = j.at("still_features").get<std::vector<uint32_t>>();
+    for (uint32_t f : c.still_features)
+      if (f >= c.features)
+        throw std::runtime_error("model config: field 'still_features' names feature " + std::to_string(f) + " of " +
+                                 std::to_string(c.features));
     if (j.contains("critic_input")) {
       try {
         c.critic_input = critic_input_from_string(j.at("critic_input").get<std::string>());

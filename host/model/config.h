@@ -86,6 +86,12 @@ struct ModelConfig {
   // the stylised clip) and of the smoothness term (frame-to-frame change of the change it adds).
   float cycle_weight = 1.0f;
   float smooth_weight = 1.0f;
+  // Features that never move in the training data (Bandai-Namco-1's joint_Root rotation, held at
+  // 0 by the capture): the style-code model's change is kept 0 there. A change where real clips
+  // never vary is what a recognizer reads first; the frame decoder learns to leave them, the
+  // style-code decoder, with no target for its stylised clips, did not (measured: 7-9 degrees).
+  // The trainer sets them from its data (run::conditioned_on).
+  std::vector<uint32_t> still_features;
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }

@@ -17,6 +17,7 @@ StyleCodeShapes style_code_shapes(const ModelConfig& c) {
   StyleCodeShapes s;
   s.channels = C;
   s.code = c.latent;
+  s.still = c.still_features;
   s.labels = c.labels;
   s.content = {"content", F, {{C, {5, 1, 2}}, {C, {4, 2, 1}}, {C, {4, 2, 1}}}};
   s.style = {"style", F, {{C, {5, 2, 2}}, {C, {5, 2, 2}}, {s.code, {5, 1, 2}}}};
@@ -151,6 +152,15 @@ DecoderPass::DecoderPass(nn::Backend& backend, const ParameterSet& parameters, c
   d_modulated_ = memory_.alloc(Q, C);
   d_steps_scratch_ = memory_.alloc(Q, C);
   output_ = memory_.alloc(clips * frames, shapes.decoder.outputs());
+  if (shapes.still.empty()) return;
+  const uint32_t F = shapes.decoder.outputs();
+  std::vector<float> mask(2 * F, 0.0f);  // scales 1 + (mask - 1): 0 at a still feature, 1 elsewhere; shifts 0
+  for (uint32_t f : shapes.still) mask.at(f) = -1.0f;
+  mask_ = memory_.alloc(1, 2 * F);
+  backend.write(mask_, mask);
+  masked_ = memory_.alloc(clips * frames, F);
+  d_change_ = memory_.alloc(clips * frames, F);
+  d_mask_ = memory_.alloc(1, 2 * F);
 }
 
 void DecoderPass::record_forward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& frames) {
@@ -158,12 +168,18 @@ void DecoderPass::record_forward(const nn::Tensor& steps, const nn::Tensor& code
                   nn::Activation::None);
   backend_.clip_affine(steps, scale_shift_, steps_per_clip_, modulated_);
   conv_.record_forward(modulated_);
-  backend_.add_scaled(frames, conv_.output(), 1.0f, output_);
+  if (mask_.valid()) backend_.clip_affine(conv_.output(), mask_, conv_.output().rows, masked_);
+  backend_.add_scaled(frames, change(), 1.0f, output_);
 }
 
 void DecoderPass::record_backward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& d_output,
                                   const nn::Tensor* d_steps, const nn::Tensor* d_code) {
-  conv_.record_backward(d_output, &d_modulated_);
+  if (mask_.valid()) {
+    backend_.clip_affine_backward(conv_.output(), mask_, d_output, conv_.output().rows, d_change_, d_mask_);
+    conv_.record_backward(d_change_, &d_modulated_);
+  } else {
+    conv_.record_backward(d_output, &d_modulated_);
+  }
   backend_.clip_affine_backward(steps, scale_shift_, d_modulated_, steps_per_clip_, d_steps ? *d_steps : d_steps_scratch_,
                                 d_scale_shift_);
   backend_.linear_backward_params(d_scale_shift_, code, gradients_.gradient(kAdainWeight),

@@ -40,6 +40,7 @@ ConvShape style_critic_shape(const ModelConfig& config);
 struct StyleCodeShapes {
   ConvShape content, style, decoder;
   uint32_t channels, code, labels;  // of the networks; of the code; styles the classifier tells apart
+  std::vector<uint32_t> still;      // features whose change is kept 0 (ModelConfig::still_features)
 };
 StyleCodeShapes style_code_shapes(const ModelConfig& config);
 // The convolutions', the classifier's ("style.head") and the decoder's AdaIN layer's
@@ -100,7 +101,7 @@ class DecoderPass {
   void record_backward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& d_output,
                        const nn::Tensor* d_steps, const nn::Tensor* d_code);
   const nn::Tensor& output() const { return output_; }
-  const nn::Tensor& change() const { return conv_.output(); }
+  const nn::Tensor& change() const { return mask_.valid() ? masked_ : conv_.output(); }
 
  private:
   nn::Backend& backend_;
@@ -110,6 +111,9 @@ class DecoderPass {
   uint32_t steps_per_clip_;
   nn::Allocations memory_;
   nn::Tensor scale_shift_, modulated_, d_modulated_, d_scale_shift_, d_steps_scratch_, output_;
+  // With still features: the convolutions' change masked there, as a clip affine over all the
+  // rows with scale mask - 1 and shift 0; its unused gradient of the mask.
+  nn::Tensor mask_, masked_, d_change_, d_mask_;
 };
 
 // Frames of `clips` clips -> the critic's scores [clips x frames / kStyleCodeStride, labels].

@@ -95,6 +95,15 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
 
 model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data) {
   if (config.is_stylizer()) config.set_styles(data.styles);
+  if (config.kind == model::ModelKind::StyleCode && data.frame_count() > 0) {
+    config.still_features.clear();
+    for (uint32_t f = 0; f < data.feature_count; ++f) {
+      bool still = true;
+      for (size_t r = 1; r < data.frame_count() && still; ++r)
+        still = data.frames[r * data.feature_count + f] == data.frames[f];
+      if (still) config.still_features.push_back(f);
+    }
+  }
   return config;
 }
 

@@ -53,7 +53,8 @@ struct DataOptions {
 // another skeleton than the first (the model's input layout is fixed).
 TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options = {});
 
-// `config` conditioned on the data's styles (a style VAE; the evaluator is not conditioned).
+// `config` conditioned on the data's styles (a style VAE; the evaluator is not conditioned), and
+// a style-code model told the features that never move in the data (ModelConfig::still_features).
 model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data);
 
 // One training batch: `style_rows` are frames of one emotion (the evaluator: any frames), paired
