@@ -150,7 +150,6 @@ DecoderPass::DecoderPass(nn::Backend& backend, const ParameterSet& parameters, c
   d_scale_shift_ = memory_.alloc(clips, 2 * C);
   modulated_ = memory_.alloc(Q, C);
   d_modulated_ = memory_.alloc(Q, C);
-  d_steps_scratch_ = memory_.alloc(Q, C);
   output_ = memory_.alloc(clips * frames, shapes.decoder.outputs());
   if (shapes.still.empty()) return;
   const uint32_t F = shapes.decoder.outputs();
@@ -173,18 +172,18 @@ void DecoderPass::record_forward(const nn::Tensor& steps, const nn::Tensor& code
 }
 
 void DecoderPass::record_backward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& d_output,
-                                  const nn::Tensor* d_steps, const nn::Tensor* d_code) {
+                                  const nn::Tensor& d_steps, const nn::Tensor& d_code) {
   if (mask_.valid()) {
     backend_.clip_affine_backward(conv_.output(), mask_, d_output, conv_.output().rows, d_change_, d_mask_);
     conv_.record_backward(d_change_, &d_modulated_);
   } else {
     conv_.record_backward(d_output, &d_modulated_);
   }
-  backend_.clip_affine_backward(steps, scale_shift_, d_modulated_, steps_per_clip_, d_steps ? *d_steps : d_steps_scratch_,
+  backend_.clip_affine_backward(steps, scale_shift_, d_modulated_, steps_per_clip_, d_steps,
                                 d_scale_shift_);
   backend_.linear_backward_params(d_scale_shift_, code, gradients_.gradient(kAdainWeight),
                                   gradients_.gradient(kAdainBias));
-  if (d_code) backend_.linear_backward_input(d_scale_shift_, parameters_.value(kAdainWeight), *d_code, nullptr);
+  backend_.linear_backward_input(d_scale_shift_, parameters_.value(kAdainWeight), d_code, nullptr);
 }
 
 }  // namespace emovae::model
@@ -234,10 +233,10 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
     d_scores_ = memory_.alloc(2 * P, L);
     score_rows_ = memory_.alloc(2 * P, 1);
     d_critic_frames_ = memory_.alloc(2 * R, F);
-    zero_features_ = memory_.alloc(R, F);
+    zero_frames_ = memory_.alloc(R, F);
     u_frames_ = memory_.alloc(2 * R, F);
     penalty_sq_ = memory_.alloc(R, 1);
-    critic_labels_ = memory_.alloc(P, L);  // zeros: the rows of d_scores a pass leaves out
+    zero_scores_ = memory_.alloc(P, L);  // zeros: the rows of d_scores a pass leaves out
     zero_loss_ = memory_.alloc(1, 1);
   }
   const uint32_t Q = content_->steps().rows;  // content steps of the A windows
@@ -290,7 +289,7 @@ void StyleCodeStep::record_adversary(const StepInputs& in, bool penalty) {
   b.add_scaled(y, y, 0.0f, critic_frames_.row_range(R, R));
   critic_->record_forward(critic_frames_);
   // The model's term: minus the mean score of y in B's style, through the critic into y.
-  b.add_scaled(critic_labels_, critic_labels_, 0.0f, d_real);  // zeros: B is data here
+  b.add_scaled(zero_scores_, zero_scores_, 0.0f, d_real);  // zeros: B is data here
   b.score_loss(fake_scores, fake_labels, nn::ScoreLoss::Negated, c.critic_weight / float(P), d_fake, fake_rows);
   b.segment_sums(fake_rows, P, 1.0f / float(P), losses_.row_range(adversary, 1));
   critic_->record_backward(d_scores_, &d_critic_frames_, false);
@@ -305,11 +304,11 @@ void StyleCodeStep::record_adversary(const StepInputs& in, bool penalty) {
     // R1 on B: kPenaltySteps (gamma / 2) times the mean over B's windows of |d sum(D(B)) / dB|^2.
     const float weight = float(kPenaltySteps) * kPenaltyGamma / 2.0f / float(N);
     b.score_loss(real_scores, real_labels, nn::ScoreLoss::Negated, -1.0f, d_real, real_rows);  // seed 1 at each label
-    b.add_scaled(critic_labels_, critic_labels_, 0.0f, d_fake);
+    b.add_scaled(zero_scores_, zero_scores_, 0.0f, d_fake);
     critic_->record_backward(d_scores_, &d_critic_frames_, false);
-    b.mse(d_critic_frames_.row_range(0, R), zero_features_, nullptr, weight, false, u_frames_.row_range(0, R), penalty_sq_);
+    b.mse(d_critic_frames_.row_range(0, R), zero_frames_, nullptr, weight, false, u_frames_.row_range(0, R), penalty_sq_);
     b.segment_sums(penalty_sq_, R, weight, losses_.row_range(penalty_term, 1));
-    b.add_scaled(zero_features_, zero_features_, 0.0f, u_frames_.row_range(R, R));
+    b.add_scaled(zero_frames_, zero_frames_, 0.0f, u_frames_.row_range(R, R));
     critic_->record_penalty_backward(d_scores_, u_frames_, *penalty_gradients_);
     // The whole set is added: its bias gradients are never written (R1 does not depend on the
     // biases) and stay the zeros it was allocated with.
@@ -374,7 +373,7 @@ nn::PlanId StyleCodeStep::record(int set, bool penalty) {
   b.add_scaled(d_y, d_output_back_, 1.0f, d_y);
   if (critic_) record_adversary(in, penalty);
   b.store_in_slot(losses_, in.control, ring_);
-  decoder_y_->record_backward(content_y_->steps(), code_a, d_output_back_, &d_steps_back_, &d_code_back_);
+  decoder_y_->record_backward(content_y_->steps(), code_a, d_output_back_, d_steps_back_, d_code_back_);
   b.add_scaled(d_content_y_, d_steps_back_, 1.0f, d_content_y_);
   content_y_->record_backward(d_content_y_, &d_from_passes_);
   b.add_scaled(d_y, d_from_passes_, 1.0f, d_y);
@@ -382,7 +381,7 @@ nn::PlanId StyleCodeStep::record(int set, bool penalty) {
   b.add_scaled(d_y, d_from_passes_, 1.0f, d_y);
   // The first passes: the decoder's two blocks into A's content steps (both read them) and the
   // codes; A's code also reached the way back.
-  decoder_->record_backward(decoder_steps_, codes, d_output_, &d_decoder_steps_, &d_codes_);
+  decoder_->record_backward(decoder_steps_, codes, d_output_, d_decoder_steps_, d_codes_);
   b.add_scaled(d_decoder_steps_.row_range(0, Q), d_decoder_steps_.row_range(Q, Q), 1.0f, d_content_steps_);
   b.add_scaled(d_codes_.row_range(0, N), d_code_back_, 1.0f, d_codes_.row_range(0, N));
   content_->record_backward(d_content_steps_, nullptr);

@@ -97,9 +97,9 @@ class DecoderPass {
               uint32_t frames, const ParameterSet* gradients = nullptr);
   void record_forward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& frames);
   // d_output: the gradient with respect to output() (the frames' own is d_output itself: they
-  // are added). Writes the steps' and the code's gradients where given.
+  // are added). Writes the steps' and the code's gradients.
   void record_backward(const nn::Tensor& steps, const nn::Tensor& code, const nn::Tensor& d_output,
-                       const nn::Tensor* d_steps, const nn::Tensor* d_code);
+                       const nn::Tensor& d_steps, const nn::Tensor& d_code);
   const nn::Tensor& output() const { return output_; }
   const nn::Tensor& change() const { return mask_.valid() ? masked_ : conv_.output(); }
 
@@ -110,7 +110,7 @@ class DecoderPass {
   ConvStack conv_;
   uint32_t steps_per_clip_;
   nn::Allocations memory_;
-  nn::Tensor scale_shift_, modulated_, d_modulated_, d_scale_shift_, d_steps_scratch_, output_;
+  nn::Tensor scale_shift_, modulated_, d_modulated_, d_scale_shift_, output_;
   // With still features: the convolutions' change masked there, as a clip affine over all the
   // rows with scale mask - 1 and shift 0; its unused gradient of the mask.
   nn::Tensor mask_, masked_, d_change_, d_mask_;
@@ -188,8 +188,8 @@ class StyleCodeStep : public Step {
   nn::Tensor frames_, decoder_steps_, decoder_frames_, d_decoder_steps_, d_content_steps_, d_codes_, d_logits_, ce_rows_,
       sq_recon_, d_output_, d_content_y_, sq_content_, d_code_y_, sq_code_y_, d_logits_y_, ce_y_, d_code_back_,
       d_steps_back_, d_output_back_, sq_cycle_, differences_, zeros_, d_differences_, sq_smooth_,
-      d_from_passes_, losses_, critic_frames_, critic_labels_, d_scores_, score_rows_, d_critic_frames_, d_frames_b_,
-      zero_features_, u_frames_, penalty_sq_, zero_loss_;
+      d_from_passes_, losses_, critic_frames_, zero_scores_, d_scores_, score_rows_, d_critic_frames_, zero_frames_,
+      u_frames_, penalty_sq_, zero_loss_;
 };
 
 }  // namespace emovae::model
