@@ -595,11 +595,12 @@ PYBIND11_MODULE(_emovae, m) {
          const std::vector<std::string>& styles, const std::string& neutral, std::optional<std::string> objective, std::optional<float> mixed_weight, std::optional<float> learning_rate,
          std::optional<float> beta, std::optional<float> alpha, std::optional<uint32_t> window, std::optional<bool> residual,
          std::optional<float> critic_weight, std::optional<std::string> critic_input, std::optional<std::string> critic_training,
-         std::optional<float> cycle_weight, std::optional<float> smooth_weight, const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
+         std::optional<float> cycle_weight, std::optional<float> smooth_weight, std::optional<float> penalty_gamma,
+         const std::string& backend, const std::string& device, int threads, const std::function<void(py::dict)>& progress) {
         return train(out, data, variant, evaluator, epochs, batch, seed, log, hold_out, styles, neutral,
                      {.objective = objective, .mixed_weight = mixed_weight, .learning_rate = learning_rate, .beta = beta,
                       .alpha = alpha, .critic_weight = critic_weight, .cycle_weight = cycle_weight,
-                      .smooth_weight = smooth_weight, .window = window, .residual = residual, .critic_input = critic_input,
+                      .smooth_weight = smooth_weight, .penalty_gamma = penalty_gamma, .window = window, .residual = residual, .critic_input = critic_input,
                       .critic_training = critic_training},
                      backend, device, threads, progress);
       },
@@ -608,12 +609,12 @@ PYBIND11_MODULE(_emovae, m) {
       "neutral"_a = "normal", "objective"_a = py::none(),
       "mixed_weight"_a = py::none(), "learning_rate"_a = py::none(), "beta"_a = py::none(), "alpha"_a = py::none(),
       "window"_a = py::none(), "residual"_a = py::none(), "critic_weight"_a = py::none(), "critic_input"_a = py::none(), "critic_training"_a = py::none(),
-      "cycle_weight"_a = py::none(), "smooth_weight"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
+      "cycle_weight"_a = py::none(), "smooth_weight"_a = py::none(), "penalty_gamma"_a = py::none(), "backend"_a = "auto", "device"_a = "", "threads"_a = 0,
       "progress"_a = nullptr,
       "emovae train (or, with evaluator=True, train-evaluator): to `epochs` epochs into the checkpoint `out`, resuming "
       "where it exists. `variant` (default: emovae.default_variant) with any of objective, mixed_weight, learning_rate, "
       "beta, alpha, window, residual, critic_weight, critic_input, critic_training, cycle_weight, smooth_weight (the temporal "
-      "model's, variant='temporal') set instead of its own, as the command line's flags; hold_out: contents whose "
+      "and style-code models'), penalty_gamma (the style-code adversary's R1 weight) set instead of its own, as the command line's flags; hold_out: contents whose "
       "styled takes are left out; styles, neutral: the labels the model is conditioned on, as --styles and --neutral "
       "(default: the paper's four emotions on Bandai-Namco-1, else all the data set's styles). `progress(record)` is called after each epoch with a dict (epoch, epochs, step, loss, "
       "terms, pairs_per_second, seconds, backend); the records are returned. Ctrl-C saves and raises KeyboardInterrupt.");

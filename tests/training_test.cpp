@@ -557,6 +557,40 @@ TEST(TrainingTest, StyleCodeConfigsThatDoNotFitAreRefusedNamingWhat) {
   fs::remove(options.out);
 }
 
+// The style-code adversary's R1 weight: the penalty logged on a penalty step is gamma times
+// the same squared gradient (step 0 is one: the same weights, the same real windows), and with
+// gamma 0 there is none, so the critic steps without it (its hinge at step 1 differs).
+TEST(TrainingTest, StyleCodePenaltyIsWeightedByGammaAndOffAtZero) {
+  const auto data = synthetic_data(700, 132, 100);
+  ModelConfig config = ModelConfig::style_code();
+  config.hidden = {32};
+  config.latent = 32;
+  run::TrainOptions options;
+  options.batch = 64;
+  options.epochs = 1;
+  options.seed = 5;
+  options.out = temp_path("gamma.safetensors");
+  const auto names = model::loss_names(config);
+  const size_t penalty = std::find(names.begin(), names.end(), "penalty") - names.begin();
+  const size_t critic = std::find(names.begin(), names.end(), "critic") - names.begin();
+  ASSERT_LT(penalty, names.size());
+  ASSERT_LT(critic, names.size());
+  std::map<float, RunResult> runs;
+  for (float gamma : {0.0f, 2.0f, 4.0f}) {
+    config.penalty_gamma = gamma;
+    runs[gamma] = train(testing::cpu_eigen(), data, config, options, 2);
+    ASSERT_EQ(runs[gamma].steps.size(), 2u) << gamma;
+  }
+  const float two = runs[2.0f].steps[0].terms[penalty], four = runs[4.0f].steps[0].terms[penalty];
+  EXPECT_GT(two, 0.0f);
+  EXPECT_NEAR(four, 2.0f * two, 1e-5f * four);
+  EXPECT_EQ(runs[2.0f].steps[1].terms[penalty], 0.0f);  // not a penalty step
+  for (const auto& step : runs[0.0f].steps) EXPECT_EQ(step.terms[penalty], 0.0f);
+  EXPECT_EQ(runs[0.0f].steps[0].terms[critic], runs[2.0f].steps[0].terms[critic]);  // before either update
+  EXPECT_NE(runs[0.0f].steps[1].terms[critic], runs[2.0f].steps[1].terms[critic]);
+  fs::remove(options.out);
+}
+
 TEST(TrainingTest, AnInterruptedRunResumesBitForBit) {
   const auto frames = synthetic_data(150), long_takes = synthetic_data(150, 132, 100);
   const auto variants = model_variants();
@@ -907,10 +941,32 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   EXPECT_EQ(back.smooth_weight, 3.0f);
   EXPECT_NE(temporal.difference(ModelConfig{}).find("kind"), std::string::npos);
   // The style-code model's, with its adversary, comes back too.
-  const ModelConfig style_code = ModelConfig::style_code(), coded = ModelConfig::from_json(style_code.to_json());
+  ModelConfig style_code = ModelConfig::style_code();
+  style_code.penalty_gamma = 0.25f;
+  const ModelConfig coded = ModelConfig::from_json(style_code.to_json());
   EXPECT_EQ(coded.to_json(), style_code.to_json());
   EXPECT_EQ(coded.kind, model::ModelKind::StyleCode);
   EXPECT_TRUE(coded.has_style_adversary());
+  EXPECT_EQ(coded.penalty_gamma, 0.25f);
+  // A checkpoint from before the field was trained with the pilot's written gamma.
+  nlohmann::json older = style_code.to_json();
+  older.erase("penalty_gamma");
+  EXPECT_EQ(ModelConfig::from_json(older).penalty_gamma, 10.0f);
+  nlohmann::json negative = style_code.to_json();
+  negative["penalty_gamma"] = -1.0f;
+  try {
+    ModelConfig::from_json(negative);
+    ADD_FAILURE() << "a negative R1 weight was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("field 'penalty_gamma' is -1"), std::string::npos) << e.what();
+  }
+  // Resuming refuses a checkpoint whose adversary or still features differ, naming which.
+  ModelConfig without = style_code;
+  without.critic_weight = 0.0f;
+  EXPECT_NE(style_code.difference(without).find("style adversary (yes vs no)"), std::string::npos);
+  ModelConfig still = style_code;
+  still.still_features = {0, 1};
+  EXPECT_NE(style_code.difference(still).find("still features ([] vs [0,1])"), std::string::npos);
   for (const auto& [field, value, message] :
        {std::tuple<std::string, nlohmann::json, std::string>{"hidden", nlohmann::json::array({250}), "multiples of 4"},
         {"residual", false, "adds a change"},

@@ -160,6 +160,9 @@ void add_train(CLI::App& app, const char* name, const char* description, model::
     command->add_option("--smooth-weight", a->overrides.smooth_weight,
                         "instead of the variant's (a temporal or style-code model): weight of the smoothness term, "
                         "the frame-to-frame change of the change it adds");
+    command->add_option("--penalty-gamma", a->overrides.penalty_gamma,
+                        "instead of the variant's (a style-code model with its adversary): R1's weight, the penalty "
+                        "on the critic's gradient at real windows (0: none)");
     command->add_flag_callback("--residual", [a] { a->overrides.residual = true; },
                                "instead of the variant's: the decoder adds a change to the content frames");
     command->add_flag_callback("--no-residual", [a] { a->overrides.residual = false; },

@@ -72,7 +72,7 @@ const std::vector<Variant>& builtin_variants() {
 // The keys of a NAME:KEY=VALUE variant, for the messages that list them.
 const std::string kVariantKeys =
     "kind (first: style-vae, temporal or style-code), objective, mixed_weight, window, residual, latent, hidden, alpha, gain, critic, critic_input, "
-    "critic_training, cycle, smooth, lr, batch, feet, from";
+    "critic_training, cycle, smooth, gamma, lr, batch, feet, from";
 
 std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
   std::vector<Variant> out;
@@ -115,6 +115,11 @@ std::vector<Variant> parse_variants(const std::vector<std::string>& specs) {
         else if (key == "lr") v.config.learning_rate = std::stof(value);
         else if (key == "cycle") v.config.cycle_weight = std::stof(value);
         else if (key == "smooth") v.config.smooth_weight = std::stof(value);
+        else if (key == "gamma") {
+          v.config.penalty_gamma = std::stof(value);
+          if (!(v.config.penalty_gamma >= 0.0f && v.config.penalty_gamma <= 100.0f))
+            throw std::invalid_argument("expected an R1 weight in [0, 100]");
+        }
         else if (key == "alpha") v.config.alpha = std::stof(value);
         else if (key == "gain") v.config.gain = std::stof(value);
         else if (key == "batch") v.batch = uint32_t(std::stoul(value));

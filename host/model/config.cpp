@@ -141,7 +141,8 @@ nlohmann::json ModelConfig::to_json() const {
           {"mixed_weight", mixed_weight},   {"window", window},     {"residual", residual},
           {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
           {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)},
-          {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}, {"still_features", still_features}};
+          {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}, {"penalty_gamma", penalty_gamma},
+          {"still_features", still_features}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -177,6 +178,10 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (j.contains("critic_weight")) c.critic_weight = j.at("critic_weight").get<float>();
     if (j.contains("cycle_weight")) c.cycle_weight = j.at("cycle_weight").get<float>();
     if (j.contains("smooth_weight")) c.smooth_weight = j.at("smooth_weight").get<float>();
+    if (j.contains("penalty_gamma")) c.penalty_gamma = j.at("penalty_gamma").get<float>();
+    if (!(c.penalty_gamma >= 0.0f && c.penalty_gamma <= 100.0f))
+      throw std::runtime_error("model config: field 'penalty_gamma' is " + std::to_string(c.penalty_gamma) +
+                               ", expected a value in [0, 100]");
     if (j.contains("still_features")) c.still_features = j.at("still_features").get<std::vector<uint32_t>>();
     for (uint32_t f : c.still_features)
       if (f >= c.features)
@@ -230,6 +235,11 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   // An adversarial critic's weights belong to the model's training state (a frozen one's do not).
   if (has_adversary() != o.has_adversary())
     return std::string("adversarial critic (") + (has_adversary() ? "yes" : "no") + " vs " + (o.has_adversary() ? "yes" : "no") + ")";
+  if (has_style_adversary() != o.has_style_adversary())
+    return std::string("style adversary (") + (has_style_adversary() ? "yes" : "no") + " vs " +
+           (o.has_style_adversary() ? "yes" : "no") + ")";
+  if (still_features != o.still_features)
+    return "still features (" + nlohmann::json(still_features).dump() + " vs " + nlohmann::json(o.still_features).dump() + ")";
   return "";
 }
 
@@ -255,6 +265,7 @@ void ModelOverrides::check_ranges() const {
   check_range("the critic's weight (--critic-weight, critic_weight)", critic_weight, 0.0f, 100.0f, false);
   check_range("the cycle term's weight (--cycle-weight, cycle_weight)", cycle_weight, 0.0f, 100.0f, false);
   check_range("the smoothness term's weight (--smooth-weight, smooth_weight)", smooth_weight, 0.0f, 10000.0f, false);
+  check_range("the adversary's R1 weight (--penalty-gamma, penalty_gamma)", penalty_gamma, 0.0f, 100.0f, false);
 }
 
 ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
@@ -269,6 +280,7 @@ ModelConfig ModelOverrides::applied_to(ModelConfig config) const {
   if (critic_weight) config.critic_weight = *critic_weight;
   if (cycle_weight) config.cycle_weight = *cycle_weight;
   if (smooth_weight) config.smooth_weight = *smooth_weight;
+  if (penalty_gamma) config.penalty_gamma = *penalty_gamma;
   if (critic_input) config.critic_input = critic_input_from_string(*critic_input);
   if (critic_training) config.critic_training = critic_training_from_string(*critic_training);
   if (const std::string problem = config.critic_problem(); !problem.empty()) throw std::invalid_argument(problem);

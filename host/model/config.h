@@ -86,6 +86,11 @@ struct ModelConfig {
   // the stylised clip) and of the smoothness term (frame-to-frame change of the change it adds).
   float cycle_weight = 1.0f;
   float smooth_weight = 1.0f;
+  // The style-code adversary's R1 weight gamma (model/style_code.h): the penalty on the critic's
+  // input gradient at real windows. 10 is the pilot's written value and every checkpoint's before
+  // the field; measured, it holds the critic at D = 0 (its hinge loss 1.98 all run long: no
+  // signal), so the style-code default is lower (ModelConfig::style_code, docs/method.md).
+  float penalty_gamma = 10.0f;
   // Features that never move in the training data (Bandai-Namco-1's joint_Root rotation, held at
   // 0 by the capture): the style-code model's change is kept 0 there. A change where real clips
   // never vary is what a recognizer reads first; the frame decoder learns to leave them, the
@@ -129,13 +134,14 @@ struct ModelConfig {
 // unset keep the variant's.
 struct ModelOverrides {
   std::optional<std::string> objective;  // paper, self, weak-pairs
-  std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight, cycle_weight, smooth_weight;
+  std::optional<float> mixed_weight, learning_rate, beta, alpha, critic_weight, cycle_weight, smooth_weight,
+      penalty_gamma;
   std::optional<uint32_t> window;
   std::optional<bool> residual;
   std::optional<std::string> critic_input;  // frames, change, velocities, pairs
   std::optional<std::string> critic_training;  // frozen, adversarial
   // Throws naming a value out of its range (NaN included): lr in (0, 1], beta and the weights in
-  // [0, 100] (the smoothness term's in [0, 10^4]), alpha in [0, 1].
+  // [0, 100] (the smoothness term's in [0, 10^4]), the R1 weight in [0, 100], alpha in [0, 1].
   void check_ranges() const;
   // Throws as check_ranges, or naming a bad objective.
   ModelConfig applied_to(ModelConfig config) const;

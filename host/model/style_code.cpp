@@ -209,6 +209,7 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
   if (loss_ring.cols != loss_names(c).size()) throw std::invalid_argument("the loss ring must have one column per loss term");
   const uint32_t N = clips_, T = kStyleCodeClip, R = N * T, F = c.features, C = shapes_.channels, L = c.labels;
   const bool adversary = c.has_style_adversary();
+  penalised_ = adversary && c.penalty_gamma > 0;
   const uint32_t P = N * (T / kStyleCodeStride);  // the critic's patches of the B windows (as many of y's)
   for (auto& in : inputs_) {
     in.frames = memory_.alloc(2 * R, 3, nn::HostAccess::Input);
@@ -268,7 +269,7 @@ StyleCodeStep::StyleCodeStep(Model& model, uint32_t batch, const nn::Tensor& tab
   losses_ = memory_.alloc(uint32_t(loss_names(c).size()), 1);
   for (int set = 0; set < 2; ++set) {
     plans_[set] = record(set, false);
-    if (adversary) penalty_plans_[set] = record(set, true);
+    if (penalised_) penalty_plans_[set] = record(set, true);
   }
 }
 
@@ -302,7 +303,7 @@ void StyleCodeStep::record_adversary(const StepInputs& in, bool penalty) {
   const ParameterSet& q = *model_.critic_parameters();
   if (penalty) {
     // R1 on B: kPenaltySteps (gamma / 2) times the mean over B's windows of |d sum(D(B)) / dB|^2.
-    const float weight = float(kPenaltySteps) * kPenaltyGamma / 2.0f / float(N);
+    const float weight = float(kPenaltySteps) * c.penalty_gamma / 2.0f / float(N);
     b.score_loss(real_scores, real_labels, nn::ScoreLoss::Negated, -1.0f, d_real, real_rows);  // seed 1 at each label
     b.add_scaled(zero_scores_, zero_scores_, 0.0f, d_fake);
     critic_->record_backward(d_scores_, &d_critic_frames_, false);

@@ -29,10 +29,9 @@ constexpr uint32_t kStyleCodeStride = 4;  // frames per content step
 // reads a window's features beside kCriticDifferenceScale times their frame-to-frame
 // differences and gives one score per style per patch of kStyleCodeStride frames; only the
 // target style's score is used. Hinge loss; R1 on real windows every kPenaltySteps steps (lazy:
-// weighted by that many), gamma kPenaltyGamma; its own Adam.
+// weighted by that many), gamma ModelConfig::penalty_gamma (none at 0); its own Adam.
 constexpr float kCriticDifferenceScale = 10.0f;
 constexpr uint32_t kPenaltySteps = 4;
-constexpr float kPenaltyGamma = 10.0f;
 constexpr float kCriticLearningRate = 1e-4f;
 constexpr nn::AdamConfig kCriticAdam{0.5f, 0.99f, 1e-8f};
 ConvShape style_critic_shape(const ModelConfig& config);
@@ -162,9 +161,9 @@ class StyleCodeStep : public Step {
   ~StyleCodeStep() override;
   StepInputs& inputs(int set) override { return inputs_[set]; }
   nn::PlanId plan(int set) const override { return plans_[set]; }
-  // With an adversary, every kPenaltySteps-th step (from step 0) runs the plan with R1.
+  // With an adversary and an R1 weight, every kPenaltySteps-th step (from step 0) runs the plan with R1.
   nn::PlanId plan_for(int set, uint64_t step) const override {
-    return critic_ && step % kPenaltySteps == 0 ? penalty_plans_[set] : plans_[set];
+    return penalised_ && step % kPenaltySteps == 0 ? penalty_plans_[set] : plans_[set];
   }
   uint32_t clips() const { return clips_; }
 
@@ -177,6 +176,7 @@ class StyleCodeStep : public Step {
   nn::Tensor table_, ring_;
   std::array<StepInputs, 2> inputs_;
   std::array<nn::PlanId, 2> plans_{}, penalty_plans_{};
+  bool penalised_ = false;  // penalty_plans_ recorded (an adversary with an R1 weight)
   // The second passes (through y) write their gradients here; the step adds them to the first's.
   std::unique_ptr<ParameterSet> second_gradients_;
   std::unique_ptr<ContentPass> content_, content_y_;

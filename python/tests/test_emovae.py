@@ -605,7 +605,8 @@ def test_gain_and_alpha_are_checked_as_on_the_command_line(model_path):
 
 def test_out_of_range_training_settings_are_refused_before_loading(tmp_path):
     for settings, message in (({"learning_rate": float("nan")}, r"learning rate \(--lr, learning_rate\) must lie in \(0, 1\]"),
-                              ({"beta": -1.0}, r"KL weight"), ({"mixed_weight": float("inf")}, r"mixed term's weight")):
+                              ({"beta": -1.0}, r"KL weight"), ({"mixed_weight": float("inf")}, r"mixed term's weight"),
+                              ({"penalty_gamma": 200.0}, r"R1 weight \(--penalty-gamma, penalty_gamma\) must lie in \[0, 100\]")):
         with pytest.raises(ValueError, match=message):
             emovae.train(tmp_path / "x.safetensors", data=str(tmp_path / "no-data-set"), epochs=1, **settings)
     assert not (tmp_path / "x.safetensors").exists()
