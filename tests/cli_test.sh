@@ -51,6 +51,9 @@ grep -q 'nope.bvh (--content): no such file' "$dir/gen.txt" || { cat "$dir/gen.t
 "$emovae" bench train --backends cpu --threads 1 --repeats 1 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench train"; }
 kernels='^cpu (\(Eigen [0-9.]*\|OpenBLAS [0-9.]*, [A-Za-z0-9]* kernels.*\), 1 threads)'
 grep -q "$kernels" "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train --threads 1"; }
+# Each row's GFLOP/s is the products' FLOPs per pair times its pairs/s, so kinds compare.
+awk -F'|' '/^\| cpu \| 64 \|/ { got = 1; bad = bad || $5 + 0 <= 0 } END { exit !got || bad }' "$dir/bench.txt" &&
+  grep -q '| pairs/s | GFLOP/s |' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train GFLOP/s"; }
 "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench generate"; }
 grep -q "$kernels" "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --threads 1"; }
 # EMOVAE_BLAS=eigen takes Eigen's products; a name it does not know is refused.

@@ -136,14 +136,17 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(0, 64));
   train->callback([options, repeats, kinds, profile, load, variant] {
     const model::ModelConfig config = eval::parse_variants({*variant}).front().config;
+    const double flops = run::training_flops_per_pair(config);
     std::printf("%s (%s): %.3g FLOPs per %s in the step's matrix products (the paper's model: %.3g per pair)\n\n",
-                variant->c_str(), model::to_string(config.kind).c_str(), run::training_flops_per_pair(config),
-                config.kind == model::ModelKind::Temporal ? "frame" : "pair",
+                variant->c_str(), model::to_string(config.kind).c_str(), flops,
+                config.kind == model::ModelKind::StyleVae ? "pair" : "frame",
                 run::training_flops_per_pair(model::ModelConfig{}));
     std::vector<std::pair<std::string, std::vector<run::OpShare>>> profiles;
     const std::string loaded = *load ? " | pairs/s, " + std::to_string(*load) + " busy thread(s) beside | kept" : "";
-    std::printf("| backend | batch | pairs/s | step ms (median) | device ms | dispatches | copies | barriers | host to device "
-                "per step | dispatch cost%s |\n|---|---|---|---|---|---|---|---|---|---|%s\n",
+    // GFLOP/s: the products' FLOPs per pair times pairs/s (what the step's products sustain, the
+    // rest of its ops counted as time): comparable between model kinds on one machine.
+    std::printf("| backend | batch | pairs/s | GFLOP/s | step ms (median) | device ms | dispatches | copies | barriers | "
+                "host to device per step | dispatch cost%s |\n|---|---|---|---|---|---|---|---|---|---|---|%s\n",
                 loaded.c_str(), *load ? "---|---|" : "");
     for (const std::string& kind : *kinds) {
       nn::BackendOptions o = *options;
@@ -169,8 +172,8 @@ void add_bench_command(CLI::App& app) {
           std::snprintf(buf, sizeof buf, " | %.0f | %.0f%%", batch / loaded_ms * 1e3, 100.0 * t.wall_ms / loaded_ms);
           under_load = buf;
         }
-        std::printf("| %s | %u | %.0f | %.2f | %.2f | %zu | %zu | %zu | %llu B | %s%s |\n", kind.c_str(), batch,
-                    batch / t.wall_ms * 1e3, t.wall_ms, t.device_ms, t.dispatches, t.copies, t.barriers,
+        std::printf("| %s | %u | %.0f | %.1f | %.2f | %.2f | %zu | %zu | %zu | %llu B | %s%s |\n", kind.c_str(), batch,
+                    batch / t.wall_ms * 1e3, flops * batch / t.wall_ms * 1e-6, t.wall_ms, t.device_ms, t.dispatches, t.copies, t.barriers,
                     (unsigned long long)t.upload_bytes, cost.c_str(), under_load.c_str());
         std::fflush(stdout);
         if (batch == 256 && *profile) profiles.emplace_back(kind, std::move(t.ops));
