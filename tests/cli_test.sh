@@ -56,6 +56,11 @@ awk -F'|' '/^\| cpu \| 64 \|/ { got = 1; bad = bad || $5 + 0 <= 0 } END { exit !
   grep -q '| pairs/s | GFLOP/s |' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench train GFLOP/s"; }
 "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 || { cat "$dir/bench.txt"; fail "bench generate"; }
 grep -q "$kernels" "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --threads 1"; }
+# Every model kind's generation is timed (the style-code model's from a style clip's code).
+for variant in temporal style-code; do
+  "$emovae" bench generate --backends cpu --threads 1 --frames 100 --variant $variant >"$dir/bench.txt" 2>&1 &&
+    grep -q '^| cpu | 100 | ' "$dir/bench.txt" || { cat "$dir/bench.txt"; fail "bench generate --variant $variant"; }
+done
 # EMOVAE_BLAS=eigen takes Eigen's products; a name it does not know is refused.
 EMOVAE_BLAS=eigen "$emovae" bench generate --backends cpu --threads 1 --frames 100 >"$dir/bench.txt" 2>&1 ||
   { cat "$dir/bench.txt"; fail "EMOVAE_BLAS=eigen"; }

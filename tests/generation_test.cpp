@@ -319,6 +319,14 @@ TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBo
   model::Generator g(*cpu_model);
   const auto code = g.style_codes({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}});
   ASSERT_EQ(code.size(), config.latent);
+  // The frame model's calls are refused by name: it has no frame encoder to read.
+  try {
+    g.encode({features_of(motion::read_bvh(dir_ / "style.bvh")), {45}}, 0, std::vector<uint32_t>(45, 0));
+    ADD_FAILURE() << "a style-code model encoded frames";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("encode: a style-code model has no frame encoder or decoder"), std::string::npos)
+        << e.what();
+  }
   run::GenerationSettings settings{false, 1, skeleton};
   settings.style_statistics.assign(config.styles.size() * 2 * config.latent, 0.25f);
   std::copy(code.begin(), code.end(), settings.style_statistics.begin() + 3 * 2 * config.latent);
@@ -347,20 +355,29 @@ TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBo
   }
   EXPECT_GT(largest_change, 1e-3);  // an initialised model changes the clip
   EXPECT_THROW(g.stylize_with_codes({content, {70}}, codes_for(69), std::vector<float>(70, 1.0f)), std::invalid_argument);
-  // Features the data never moves stay exactly as they are; the others still change.
-  model::ModelConfig still = config;
-  still.still_features = {0, 1, 7};
+  // With change scales, each feature's change is the unscaled model's times its scale: features
+  // the data never moves (scale 0) stay exactly as they are.
+  model::ModelConfig scaled = config;
+  scaled.change_scales.assign(132, 1.0f);
+  for (uint32_t f : {0, 1, 7}) scaled.change_scales[f] = 0.0f;
+  scaled.change_scales[3] = 0.25f;
+  scaled.change_scales[4] = 3.0f;
   for (nn::Backend* backend : std::initializer_list<nn::Backend*>{&testing::cpu(), &testing::vulkan()}) {
-    model::Model held(*backend, still);
+    model::Model plain(*backend, config), held(*backend, scaled);
+    plain.parameters().initialize(6);
     held.parameters().initialize(6);
-    model::Generator gh(held);
+    model::Generator gp(plain), gh(held);
+    const auto unscaled = gp.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
     const auto out = gh.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
     double moved = 0;
     for (size_t r = 0; r < 70; ++r)
       for (uint32_t f = 0; f < 132; ++f) {
         const size_t i = r * 132 + f;
-        if (f == 0 || f == 1 || f == 7) ASSERT_EQ(out[i], content[i]) << backend->describe() << " frame " << r << " feature " << f;
-        else moved = std::max(moved, double(std::abs(out[i] - content[i])));
+        const float s = scaled.change_scales[f];
+        if (s == 0.0f) ASSERT_EQ(out[i], content[i]) << backend->describe() << " frame " << r << " feature " << f;
+        // One rounding of the product and of each sum (features within 1 of 0): 1e-6.
+        ASSERT_NEAR(out[i] - content[i], s * (unscaled[i] - content[i]), 1e-6) << backend->describe() << " frame " << r << " feature " << f;
+        if (f == 3 || f == 4) moved = std::max(moved, double(std::abs(out[i] - content[i])));
       }
     EXPECT_GT(moved, 1e-3) << backend->describe();
   }

@@ -196,7 +196,7 @@ void add_bench_generate(CLI::App& bench) {
       model::Generator generator(model);
       for (uint32_t frames : *sizes) {
         // One content clip of `frames` frames and a style clip of 300 (the temporal model: its
-        // label alone), the whole pipeline.
+        // label alone; the style-code model: the style clip's code), the whole pipeline.
         std::mt19937 rng(frames);
         std::uniform_real_distribution<float> u(-1, 1);
         const size_t features = model.config().features;
@@ -209,6 +209,11 @@ void add_bench_generate(CLI::App& bench) {
           if (config.kind == model::ModelKind::Temporal) {
             generator.stylize({content, {frames}}, model::one_hot(std::vector<uint32_t>(frames, 2), config.labels),
                               std::vector<float>(frames, 1.0f));
+          } else if (config.kind == model::ModelKind::StyleCode) {
+            const std::vector<float> code = generator.style_codes({style, {300}});
+            std::vector<float> frame_codes;
+            for (uint32_t f = 0; f < frames; ++f) frame_codes.insert(frame_codes.end(), code.begin(), code.end());
+            generator.stylize_with_codes({content, {frames}}, frame_codes, std::vector<float>(frames, 1.0f));
           } else {
             std::vector<uint32_t> rows(frames);
             for (uint32_t f = 0; f < frames; ++f) rows[f] = f;

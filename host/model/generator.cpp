@@ -95,6 +95,16 @@ void Generator::write_references(const nn::Tensor& index, const std::vector<uint
   model_.backend().write_indices(index, chunk);
 }
 
+namespace {
+// The frame model's calls (encode, mix, decode) on a model of clips would read networks it
+// does not have: refused, naming what that model takes instead.
+void require_frame_model(const ModelConfig& c, const char* call) {
+  if (c.kind == ModelKind::Temporal || c.kind == ModelKind::StyleCode)
+    throw std::invalid_argument(std::string(call) + ": a " + to_string(c.kind) + " model has no frame encoder or decoder (" +
+                                (c.kind == ModelKind::Temporal ? "stylize" : "style_codes and stylize_with_codes") + ")");
+}
+}  // namespace
+
 Generator::EncodePlan& Generator::encode_plan(Plans<EncodePlan>& plans, const nn::Tensor& table, uint32_t group,
                                               uint32_t rows) {
   auto& plan = plans[rows];
@@ -156,6 +166,7 @@ Generator::DecodePlan& Generator::decode_plan(Plans<DecodePlan>& plans, const nn
 std::vector<float> Generator::encode(const Clips& clips, uint32_t group, const std::vector<uint32_t>& labels, bool sample,
                                      uint64_t seed) {
   const ModelConfig& c = model_.config();
+  require_frame_model(c, "encode");
   const uint32_t rows = uint32_t(clips.features.size() / c.features);
   if (labels.size() != rows) throw std::invalid_argument("encode: one label per frame is needed");
   if (group >= model_.encoder_groups()) throw std::invalid_argument("encode: the model has no encoder " + std::to_string(group));
@@ -197,6 +208,7 @@ std::vector<float> Generator::encode(const Clips& clips, uint32_t group, const s
 std::vector<float> Generator::mix(const std::vector<float>& content_latents, const std::vector<float>& style_latents,
                                   const std::vector<LatentPair>& pairs) {
   const ModelConfig& c = model_.config();
+  require_frame_model(c, "mix");
   nn::Backend& b = model_.backend();
   const uint32_t content_rows = uint32_t(content_latents.size() / c.latent);
   const uint32_t style_rows = uint32_t(style_latents.size() / c.latent);
@@ -228,6 +240,7 @@ std::vector<float> Generator::decode(const std::vector<float>& latents, const st
                                      const Clips* base, const std::vector<uint32_t>* base_rows,
                                      const std::vector<float>& gains) {
   const ModelConfig& c = model_.config();
+  require_frame_model(c, "decode");
   const uint32_t rows = uint32_t(latents.size() / c.latent);
   if (label_weights.size() != size_t(rows) * c.labels)
     throw std::invalid_argument("decode: one row of label weights per latent row is needed");
