@@ -7,6 +7,7 @@
 #include <fstream>
 #include <random>
 
+#include "host/model/style_code.h"
 #include "host/motion/features.h"
 #include "host/run/batch_plan.h"
 #include "host/run/checkpoint.h"
@@ -374,13 +375,32 @@ TEST_F(GenerationTest, StyleCodeModelsStylizeWithAClipsCodeOrAStoredOneAlikeOnBo
       for (uint32_t f = 0; f < 132; ++f) {
         const size_t i = r * 132 + f;
         const float s = scaled.change_scales[f];
-        if (s == 0.0f) ASSERT_EQ(out[i], content[i]) << backend->describe() << " frame " << r << " feature " << f;
+        if (s == 0.0f) {
+          ASSERT_EQ(out[i], content[i]) << backend->describe() << " frame " << r << " feature " << f;
+        }
         // One rounding of the product and of each sum (features within 1 of 0): 1e-6.
         ASSERT_NEAR(out[i] - content[i], s * (unscaled[i] - content[i]), 1e-6) << backend->describe() << " frame " << r << " feature " << f;
         if (f == 3 || f == 4) moved = std::max(moved, double(std::abs(out[i] - content[i])));
       }
     EXPECT_GT(moved, 1e-3) << backend->describe();
   }
+  // In standardised units (feature means and spreads): the codes are those of the standardised
+  // clip, and the change is the spreads times the change written to it.
+  model::ModelConfig standard = config;
+  standard.feature_means.resize(132);
+  standard.feature_spreads.resize(132);
+  for (uint32_t f = 0; f < 132; ++f) standard.feature_means[f] = 0.1f * float(f % 5), standard.feature_spreads[f] = 0.05f + 0.01f * float(f % 7);
+  model::Model in_units(testing::cpu(), standard);
+  in_units.parameters().initialize(6);
+  model::Generator gu(in_units);
+  const std::vector<float> z = model::standardized_features(standard, content);
+  for (size_t i : {size_t(0), size_t(133), z.size() - 1})
+    ASSERT_FLOAT_EQ(z[i], (content[i] - standard.feature_means[i % 132]) / standard.feature_spreads[i % 132]);
+  EXPECT_EQ(gu.style_codes({content, {70}}), g.style_codes({z, {70}}));
+  const auto in_z = g.stylize_with_codes({z, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
+  const auto in_features = gu.stylize_with_codes({content, {70}}, codes_for(70), std::vector<float>(70, 1.0f));
+  for (size_t i = 0; i < content.size(); ++i)  // one more rounding of the product: 1e-6
+    ASSERT_NEAR(in_features[i] - content[i], standard.feature_spreads[i % 132] * (in_z[i] - z[i]), 1e-6) << "value " << i;
   testing::expect_no_validation_messages();
 }
 

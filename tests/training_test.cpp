@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numeric>
 #include <filesystem>
 #include <fstream>
 #include <random>
 
 #include "host/model/critic.h"
 #include "host/model/generator.h"
+#include "host/model/style_code.h"
 #include "host/model/temporal.h"
 #include "host/run/checkpoint.h"
 #include "host/run/safetensors.h"
@@ -535,11 +537,25 @@ TEST(TrainingTest, StyleCodeConfigsThatDoNotFitAreRefusedNamingWhat) {
   c = ModelConfig::style_code();
   c.latent = 0;
   refused(c, "code (latent)");
-  // The features that never move in the data are the style-code model's still ones.
+  // A style-code model is given each feature's mean and spread over the data's frames (spreads
+  // floored), and change scale 0 where a feature never moves; the other models none of them.
   run::TrainingData data = synthetic_data(100, 132, 100);
   for (size_t r = 0; r < data.frame_count(); ++r) data.frames[r * 132 + 5] = 0.25f;
-  EXPECT_EQ(run::conditioned_on(ModelConfig::style_code(), data).still_features, std::vector<uint32_t>{5});
-  EXPECT_TRUE(run::conditioned_on(ModelConfig{}, data).still_features.empty());
+  for (size_t r = 0; r < data.frame_count(); ++r) data.frames[r * 132 + 9] = 1.0f + 1e-4f * float(r % 3);  // spread 8e-5
+  const ModelConfig given = run::conditioned_on(ModelConfig::style_code(), data);
+  ASSERT_EQ(given.change_scales.size(), 132u);
+  ASSERT_EQ(given.feature_spreads.size(), 132u);
+  for (size_t f : {0, 5, 9, 77, 131}) {
+    double mean = 0, square = 0;
+    for (size_t r = 0; r < data.frame_count(); ++r) mean += data.frames[r * 132 + f] / double(data.frame_count());
+    for (size_t r = 0; r < data.frame_count(); ++r) square += std::pow(data.frames[r * 132 + f] - mean, 2);
+    const double spread = std::max(std::sqrt(square / double(data.frame_count())), double(ModelConfig::kFeatureSpreadFloor));
+    EXPECT_NEAR(given.feature_means[f], mean, 1e-6) << "feature " << f;
+    EXPECT_NEAR(given.feature_spreads[f], spread, 1e-6 * spread) << "feature " << f;
+    EXPECT_EQ(given.change_scales[f], f == 5 ? 0.0f : 1.0f) << "feature " << f;
+  }
+  EXPECT_EQ(given.feature_spreads[9], ModelConfig::kFeatureSpreadFloor);
+  EXPECT_TRUE(run::conditioned_on(ModelConfig{}, data).feature_spreads.empty());
   // Training data without a take of a window's length.
   c = ModelConfig::style_code();
   c.hidden = {16};
@@ -588,6 +604,34 @@ TEST(TrainingTest, StyleCodePenaltyIsWeightedByGammaAndOffAtZero) {
   for (const auto& step : runs[0.0f].steps) EXPECT_EQ(step.terms[penalty], 0.0f);
   EXPECT_EQ(runs[0.0f].steps[0].terms[critic], runs[2.0f].steps[0].terms[critic]);  // before either update
   EXPECT_NE(runs[0.0f].steps[1].terms[critic], runs[2.0f].steps[1].terms[critic]);
+  fs::remove(options.out);
+}
+
+// A style-code model with feature means and spreads trains on its data as a model without them
+// on the standardised data: the same terms, step for step.
+TEST(TrainingTest, StyleCodeTrainsInStandardisedUnits) {
+  run::TrainingData data = synthetic_data(700, 132, 100);
+  ModelConfig standard = run::conditioned_on(ModelConfig::style_code(), data);
+  standard.hidden = {32};
+  standard.latent = 32;
+  ASSERT_EQ(standard.feature_spreads.size(), 132u);
+  ModelConfig plain = standard;
+  plain.feature_means.clear();
+  plain.feature_spreads.clear();
+  run::TrainingData standardised = data;
+  standardised.frames = model::standardized_features(standard, data.frames);
+  run::TrainOptions options;
+  options.batch = 64;
+  options.epochs = 1;
+  options.seed = 5;
+  options.out = temp_path("units.safetensors");
+  const RunResult a = train(testing::cpu_eigen(), data, standard, options, 3);
+  const RunResult b = train(testing::cpu_eigen(), standardised, plain, options, 3);
+  const RunResult raw = train(testing::cpu_eigen(), data, plain, options, 3);
+  ASSERT_EQ(a.steps.size(), 3u);
+  ASSERT_EQ(b.steps.size(), 3u);
+  for (size_t s = 0; s < 3; ++s) EXPECT_EQ(a.steps[s].terms, b.steps[s].terms) << "step " << s;
+  EXPECT_NE(a.steps[0].terms, raw.steps[0].terms);  // the units matter
   fs::remove(options.out);
 }
 
@@ -964,9 +1008,46 @@ TEST_F(CheckpointTest, TheConfigurationComesBackAndAGainNeedsAResidualModel) {
   ModelConfig without = style_code;
   without.critic_weight = 0.0f;
   EXPECT_NE(style_code.difference(without).find("style adversary (yes vs no)"), std::string::npos);
-  ModelConfig still = style_code;
-  still.still_features = {0, 1};
-  EXPECT_NE(style_code.difference(still).find("still features ([] vs [0,1])"), std::string::npos);
+  ModelConfig scaled = style_code;
+  scaled.change_scales.assign(scaled.features, 0.5f);
+  EXPECT_NE(style_code.difference(scaled).find("change scales (0 vs 132 values"), std::string::npos);
+  const ModelConfig scaled_back = ModelConfig::from_json(scaled.to_json());
+  EXPECT_EQ(scaled_back.change_scales, scaled.change_scales);
+  // The units it reads come back; other units are another model to resume; a spread below the
+  // floor (a division by nearly 0) is refused naming the feature.
+  ModelConfig in_units = style_code;
+  in_units.feature_means.assign(in_units.features, 0.5f);
+  in_units.feature_spreads.assign(in_units.features, 0.25f);
+  const ModelConfig units_back = ModelConfig::from_json(in_units.to_json());
+  EXPECT_EQ(units_back.feature_means, in_units.feature_means);
+  EXPECT_EQ(units_back.feature_spreads, in_units.feature_spreads);
+  EXPECT_NE(style_code.difference(in_units).find("feature means and spreads"), std::string::npos);
+  nlohmann::json tiny = in_units.to_json();
+  tiny["feature_spreads"][7] = 1e-6f;
+  try {
+    ModelConfig::from_json(tiny);
+    ADD_FAILURE() << "a spread of 1e-6 was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("at feature 7, expected a spread in [0.01"), std::string::npos) << e.what();
+  }
+  // A checkpoint from before the scales names its still features: scale 0 there, 1 elsewhere.
+  nlohmann::json stills = style_code.to_json();
+  stills.erase("change_scales");
+  stills["still_features"] = {3, 4};
+  const std::vector<float> from_stills = ModelConfig::from_json(stills).change_scales;
+  ASSERT_EQ(from_stills.size(), 132u);
+  EXPECT_EQ(from_stills[3], 0.0f);
+  EXPECT_EQ(from_stills[4], 0.0f);
+  EXPECT_EQ(from_stills[5], 1.0f);
+  nlohmann::json short_scales = style_code.to_json();
+  short_scales["change_scales"] = {1.0f, 2.0f};
+  try {
+    ModelConfig::from_json(short_scales);
+    ADD_FAILURE() << "two change scales for 132 features were accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'change_scales' has 2 values, expected one per feature (132)"), std::string::npos)
+        << e.what();
+  }
   for (const auto& [field, value, message] :
        {std::tuple<std::string, nlohmann::json, std::string>{"hidden", nlohmann::json::array({250}), "multiples of 4"},
         {"residual", false, "adds a change"},

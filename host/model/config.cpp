@@ -1,5 +1,6 @@
 #include "host/model/config.h"
 
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -77,6 +78,10 @@ ModelConfig ModelConfig::style_code() {
   c.critic_weight = 1.0f;     // its adversary's term
   c.critic_training = CriticTraining::Adversarial;
   c.critic_input = CriticInput::Velocities;  // features beside their frame-to-frame differences
+  // R1's weight: at the pilot's written 10 the critic stays at D = 0 (its hinge 1.98 all run
+  // long), at 0.1 it tells real from generated (hinge 1.1-1.6); chosen on held-out figures
+  // (docs/method.md, "The style-code model").
+  c.penalty_gamma = 0.1f;
   return c;
 }
 
@@ -142,7 +147,8 @@ nlohmann::json ModelConfig::to_json() const {
           {"gain", gain},              {"styles", styles},     {"critic_weight", critic_weight},
           {"critic_input", to_string(critic_input)}, {"critic_training", to_string(critic_training)},
           {"cycle_weight", cycle_weight}, {"smooth_weight", smooth_weight}, {"penalty_gamma", penalty_gamma},
-          {"still_features", still_features}};
+          {"change_scales", change_scales},
+          {"feature_means", feature_means}, {"feature_spreads", feature_spreads}};
 }
 
 ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
@@ -182,11 +188,35 @@ ModelConfig ModelConfig::from_json(const nlohmann::json& j) {
     if (!(c.penalty_gamma >= 0.0f && c.penalty_gamma <= 100.0f))
       throw std::runtime_error("model config: field 'penalty_gamma' is " + std::to_string(c.penalty_gamma) +
                                ", expected a value in [0, 100]");
-    if (j.contains("still_features")) c.still_features = j.at("still_features").get<std::vector<uint32_t>>();
-    for (uint32_t f : c.still_features)
-      if (f >= c.features)
-        throw std::runtime_error("model config: field 'still_features' names feature " + std::to_string(f) + " of " +
-                                 std::to_string(c.features));
+    if (j.contains("feature_means")) c.feature_means = j.at("feature_means").get<std::vector<float>>();
+    if (j.contains("feature_spreads")) c.feature_spreads = j.at("feature_spreads").get<std::vector<float>>();
+    if (c.feature_means.size() != c.feature_spreads.size() || (!c.feature_means.empty() && c.feature_means.size() != c.features))
+      throw std::runtime_error("model config: fields 'feature_means' and 'feature_spreads' have " +
+                               std::to_string(c.feature_means.size()) + " and " + std::to_string(c.feature_spreads.size()) +
+                               " values, expected none or one per feature (" + std::to_string(c.features) + ")");
+    for (size_t f = 0; f < c.feature_spreads.size(); ++f)
+      if (!(c.feature_spreads[f] >= kFeatureSpreadFloor && c.feature_spreads[f] <= 2.0f && std::isfinite(c.feature_means[f])))
+        throw std::runtime_error("model config: field 'feature_spreads' has " + std::to_string(c.feature_spreads[f]) +
+                                 " at feature " + std::to_string(f) + ", expected a spread in [" +
+                                 std::to_string(kFeatureSpreadFloor) + ", 2] of a finite mean");
+    if (j.contains("change_scales")) {
+      c.change_scales = j.at("change_scales").get<std::vector<float>>();
+      if (!c.change_scales.empty() && c.change_scales.size() != c.features)
+        throw std::runtime_error("model config: field 'change_scales' has " + std::to_string(c.change_scales.size()) +
+                                 " values, expected one per feature (" + std::to_string(c.features) + ")");
+      for (size_t f = 0; f < c.change_scales.size(); ++f)
+        if (!(c.change_scales[f] >= 0.0f && c.change_scales[f] < 1e4f))
+          throw std::runtime_error("model config: field 'change_scales' has " + std::to_string(c.change_scales[f]) +
+                                   " at feature " + std::to_string(f) + ", expected a value in [0, 10000)");
+    } else if (j.contains("still_features")) {  // checkpoints before the scales: 0 at these, 1 elsewhere
+      c.change_scales.assign(c.features, 1.0f);
+      for (uint32_t f : j.at("still_features").get<std::vector<uint32_t>>()) {
+        if (f >= c.features)
+          throw std::runtime_error("model config: field 'still_features' names feature " + std::to_string(f) + " of " +
+                                   std::to_string(c.features));
+        c.change_scales[f] = 0.0f;
+      }
+    }
     if (j.contains("critic_input")) {
       try {
         c.critic_input = critic_input_from_string(j.at("critic_input").get<std::string>());
@@ -238,8 +268,12 @@ std::string ModelConfig::difference(const ModelConfig& o) const {
   if (has_style_adversary() != o.has_style_adversary())
     return std::string("style adversary (") + (has_style_adversary() ? "yes" : "no") + " vs " +
            (o.has_style_adversary() ? "yes" : "no") + ")";
-  if (still_features != o.still_features)
-    return "still features (" + nlohmann::json(still_features).dump() + " vs " + nlohmann::json(o.still_features).dump() + ")";
+  if (feature_means != o.feature_means || feature_spreads != o.feature_spreads)
+    return "feature means and spreads (" + std::to_string(feature_spreads.size()) + " vs " +
+           std::to_string(o.feature_spreads.size()) + " values, not all equal)";
+  if (change_scales != o.change_scales)  // the data's spreads: another data set, or other held-out contents
+    return "change scales (" + std::to_string(change_scales.size()) + " vs " + std::to_string(o.change_scales.size()) +
+           " values, not all equal)";
   return "";
 }
 

@@ -91,12 +91,21 @@ struct ModelConfig {
   // the field; measured, it holds the critic at D = 0 (its hinge loss 1.98 all run long: no
   // signal), so the style-code default is lower (ModelConfig::style_code, docs/method.md).
   float penalty_gamma = 10.0f;
-  // Features that never move in the training data (Bandai-Namco-1's joint_Root rotation, held at
-  // 0 by the capture): the style-code model's change is kept 0 there. A change where real clips
-  // never vary is what a recognizer reads first; the frame decoder learns to leave them, the
-  // style-code decoder, with no target for its stylised clips, did not (measured: 7-9 degrees).
-  // The trainer sets them from its data (run::conditioned_on).
-  std::vector<uint32_t> still_features;
+  // The style-code decoder's change to each feature is its convolutions' output times the
+  // feature's scale: 0 where the feature never moves in the training data (Bandai-Namco-1's
+  // joint_Root rotation, held at 0 by the capture), 1 elsewhere; the trainer sets them from its
+  // data (run::conditioned_on); empty: every scale 1. A change where real clips never vary is
+  // what a recognizer reads first; the style-code decoder, with no target for its stylised
+  // clips, moved them 7-9 degrees. (Scales of each feature's spread were tried and held nothing:
+  // the units below do that; docs/results.md, the style-code model's step 5.)
+  std::vector<float> change_scales;
+  // The style-code model reads and writes each feature in units of its spread over the training
+  // frames: (x - feature_means) / feature_spreads (spreads floored at kFeatureSpreadFloor), so
+  // that its terms weigh a feature's error against how far real clips move it (a knee's off-axis
+  // rotation, spread 0.2-0.4 degrees, moved 4 degrees, is 10-20 spreads). Set from the data by
+  // run::conditioned_on; empty: the features as they are.
+  std::vector<float> feature_means, feature_spreads;
+  static constexpr float kFeatureSpreadFloor = 0.01f;  // of a cosine or sine: about 0.6 degrees
 
   uint32_t window_width() const { return window * features; }  // the features of a window of frames
   uint32_t encoder_inputs() const { return window_width() + labels; }

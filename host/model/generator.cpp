@@ -80,7 +80,8 @@ std::unique_ptr<Generator::Table> Generator::upload(const Clips& clips) const {
                                 std::to_string(c.features) + " features in clips of the given lengths");
   auto table = std::make_unique<Table>(model_.backend());
   table->features = table->memory.alloc(std::max(rows, 1u), c.features);
-  if (rows) model_.backend().write(table->features, clips.features);
+  // A style-code model reads standardised features (ModelConfig::feature_spreads).
+  if (rows) model_.backend().write(table->features, c.kind == ModelKind::StyleCode ? standardized_features(c, clips.features) : clips.features);
   table->references.reserve(size_t(rows) * 3);
   for (uint32_t first = 0, k = 0; k < clips.frames.size(); first += clips.frames[k++])
     for (uint32_t r = first; r < first + clips.frames[k]; ++r)
@@ -541,7 +542,9 @@ std::vector<float> Generator::stylize_with_codes(const Clips& clips, const std::
     b.write_indices(plan.frames, refs);
     b.write(plan.codes, codes);
     b.run(plan.plan);
-    return b.read(plan.decoder->change().row_range(0, count * length));
+    std::vector<float> change = b.read(plan.decoder->change().row_range(0, count * length));
+    scale_change_to_features(c, change);  // in the clip's own units, added to its frames
+    return change;
   });
 }
 

@@ -17,7 +17,7 @@ StyleCodeShapes style_code_shapes(const ModelConfig& c) {
   StyleCodeShapes s;
   s.channels = C;
   s.code = c.latent;
-  s.still = c.still_features;
+  s.scales = c.change_scales;
   s.labels = c.labels;
   s.content = {"content", F, {{C, {5, 1, 2}}, {C, {4, 2, 1}}, {C, {4, 2, 1}}}};
   s.style = {"style", F, {{C, {5, 2, 2}}, {C, {5, 2, 2}}, {s.code, {5, 1, 2}}}};
@@ -45,6 +45,19 @@ std::string style_code_problem(const ModelConfig& c) {
   if (!c.residual) return "a style-code model adds a change to the clip it is given (residual)";
   if (!(c.adain_epsilon > 0)) return "a style-code model's instance normalisation needs a positive epsilon";
   return c.critic_problem();
+}
+
+std::vector<float> standardized_features(const ModelConfig& c, std::vector<float> frames) {
+  const size_t F = c.feature_spreads.size();
+  if (F == 0) return frames;
+  for (size_t i = 0; i < frames.size(); ++i) frames[i] = (frames[i] - c.feature_means[i % F]) / c.feature_spreads[i % F];
+  return frames;
+}
+
+void scale_change_to_features(const ModelConfig& c, std::vector<float>& change) {
+  const size_t F = c.feature_spreads.size();
+  if (F == 0) return;
+  for (size_t i = 0; i < change.size(); ++i) change[i] *= c.feature_spreads[i % F];
 }
 
 ConvShape style_critic_shape(const ModelConfig& c) {
@@ -151,10 +164,13 @@ DecoderPass::DecoderPass(nn::Backend& backend, const ParameterSet& parameters, c
   modulated_ = memory_.alloc(Q, C);
   d_modulated_ = memory_.alloc(Q, C);
   output_ = memory_.alloc(clips * frames, shapes.decoder.outputs());
-  if (shapes.still.empty()) return;
+  if (shapes.scales.empty()) return;
   const uint32_t F = shapes.decoder.outputs();
-  std::vector<float> mask(2 * F, 0.0f);  // scales 1 + (mask - 1): 0 at a still feature, 1 elsewhere; shifts 0
-  for (uint32_t f : shapes.still) mask.at(f) = -1.0f;
+  if (shapes.scales.size() != F)
+    throw std::invalid_argument("a style-code decoder has " + std::to_string(F) + " features, its change scales " +
+                                std::to_string(shapes.scales.size()));
+  std::vector<float> mask(2 * F, 0.0f);  // scales 1 + (mask - 1), shifts 0
+  for (uint32_t f = 0; f < F; ++f) mask[f] = shapes.scales[f] - 1.0f;
   mask_ = memory_.alloc(1, 2 * F);
   backend.write(mask_, mask);
   masked_ = memory_.alloc(clips * frames, F);

@@ -39,7 +39,7 @@ ConvShape style_critic_shape(const ModelConfig& config);
 struct StyleCodeShapes {
   ConvShape content, style, decoder;
   uint32_t channels, code, labels;  // of the networks; of the code; styles the classifier tells apart
-  std::vector<uint32_t> still;      // features whose change is kept 0 (ModelConfig::still_features)
+  std::vector<float> scales;        // of the change per feature (ModelConfig::change_scales; empty: 1)
 };
 StyleCodeShapes style_code_shapes(const ModelConfig& config);
 // The convolutions', the classifier's ("style.head") and the decoder's AdaIN layer's
@@ -47,6 +47,11 @@ StyleCodeShapes style_code_shapes(const ModelConfig& config);
 std::vector<ParameterSpec> style_code_parameters(const ModelConfig& config);
 // Empty when the config's sizes suit the model; else what does not.
 std::string style_code_problem(const ModelConfig& config);
+// Frames (rows x features) in the units the model reads (ModelConfig::feature_spreads): each
+// feature minus its mean over its spread; as they are without spreads.
+std::vector<float> standardized_features(const ModelConfig& config, std::vector<float> frames);
+// A change the model wrote in those units, back in the features' own: times each spread.
+void scale_change_to_features(const ModelConfig& config, std::vector<float>& change);
 
 // Frames of `clips` clips -> their content steps, normalised [clips x frames / stride, channels].
 class ContentPass {
@@ -110,8 +115,8 @@ class DecoderPass {
   uint32_t steps_per_clip_;
   nn::Allocations memory_;
   nn::Tensor scale_shift_, modulated_, d_modulated_, d_scale_shift_, output_;
-  // With still features: the convolutions' change masked there, as a clip affine over all the
-  // rows with scale mask - 1 and shift 0; its unused gradient of the mask.
+  // With change scales: the convolutions' change scaled per feature, as a clip affine over all
+  // the rows with scale mask - 1 and shift 0; its unused gradient of the mask.
   nn::Tensor mask_, masked_, d_change_, d_mask_;
 };
 

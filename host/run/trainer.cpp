@@ -100,7 +100,8 @@ Trainer::Trainer(model::Model& model, const TrainingData& data, TrainOptions opt
   }
   // The data set goes to the device once; steps gather their frames there.
   table_ = memory_.alloc(data.frame_count(), data.feature_count);
-  model.backend().write(table_, data.frames);
+  // A style-code model reads standardised features (ModelConfig::feature_spreads).
+  model.backend().write(table_, model::standardized_features(model.config(), data.frames));
   ring_ = memory_.alloc(kRingSlots, uint32_t(model::loss_names(model.config()).size()), nn::HostAccess::Result);
   if (c.has_critic() && options_.train_critic && !(c.has_adversary() && options_.resume)) {
     critic_ = train_critic(model, data, table_, options_.seed);

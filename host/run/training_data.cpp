@@ -1,6 +1,7 @@
 #include "host/run/training_data.h"
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <stdexcept>
@@ -96,12 +97,20 @@ TrainingData load_training_data(const motion::DatasetIndex& index, const DataOpt
 model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data) {
   if (config.is_stylizer()) config.set_styles(data.styles);
   if (config.kind == model::ModelKind::StyleCode && data.frame_count() > 0) {
-    config.still_features.clear();
-    for (uint32_t f = 0; f < data.feature_count; ++f) {
+    const size_t F = data.feature_count, n = data.frame_count();
+    config.feature_means.assign(F, 0.0f);
+    config.feature_spreads.assign(F, model::ModelConfig::kFeatureSpreadFloor);
+    config.change_scales.assign(F, 0.0f);  // 0 where a feature never moves, 1 elsewhere
+    for (size_t f = 0; f < F; ++f) {
+      double sum = 0;
       bool still = true;
-      for (size_t r = 1; r < data.frame_count() && still; ++r)
-        still = data.frames[r * data.feature_count + f] == data.frames[f];
-      if (still) config.still_features.push_back(f);
+      for (size_t r = 0; r < n; ++r) sum += data.frames[r * F + f], still = still && data.frames[r * F + f] == data.frames[f];
+      const double mean = sum / double(n);
+      double square = 0;  // about the mean: a cosine near 1 spreads by 1e-5
+      for (size_t r = 0; r < n; ++r) square += (data.frames[r * F + f] - mean) * (data.frames[r * F + f] - mean);
+      config.feature_means[f] = float(mean);
+      config.feature_spreads[f] = std::max(float(std::sqrt(square / double(n))), model::ModelConfig::kFeatureSpreadFloor);
+      config.change_scales[f] = still ? 0.0f : 1.0f;  // exactly, whatever the rounding of the sums
     }
   }
   return config;

@@ -54,7 +54,9 @@ struct DataOptions {
 TrainingData load_training_data(const motion::DatasetIndex& index, const DataOptions& options = {});
 
 // `config` conditioned on the data's styles (a style VAE; the evaluator is not conditioned), and
-// a style-code model told the features that never move in the data (ModelConfig::still_features).
+// a style-code model given each feature's mean and spread over the data's frames, the units it
+// reads them in (ModelConfig::feature_spreads), and change scale 0 at the features that never
+// move, 1 elsewhere (ModelConfig::change_scales).
 model::ModelConfig conditioned_on(model::ModelConfig config, const TrainingData& data);
 
 // One training batch: `style_rows` are frames of one emotion (the evaluator: any frames), paired
